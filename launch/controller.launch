@@ -1,0 +1,38 @@
+<!--
+  The operator-side control stack: mixer, joystick teleoperation and the MI / CAA-MI
+  controller. On a lab robot, point the topics at the robot's own drivers, e.g.
+    roslaunch launch/controller.launch base_cmd_vel:=/husky_velocity_controller/cmd_vel
+  It expects a move_base (navigation) on move_base/ and the expert on expert_move_base/.
+-->
+<launch>
+  <arg name="rule_base" default="caa_mi" doc="caa_mi, mi or the path of an FLL file"/>
+  <arg name="joystick" default="true" doc="start the Linux joystick driver"/>
+  <arg name="joy_dev" default="/dev/input/js0" doc="joystick device"/>
+  <arg name="initial_level" default="teleop" doc="stop, teleop or autonomy"/>
+  <arg name="base_cmd_vel" default="cmd_vel" doc="velocity topic of the robot base"/>
+  <arg name="nav_cmd_vel" default="cmd_vel_nav" doc="velocity topic of the navigation"/>
+  <arg name="expert_cmd_vel" default="cmd_vel_expert" doc="velocity topic of the expert"/>
+
+  <node pkg="caa_mi" type="mixer" name="mixer" output="screen" required="true">
+    <rosparam command="load" file="$(find caa_mi)/config/mixer.yaml"/>
+    <param name="initial_level" value="$(arg initial_level)"/>
+    <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
+    <remap from="cmd_vel_nav" to="$(arg nav_cmd_vel)"/>
+  </node>
+
+  <node pkg="caa_mi" type="teleop" name="teleop" output="screen">
+    <rosparam command="load" file="$(find caa_mi)/config/teleop.yaml"/>
+  </node>
+
+  <node if="$(arg joystick)" pkg="caa_mi" type="joystick" name="joystick" output="screen">
+    <rosparam command="load" file="$(find caa_mi)/config/joystick.yaml"/>
+    <param name="dev" value="$(arg joy_dev)"/>
+  </node>
+
+  <node pkg="caa_mi" type="mi_controller" name="mi_controller" output="screen">
+    <rosparam command="load" file="$(find caa_mi)/config/controller.yaml"/>
+    <param name="rule_base" value="$(arg rule_base)"/>
+    <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
+    <remap from="cmd_vel_expert" to="$(arg expert_cmd_vel)"/>
+  </node>
+</launch>

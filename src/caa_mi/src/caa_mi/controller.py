@@ -1,0 +1,166 @@
+"""The tick logic of the MI / CAA-MI level-of-autonomy controller.
+
+A faithful port of the original C++ controller, run at 5 Hz:
+
+* It runs only while the expert planner's goal is ACTIVE; otherwise nothing accumulates
+  and the average is kept.
+* error = |expert's commanded linear.x - robot's commanded linear.x|, clipped to 0.1.
+* The first 16 ticks build the average as sum/16 with no decision (the reported average is
+  that accumulator, as in the original); from the 17th tick on,
+  average = 0.06 * error + 0.94 * average and the rule base is evaluated with
+  error = average, speed = the robot's commanded linear.x, current_loa and availability.
+* When the rule base says switch (output > 0) the controller toggles teleop/autonomy, then
+  for 10 s makes no decision and accumulates nothing, then restarts the 16-tick average.
+  The original slept and blocked its node; here the ticks go on and report the lockout.
+* While availability is unknown, a rule base that reads it (CAA-MI) is replaced by the
+  fallback rule base (MI) for that tick.
+* The AI never switches out of stop, or while the LOA is unknown.
+"""
+import math
+from dataclasses import dataclass, field
+from typing import Optional
+
+from caa_mi.loa import Level, toggled
+
+# Tick states, as in caa_mi_msgs/ControllerDiagnostics.
+STATE_IDLE = 0
+STATE_WARMUP = 1
+STATE_DECIDING = 2
+STATE_LOCKOUT = 3
+STATE_NO_LOA = 4
+
+# Tick times are sums of 1/rate steps; a lockout ends within this of its nominal end.
+_TIME_EPSILON = 1e-6
+
+
+@dataclass
+class ControllerParameters:
+    """The controller's tunables, with the original's values as defaults."""
+
+    rate: float = 5.0            # ticks per second
+    error_clip: float = 0.1      # m/s: the error is clipped to this
+    warmup_ticks: int = 16       # ticks averaged before the first decision
+    ema_alpha: float = 0.06      # weight of the new error in the running average
+    lockout_duration: float = 10.0  # s without decisions after an AI switch
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        checks = [("rate", self.rate > 0, "> 0"),
+                  ("error_clip", self.error_clip > 0, "> 0"),
+                  ("warmup_ticks", int(self.warmup_ticks) == self.warmup_ticks
+                   and self.warmup_ticks >= 1, "an integer >= 1"),
+                  ("ema_alpha", 0 < self.ema_alpha <= 1, "in (0, 1]"),
+                  ("lockout_duration", self.lockout_duration >= 0, ">= 0")]
+        for name, ok, rule in checks:
+            value = getattr(self, name)
+            if not ok or (isinstance(value, float) and not math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be %s"
+                                 % (name, value, rule))
+        return self
+
+
+@dataclass
+class TickInput:
+    """What the controller sees at one tick.
+
+    availability: the filtered absolute head yaw in degrees, or None while unknown.
+    loa: the current level of autonomy, or None while unknown.
+    """
+
+    t: float
+    v_expert: float
+    v_cmd: float
+    goal_active: bool
+    loa: Optional[int]
+    availability: Optional[float]
+
+
+@dataclass
+class TickResult:
+    """What the controller did at one tick; NaN output and rule 0 when not evaluated."""
+
+    t: float
+    state: int
+    error: float
+    error_average: float
+    ticks_in_average: int
+    rule_base: str = ""
+    availability_known: bool = False
+    output: float = math.nan
+    rule: int = 0
+    switch: bool = False
+    target_loa: Optional[int] = None
+    lockout_remaining: float = 0.0
+    inputs: dict = field(default_factory=dict)
+
+
+class MixedInitiativeController:
+    """Decides when the AI switches the level of autonomy; one :meth:`tick` per period.
+
+    rule_base: the :class:`caa_mi.fuzzy.RuleBase` evaluated each tick.
+    fallback: the rule base used while availability is unknown; required when
+        ``rule_base`` reads availability, and it must not read it itself.
+    """
+
+    def __init__(self, rule_base, fallback=None, parameters=None):
+        if rule_base.uses_availability and (fallback is None or fallback.uses_availability):
+            raise ValueError("rule base %s reads %s: it needs a fallback rule base that does not"
+                             % (rule_base.name, "cognitive_availability"))
+        self.rule_base = rule_base
+        self.fallback = fallback
+        self.parameters = (parameters or ControllerParameters()).validate()
+        self._sum = 0.0
+        self._count = 0
+        self.average = 0.0
+        self._lockout_end = None
+        self.switches = 0
+
+    def _restart_average(self):
+        self._sum = 0.0
+        self._count = 0
+        self.average = 0.0
+
+    def tick(self, inp):
+        """Advance one tick with ``inp`` (a :class:`TickInput`); return a :class:`TickResult`."""
+        p = self.parameters
+        error = min(abs(inp.v_expert - inp.v_cmd), p.error_clip)
+        availability_known = inp.availability is not None and not math.isnan(inp.availability)
+
+        def result(state, **extra):
+            return TickResult(t=inp.t, state=state, error=error, error_average=self.average,
+                              ticks_in_average=self._count,
+                              availability_known=availability_known, **extra)
+
+        if self._lockout_end is not None:
+            remaining = self._lockout_end - inp.t
+            if remaining > _TIME_EPSILON:
+                return result(STATE_LOCKOUT, lockout_remaining=remaining)
+            self._lockout_end = None
+            self._restart_average()
+
+        if not inp.goal_active:
+            return result(STATE_IDLE)
+        if inp.loa not in (Level.TELEOP, Level.AUTONOMY):
+            return result(STATE_NO_LOA)
+
+        if self._count < p.warmup_ticks:
+            self._sum += error
+            self._count += 1
+            self.average = self._sum / p.warmup_ticks
+            return result(STATE_WARMUP)
+
+        self.average = p.ema_alpha * error + (1.0 - p.ema_alpha) * self.average
+        rule_base = self.rule_base
+        if rule_base.uses_availability and not availability_known:
+            rule_base = self.fallback
+        inputs = {"error": self.average, "speed": inp.v_cmd, "current_loa": float(inp.loa)}
+        if availability_known:
+            inputs["cognitive_availability"] = inp.availability
+        fuzzy = rule_base.evaluate(inputs)
+        extra = dict(rule_base=rule_base.name, output=fuzzy.output, rule=fuzzy.rule,
+                     switch=fuzzy.switch, inputs=inputs)
+        if fuzzy.switch:
+            self.switches += 1
+            self._lockout_end = inp.t + p.lockout_duration
+            extra.update(target_loa=int(toggled(inp.loa)), lockout_remaining=p.lockout_duration)
+        return result(STATE_DECIDING, **extra)

@@ -1,0 +1,298 @@
+"""The fuzzy rule bases of the MI and CAA-MI controllers.
+
+A rule base is an FLL file (the FuzzyLite Language, as the original C++ controller on
+fuzzylite 6 used) loaded with pyfuzzylite. Two ship under ``config/``: ``caa_mi`` (rules 1-5,
+First activation) and ``mi`` (rules 3-5, General activation); a lab may pass its own file.
+
+pyfuzzylite evaluates one sample in about 0.3-0.8 ms, too slow to replay a one-hour trial
+(18,000 ticks) in under 2 s, so each engine is also compiled into plain Python closures
+(:class:`RuleBase.evaluate`). The compiled path supports the terms, hedges and operators
+that Mamdani rule bases like these use; anything else falls back to pyfuzzylite, which stays
+the reference (:meth:`RuleBase.evaluate_reference`) that the tests compare against.
+"""
+import math
+import os
+from dataclasses import dataclass
+
+import numpy as np
+
+import fuzzylite as fl
+
+#: The rule bases that ship with the package, by name.
+BUILTIN_RULE_BASES = ("caa_mi", "mi")
+
+#: Name of the operator's cognitive-availability input; a rule base without it ignores
+#: availability (the MI controller).
+AVAILABILITY_INPUT = "cognitive_availability"
+
+
+class RuleBaseError(ValueError):
+    """A rule base cannot be found, parsed or evaluated."""
+
+
+@dataclass(frozen=True)
+class FuzzyResult:
+    """The outcome of one evaluation.
+
+    output: the defuzzified change_LOA value, NaN when no rule fired.
+    rule: 1-based index of the fired rule (for General activation the strongest one,
+        the first on ties); 0 when none fired.
+    switch: True when output > 0 (the controller then toggles the LOA).
+    """
+
+    output: float
+    rule: int
+    switch: bool
+
+
+def config_dir():
+    """Return the package's ``config/`` directory (source, devel or install space)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    candidates = [os.path.normpath(os.path.join(here, "..", "..", "config"))]
+    try:
+        import rospkg  # ROS's package finder, not rospy: needed for an install space only
+        candidates.append(os.path.join(rospkg.RosPack().get_path("caa_mi"), "config"))
+    except Exception:  # rospkg missing or package not on ROS_PACKAGE_PATH
+        pass
+    for path in candidates:
+        if os.path.isfile(os.path.join(path, "caa_mi.fll")):
+            return path
+    raise RuleBaseError("cannot find the caa_mi config directory (looked in %s)"
+                        % ", ".join(candidates))
+
+
+def resolve_rule_base(name_or_path):
+    """Return the FLL file path for a builtin name ("caa_mi", "mi") or a file path."""
+    if name_or_path in BUILTIN_RULE_BASES:
+        return os.path.join(config_dir(), name_or_path + ".fll")
+    if os.path.isfile(name_or_path):
+        return name_or_path
+    raise RuleBaseError("unknown rule base %r: use %s or the path of an FLL file"
+                        % (name_or_path, " or ".join(BUILTIN_RULE_BASES)))
+
+
+def load_rule_base(name_or_path):
+    """Load a builtin rule base by name or an FLL file by path; see :class:`RuleBase`."""
+    path = resolve_rule_base(name_or_path)
+    try:
+        with open(path, encoding="utf-8") as stream:
+            text = stream.read()
+        engine = fl.FllImporter().from_string(text)
+    except OSError as error:
+        raise RuleBaseError("cannot read rule base %s: %s" % (path, error)) from None
+    except Exception as error:  # pyfuzzylite raises SyntaxError, ValueError, KeyError...
+        raise RuleBaseError("cannot parse rule base %s: %s" % (path, error)) from None
+    return RuleBase(engine, path)
+
+
+class RuleBase:
+    """One FLL engine with one output variable and one rule block.
+
+    Every input variable locks its value to its range, whatever the file says: a deliberate
+    fix of the original, where a yaw above 50 degrees counted as "not unavailable".
+    """
+
+    def __init__(self, engine, path=""):
+        if len(engine.output_variables) != 1 or len(engine.rule_blocks) != 1:
+            raise RuleBaseError("rule base %s: expected one output variable and one rule block, "
+                                "found %d and %d" % (path or engine.name,
+                                                     len(engine.output_variables),
+                                                     len(engine.rule_blocks)))
+        problems = []
+        if not engine.is_ready(problems):
+            raise RuleBaseError("rule base %s is not ready: %s"
+                                % (path or engine.name, "; ".join(problems)))
+        for variable in engine.input_variables:
+            variable.lock_range = True
+        self.engine = engine
+        self.path = path
+        self.name = engine.name
+        self.input_names = tuple(v.name for v in engine.input_variables)
+        self.output_name = engine.output_variables[0].name
+        self.rules = tuple(rule.text for rule in engine.rule_blocks[0].rules)
+        try:
+            self._compiled = _CompiledEngine(engine)
+        except _NotCompilable:
+            self._compiled = None
+
+    @property
+    def uses_availability(self):
+        """True when the rule base reads the operator's cognitive availability."""
+        return AVAILABILITY_INPUT in self.input_names
+
+    @property
+    def compiled(self):
+        """True when :meth:`evaluate` runs the compiled fast path."""
+        return self._compiled is not None
+
+    def _checked_values(self, values):
+        missing = [name for name in self.input_names if name not in values]
+        if missing:
+            raise RuleBaseError("rule base %s needs the inputs %s" % (self.name, ", ".join(missing)))
+        checked = []
+        for name in self.input_names:
+            value = float(values[name])
+            if math.isnan(value):
+                raise RuleBaseError("input %s is NaN" % name)
+            checked.append(value)
+        return checked
+
+    def evaluate(self, values):
+        """Evaluate the rule base on ``values``, a mapping of input name to number.
+
+        Inputs the rule base does not have are ignored; NaN inputs raise RuleBaseError.
+        """
+        checked = self._checked_values(values)
+        if self._compiled is None:
+            return self._evaluate_library(checked)
+        return self._compiled.evaluate(checked)
+
+    def evaluate_reference(self, values):
+        """Evaluate with pyfuzzylite itself: the test oracle of :meth:`evaluate`."""
+        return self._evaluate_library(self._checked_values(values))
+
+    def _evaluate_library(self, checked):
+        engine = self.engine
+        for variable, value in zip(engine.input_variables, checked):
+            variable.value = value
+        engine.process()
+        output = float(np.take(engine.output_variables[0].value, -1))
+        rule = 0
+        best = 0.0
+        for index, candidate in enumerate(engine.rule_blocks[0].rules, start=1):
+            degree = float(np.take(candidate.activation_degree, -1))
+            if candidate.triggered and degree > best:
+                rule, best = index, degree
+        return FuzzyResult(output, rule, bool(output > 0.0))
+
+
+class _NotCompilable(Exception):
+    """The engine uses something the compiled path does not implement."""
+
+
+def _membership_function(term):
+    """Return a float -> float membership function equal to the pyfuzzylite term's."""
+    height = float(term.height)
+    if isinstance(term, fl.Trapezoid):
+        a, b, c, d = (float(term.bottom_left), float(term.top_left),
+                      float(term.top_right), float(term.bottom_right))
+
+        def trapezoid(x):
+            if x < a or x > d:
+                return 0.0
+            if (b <= x <= c) or (a == -math.inf and x < b) or (d == math.inf and x > c):
+                return height
+            if x < b:
+                return height * ((x - a) / (b - a))
+            return height * ((d - x) / (d - c))
+        return trapezoid
+    if isinstance(term, fl.Triangle):
+        a, b, c = float(term.left), float(term.top), float(term.right)
+
+        def triangle(x):
+            if x < a or x > c:
+                return 0.0
+            if x == b or (a == -math.inf and x < b) or (c == math.inf and x > b):
+                return height
+            if x < b:
+                return height * ((x - a) / (b - a))
+            return height * ((c - x) / (c - b))
+        return triangle
+    if isinstance(term, fl.Rectangle):
+        start, end = min(term.start, term.end), max(term.start, term.end)
+
+        def rectangle(x):
+            return height if start <= x <= end else 0.0
+        return rectangle
+    raise _NotCompilable(type(term).__name__)
+
+
+_HEDGES = {fl.Very: lambda x: x ** 2, fl.Not: lambda x: 1 - x}
+
+
+class _CompiledEngine:
+    """A Mamdani engine (Minimum/Maximum operators, LargestOfMaximum) as Python closures."""
+
+    def __init__(self, engine):
+        block = engine.rule_blocks[0]
+        output = engine.output_variables[0]
+        if not (isinstance(block.conjunction, (fl.Minimum, type(None)))
+                and isinstance(block.disjunction, (fl.Maximum, type(None)))
+                and isinstance(block.implication, fl.Minimum)
+                and isinstance(output.aggregation, fl.Maximum)
+                and isinstance(output.defuzzifier, fl.LargestOfMaximum)
+                and type(block.activation) in (fl.General, fl.First)
+                and not output.lock_previous and not output.lock_range
+                and all(v.enabled for v in engine.input_variables)
+                and output.enabled and block.enabled):
+            raise _NotCompilable("operators")
+        self._limits = [(float(v.minimum), float(v.maximum)) for v in engine.input_variables]
+        index_of = {v.name: i for i, v in enumerate(engine.input_variables)}
+        self._rules = []
+        for rule in block.rules:
+            if len(rule.consequent.conclusions) != 1 or rule.consequent.conclusions[0].hedges:
+                raise _NotCompilable("consequent")
+            term = rule.consequent.conclusions[0].term
+            self._rules.append((float(rule.weight),
+                                self._compile_expression(rule.antecedent.expression, index_of),
+                                output.terms.index(term)))
+        if isinstance(block.activation, fl.First):
+            self._first_n = int(block.activation.rules)
+            self._threshold = float(block.activation.threshold)
+        else:
+            self._first_n = None
+        self._default = float(output.default_value)
+        # The library's own term memberships at the defuzzifier's midpoints, so that the
+        # aggregate and its maximum are bit-for-bit the library's.
+        self._x = fl.Op.midpoints(output.minimum, output.maximum, output.defuzzifier.resolution)
+        self._term_values = [np.asarray(t.membership(self._x), dtype=float) for t in output.terms]
+
+    def _compile_expression(self, node, index_of):
+        if isinstance(node, fl.Proposition):
+            if not isinstance(node.variable, fl.InputVariable):
+                raise _NotCompilable("proposition on an output variable")
+            index = index_of[node.variable.name]
+            membership = _membership_function(node.term)
+            hedges = []
+            for hedge in reversed(node.hedges):
+                if type(hedge) not in _HEDGES:
+                    raise _NotCompilable(type(hedge).__name__)
+                hedges.append(_HEDGES[type(hedge)])
+
+            def proposition(values):
+                result = membership(values[index])
+                for hedge in hedges:
+                    result = hedge(result)
+                return result
+            return proposition
+        left = self._compile_expression(node.left, index_of)
+        right = self._compile_expression(node.right, index_of)
+        if node.name == fl.Rule.AND:
+            return lambda values: min(left(values), right(values))
+        if node.name == fl.Rule.OR:
+            return lambda values: max(left(values), right(values))
+        raise _NotCompilable(node.name)
+
+    def evaluate(self, values):
+        values = [min(max(v, lo), hi) for v, (lo, hi) in zip(values, self._limits)]
+        fired = []  # (rule index, degree, output term index)
+        for index, (weight, antecedent, term) in enumerate(self._rules, start=1):
+            degree = weight * antecedent(values)
+            if self._first_n is None:
+                if degree > 0.0:
+                    fired.append((index, degree, term))
+            elif len(fired) < self._first_n and degree > 0.0 and degree >= self._threshold:
+                fired.append((index, degree, term))
+        if not fired:
+            return FuzzyResult(self._default, 0, bool(self._default > 0.0))
+        aggregate = None
+        for _, degree, term in fired:
+            activated = np.minimum(degree, self._term_values[term])
+            aggregate = activated if aggregate is None else np.maximum(aggregate, activated)
+        peak = aggregate.max()
+        if peak > 0.0:
+            output = float(self._x[np.flatnonzero(aggregate == peak)[-1]])
+        else:
+            output = self._default
+        strongest = max(fired, key=lambda item: (item[1], -item[0]))[0]
+        return FuzzyResult(output, strongest, bool(output > 0.0))

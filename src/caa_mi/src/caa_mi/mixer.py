@@ -1,0 +1,91 @@
+"""The command mixer: forwards only the active LOA's velocity source to the base.
+
+LOA stop sends zero; teleop forwards the teleoperation command; autonomy forwards the
+navigation command. A source silent for longer than its timeout gives zero velocity, never
+a replay of its last command. Every change of level is followed by a zero command, and the
+mixer counts who initiated each switch.
+"""
+import math
+from dataclasses import dataclass
+
+from caa_mi.loa import Initiator, Level
+
+#: Which source each level forwards; stop forwards none.
+SOURCE_OF_LEVEL = {Level.TELEOP: "teleop", Level.AUTONOMY: "navigation"}
+
+
+@dataclass
+class LevelChange:
+    """A switch of level that the mixer carried out."""
+
+    previous: Level
+    level: Level
+    initiator: Initiator
+    reason: str
+
+
+class _Source:
+    def __init__(self, timeout):
+        self.timeout = timeout
+        self.command = None
+        self.stamp = -math.inf
+
+    def fresh(self, now):
+        return self.command is not None and now - self.stamp <= self.timeout
+
+
+class Mixer:
+    """Chooses the velocity command for the base.
+
+    Commands are opaque to the mixer (the node passes geometry_msgs/Twist messages); None
+    stands for zero velocity.
+    """
+
+    def __init__(self, teleop_timeout=0.5, navigation_timeout=0.5, initial_level=Level.TELEOP):
+        for name, value in (("teleop_timeout", teleop_timeout),
+                            ("navigation_timeout", navigation_timeout)):
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be > 0" % (name, value))
+        self._sources = {"teleop": _Source(teleop_timeout),
+                         "navigation": _Source(navigation_timeout)}
+        self.level = Level(initial_level)
+        self.previous_level = self.level
+        self.initiator = Initiator.SYSTEM
+        self.reason = "start-up"
+        self.switch_counts = {initiator: 0 for initiator in Initiator}
+
+    @property
+    def active_source(self):
+        """Name of the source the current level forwards, or None in stop."""
+        return SOURCE_OF_LEVEL.get(self.level)
+
+    def request(self, level, initiator, reason=""):
+        """Switch to ``level``; return the :class:`LevelChange`, or None when already there."""
+        level = Level(level)
+        initiator = Initiator(initiator)
+        if level == self.level:
+            return None
+        change = LevelChange(self.level, level, initiator, reason)
+        self.previous_level = self.level
+        self.level = level
+        self.initiator = initiator
+        self.reason = reason
+        self.switch_counts[initiator] += 1
+        # Neither source's last command may leak into the new level.
+        for source in self._sources.values():
+            source.command = None
+        return change
+
+    def on_command(self, source, command, now):
+        """Record ``command`` from ``source`` at ``now``; return it when it is to be sent now."""
+        self._sources[source].command = command
+        self._sources[source].stamp = now
+        return command if source == self.active_source else None
+
+    def output(self, now):
+        """Return the command to hold at ``now``: the active source's if fresh, else None."""
+        name = self.active_source
+        if name is None:
+            return None
+        source = self._sources[name]
+        return source.command if source.fresh(now) else None

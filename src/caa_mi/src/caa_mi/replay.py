@@ -1,0 +1,212 @@
+"""Offline replay: re-run the rule base or the whole controller on recorded data.
+
+Three inputs:
+
+* a fuzzy-only CSV with the header ``error,speed,current_loa,cognitive_availability``:
+  each row is evaluated on its own;
+* a 5 Hz time series CSV with the header ``t,v_expert,v_cmd,goal_active,loa,availability``
+  (availability empty = unknown; goal_active 0/1): the tick logic runs over it;
+* a rosbag recorded by this system: its commands, expert goal status, LOA and availability
+  are sampled at the controller's rate, as the node samples them live.
+
+The replay is counterfactual: it reports what the controller would have decided, while the
+recorded LOA goes on as recorded.
+"""
+import csv
+import math
+from dataclasses import dataclass
+
+from caa_mi.controller import MixedInitiativeController, TickInput
+from caa_mi.signals import SamplerTimeouts, TickSampler
+
+FUZZY_COLUMNS = ("error", "speed", "current_loa", "cognitive_availability")
+SERIES_COLUMNS = ("t", "v_expert", "v_cmd", "goal_active", "loa", "availability")
+SERIES_OUTPUT_COLUMNS = ("t", "error", "error_average", "output", "rule", "switch", "lockout")
+
+#: Default topics read from a bag, relative as the nodes name them.
+DEFAULT_BAG_TOPICS = {"v_expert": "cmd_vel_expert", "v_cmd": "cmd_vel",
+                      "goal_status": "expert_move_base/status", "loa": "loa_state",
+                      "availability": "availability"}
+
+
+class ReplayInputError(ValueError):
+    """The input file is malformed; the message names the line and column."""
+
+
+def format_number(value):
+    """Format a float for CSV output: up to 9 significant digits, 'nan' for NaN."""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, int):
+        return str(value)
+    if math.isnan(value):
+        return "nan"
+    return format(value, ".9g")
+
+
+def _read_csv(path, columns):
+    """Yield (line number, row dict) of a CSV file that must have ``columns``."""
+    try:
+        stream = open(path, newline="", encoding="utf-8")
+    except OSError as error:
+        raise ReplayInputError("%s: cannot read: %s" % (path, error.strerror)) from None
+    with stream:
+        reader = csv.DictReader(stream)
+        if reader.fieldnames is None:
+            raise ReplayInputError("%s: the file is empty; expected the header %s"
+                                   % (path, ",".join(columns)))
+        header = [name.strip() for name in reader.fieldnames]
+        missing = [c for c in columns if c not in header]
+        if missing:
+            raise ReplayInputError("%s: line 1: missing column%s %s; expected the header %s"
+                                   % (path, "s" if len(missing) > 1 else "", ", ".join(missing),
+                                      ",".join(columns)))
+        reader.fieldnames = header
+        rows = 0
+        for row in reader:
+            rows += 1
+            if None in row or any(row[c] is None for c in columns):
+                raise ReplayInputError("%s: line %d: expected %d columns as in the header"
+                                       % (path, reader.line_num, len(header)))
+            yield reader.line_num, row
+        if rows == 0:
+            raise ReplayInputError("%s: no data rows after the header" % path)
+
+
+def _number(path, line, column, text, allow_empty=False, finite=True):
+    text = text.strip()
+    if allow_empty and text == "":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise ReplayInputError("%s: line %d, column %s: %r is not a number"
+                               % (path, line, column, text)) from None
+    if math.isnan(value) or (finite and math.isinf(value)):
+        raise ReplayInputError("%s: line %d, column %s: %r is not a finite number"
+                               % (path, line, column, text))
+    return value
+
+
+def replay_fuzzy(path, rule_base):
+    """Evaluate ``rule_base`` on every row of a fuzzy-only CSV.
+
+    Yields (row dict of the input strings, :class:`caa_mi.fuzzy.FuzzyResult`).
+    """
+    for line, row in _read_csv(path, FUZZY_COLUMNS):
+        values = {c: _number(path, line, c, row[c], finite=False) for c in FUZZY_COLUMNS}
+        yield row, rule_base.evaluate(values)
+
+
+def read_series_csv(path):
+    """Yield :class:`caa_mi.controller.TickInput` from a 5 Hz time series CSV."""
+    previous_t = -math.inf
+    for line, row in _read_csv(path, SERIES_COLUMNS):
+        t = _number(path, line, "t", row["t"])
+        if t < previous_t:
+            raise ReplayInputError("%s: line %d, column t: time goes backwards (%s after %s)"
+                                   % (path, line, format_number(t), format_number(previous_t)))
+        previous_t = t
+        goal = row["goal_active"].strip()
+        if goal not in ("0", "1"):
+            raise ReplayInputError("%s: line %d, column goal_active: %r must be 0 or 1"
+                                   % (path, line, goal))
+        loa = row["loa"].strip()
+        if loa not in ("0", "1", "2"):
+            raise ReplayInputError("%s: line %d, column loa: %r must be 0 (stop), 1 (teleop) "
+                                   "or 2 (autonomy)" % (path, line, loa))
+        yield TickInput(t=t, v_expert=_number(path, line, "v_expert", row["v_expert"]),
+                        v_cmd=_number(path, line, "v_cmd", row["v_cmd"]),
+                        goal_active=goal == "1", loa=int(loa),
+                        availability=_number(path, line, "availability", row["availability"],
+                                             allow_empty=True))
+
+
+def is_bag(path):
+    """True when ``path`` starts with the rosbag 2.0 magic."""
+    try:
+        with open(path, "rb") as stream:
+            return stream.read(13) == b"#ROSBAG V2.0\n"
+    except OSError:
+        return False
+
+
+def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
+    """Yield :class:`TickInput` sampled at ``rate`` Hz from a bag, t relative to its start.
+
+    topics: overrides of :data:`DEFAULT_BAG_TOPICS`; a name matches with or without its
+    leading slash.
+    """
+    import rosbag  # imports rospy, so only when a bag is actually read
+
+    wanted = dict(DEFAULT_BAG_TOPICS, **(topics or {}))
+    try:
+        bag = rosbag.Bag(path)
+    except Exception as error:  # ROSBagException, ROSBagFormatException, OSError
+        raise ReplayInputError("%s: cannot read the bag: %s" % (path, error)) from None
+    with bag:
+        present = set(bag.get_type_and_topic_info().topics)
+        resolved = {}
+        for key, name in wanted.items():
+            for candidate in (name, "/" + name.lstrip("/")):
+                if candidate in present:
+                    resolved[candidate] = key
+        needed = ("v_expert", "v_cmd", "goal_status", "loa")
+        missing = [wanted[k] for k in needed if k not in resolved.values()]
+        if missing:
+            raise ReplayInputError("%s: the bag has no topic %s (it has: %s)"
+                                   % (path, ", ".join(missing), ", ".join(sorted(present)) or
+                                      "nothing"))
+        sampler = TickSampler(timeouts or SamplerTimeouts())
+        period = 1.0 / rate
+        start = None
+        next_tick = None
+        for topic, message, stamp in bag.read_messages(topics=list(resolved)):
+            now = stamp.to_sec()
+            if start is None:
+                start = next_tick = now
+            while next_tick < now:
+                yield _relative(sampler.sample(next_tick), start)
+                next_tick += period
+            key = resolved[topic]
+            if key in ("v_expert", "v_cmd"):
+                getattr(sampler, key).set(message.linear.x, now)
+            elif key == "goal_status":
+                sampler.set_goal_statuses([s.status for s in message.status_list], now)
+            elif key == "loa":
+                sampler.loa.set(int(message.level), now)
+            else:
+                sampler.set_availability(message.state, message.cognitive_availability, now)
+        if start is not None:
+            yield _relative(sampler.sample(next_tick), start)
+
+
+def _relative(inp, start):
+    inp.t -= start
+    return inp
+
+
+@dataclass
+class SeriesRow:
+    """One output row of a time-series replay."""
+
+    t: float
+    error: float
+    error_average: float
+    output: float
+    rule: int
+    switch: bool
+    lockout: float
+
+    def cells(self):
+        """The row as CSV cells in :data:`SERIES_OUTPUT_COLUMNS` order."""
+        return [format_number(getattr(self, c)) for c in SERIES_OUTPUT_COLUMNS]
+
+
+def replay_series(inputs, rule_base, fallback, parameters=None):
+    """Run the controller over ``inputs`` (TickInput); yield a :class:`SeriesRow` per tick."""
+    controller = MixedInitiativeController(rule_base, fallback, parameters)
+    for inp in inputs:
+        r = controller.tick(inp)
+        yield SeriesRow(t=r.t, error=r.error, error_average=r.error_average, output=r.output,
+                        rule=r.rule, switch=r.switch, lockout=r.lockout_remaining)

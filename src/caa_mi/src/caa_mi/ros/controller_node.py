@@ -1,0 +1,127 @@
+"""The MI / CAA-MI controller node.
+
+Subscribes: cmd_vel_expert (geometry_msgs/Twist), cmd_vel (geometry_msgs/Twist, what the
+mixer sends to the base), expert_move_base/status (actionlib_msgs/GoalStatusArray),
+loa_state (caa_mi_msgs/LoaState), availability (caa_mi_msgs/Availability).
+Publishes: loa_request (caa_mi_msgs/LoaRequest) when the AI switches,
+~diagnostics (caa_mi_msgs/ControllerDiagnostics) every tick.
+Parameters: see config/controller.yaml.
+"""
+import math
+import threading
+
+import rospy
+from actionlib_msgs.msg import GoalStatusArray
+from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaRequest, LoaState
+from geometry_msgs.msg import Twist
+
+from caa_mi.controller import ControllerParameters, MixedInitiativeController
+from caa_mi.fuzzy import RuleBaseError, load_rule_base
+from caa_mi.loa import Initiator, Level
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.signals import SamplerTimeouts, TickSampler
+
+
+def _nan_if_none(value):
+    return math.nan if value is None else value
+
+
+class ControllerNode:
+    """Samples the inputs at the controller's rate and publishes its decisions."""
+
+    def __init__(self):
+        parameters = read_parameters(ControllerParameters)
+        timeouts = read_parameters(SamplerTimeouts)
+        names = (rospy.get_param("~rule_base", "caa_mi"),
+                 rospy.get_param("~fallback_rule_base", "mi"))
+        try:
+            rule_base, fallback = (load_rule_base(n) for n in names)
+            self.controller = MixedInitiativeController(rule_base, fallback, parameters)
+        except (RuleBaseError, ValueError) as error:
+            fatal(str(error))
+        self.sampler = TickSampler(timeouts)
+        self._lock = threading.Lock()
+        self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
+        self._pub_diagnostics = rospy.Publisher("~diagnostics", ControllerDiagnostics,
+                                                queue_size=10)
+        rospy.Subscriber("cmd_vel_expert", Twist, self._on_twist, self.sampler.v_expert)
+        rospy.Subscriber("cmd_vel", Twist, self._on_twist, self.sampler.v_cmd)
+        rospy.Subscriber("expert_move_base/status", GoalStatusArray, self._on_status)
+        rospy.Subscriber("loa_state", LoaState, self._on_loa)
+        rospy.Subscriber("availability", Availability, self._on_availability)
+        rospy.loginfo("%s: rule base %s (fallback %s while availability is unknown), %.1f Hz",
+                      rospy.get_name(), rule_base.name, fallback.name, parameters.rate)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._tick)
+
+    def _on_twist(self, msg, latest):
+        with self._lock:
+            latest.set(msg.linear.x if math.isfinite(msg.linear.x) else 0.0, rospy.get_time())
+
+    def _on_status(self, msg):
+        with self._lock:
+            self.sampler.set_goal_statuses([s.status for s in msg.status_list], rospy.get_time())
+
+    def _on_loa(self, msg):
+        with self._lock:
+            self.sampler.loa.set(int(msg.level), rospy.get_time())
+
+    def _on_availability(self, msg):
+        with self._lock:
+            self.sampler.set_availability(msg.state, msg.cognitive_availability,
+                                          rospy.get_time())
+
+    def _tick(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            inp = self.sampler.sample(now)
+            result = self.controller.tick(inp)
+        if inp.loa is None:
+            rospy.logwarn_throttle(10.0, "%s: no LOA yet on %s: the AI makes no decision"
+                                   % (rospy.get_name(), rospy.resolve_name("loa_state")))
+        if (result.inputs and not result.availability_known
+                and self.controller.rule_base.uses_availability):
+            rospy.logwarn_throttle(10.0, "%s: operator availability unknown (nothing on %s for "
+                                   "%.1f s): evaluating the %s rule base instead"
+                                   % (rospy.get_name(), rospy.resolve_name("availability"),
+                                      self.sampler.availability.timeout, result.rule_base))
+        if result.switch:
+            reason = "rule %d of %s fired (output %.3f, error average %.4f m/s)" % (
+                result.rule, result.rule_base, result.output, result.error_average)
+            rospy.loginfo("%s: AI switches %s -> %s: %s", rospy.get_name(),
+                          Level(inp.loa).name.lower(), Level(result.target_loa).name.lower(),
+                          reason)
+            request = LoaRequest(level=result.target_loa, initiator=int(Initiator.AI),
+                                 reason=reason)
+            request.header.stamp = rospy.Time.from_sec(now)
+            self._pub_request.publish(request)
+        self._pub_diagnostics.publish(self._diagnostics(inp, result))
+
+    @staticmethod
+    def _diagnostics(inp, result):
+        msg = ControllerDiagnostics()
+        msg.header.stamp = rospy.Time.from_sec(result.t)
+        msg.state = result.state
+        msg.rule_base = result.rule_base
+        msg.availability_known = result.availability_known
+        msg.goal_active = inp.goal_active
+        msg.v_expert = inp.v_expert
+        msg.v_cmd = inp.v_cmd
+        msg.error = result.error
+        msg.error_average = result.error_average
+        msg.ticks_in_average = result.ticks_in_average
+        msg.speed = result.inputs.get("speed", inp.v_cmd)
+        msg.current_loa = 0 if inp.loa is None else int(inp.loa)
+        msg.cognitive_availability = _nan_if_none(inp.availability)
+        msg.output = result.output
+        msg.rule = result.rule
+        msg.switch_requested = result.switch
+        msg.lockout_remaining = result.lockout_remaining
+        return msg
+
+
+def main():
+    """Run the controller node until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("mi_controller")
+    ControllerNode()
+    rospy.spin()

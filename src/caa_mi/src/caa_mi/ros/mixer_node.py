@@ -1,0 +1,125 @@
+"""The command mixer node.
+
+Subscribes: cmd_vel_teleop and cmd_vel_nav (geometry_msgs/Twist), loa_request
+(caa_mi_msgs/LoaRequest). Publishes: cmd_vel (geometry_msgs/Twist) to the base, loa_state
+(caa_mi_msgs/LoaState, latched), and an empty actionlib_msgs/GoalID on each of
+~cancel_topics when the level becomes stop, which cancels every goal of a move_base.
+Parameters: see config/mixer.yaml.
+"""
+import math
+import threading
+from dataclasses import dataclass
+
+import rospy
+from actionlib_msgs.msg import GoalID
+from caa_mi_msgs.msg import LoaRequest, LoaState
+from geometry_msgs.msg import Twist
+
+from caa_mi.loa import Initiator, Level, parse_level
+from caa_mi.mixer import Mixer
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+
+
+@dataclass
+class MixerParameters:
+    """The mixer node's parameters, defaults as in config/mixer.yaml."""
+
+    teleop_timeout: float = 0.5     # s of silence before the teleop command is zero
+    navigation_timeout: float = 0.5  # s of silence before the navigation command is zero
+    rate: float = 10.0              # Hz at which zero is sent while the active source is silent
+    initial_level: str = "teleop"   # stop, teleop or autonomy
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        if not (self.rate > 0 and math.isfinite(self.rate)):
+            raise ValueError("parameter rate = %r is out of range: it must be > 0" % self.rate)
+        parse_level(self.initial_level)
+        return self
+
+
+def _finite(twist):
+    return all(math.isfinite(v) for v in (twist.linear.x, twist.linear.y, twist.linear.z,
+                                          twist.angular.x, twist.angular.y, twist.angular.z))
+
+
+class MixerNode:
+    """Forwards the active source to the base and publishes the LOA."""
+
+    def __init__(self):
+        p = read_parameters(MixerParameters)
+        cancel_topics = rospy.get_param("~cancel_topics", ["move_base/cancel"])
+        if not isinstance(cancel_topics, list):
+            fatal("parameter ~cancel_topics = %r: expected a list of topic names" % cancel_topics)
+        try:
+            self.mixer = Mixer(p.teleop_timeout, p.navigation_timeout, parse_level(p.initial_level))
+        except ValueError as error:
+            fatal(str(error))
+        self._lock = threading.Lock()
+        self._pub_cmd = rospy.Publisher("cmd_vel", Twist, queue_size=10)
+        self._pub_state = rospy.Publisher("loa_state", LoaState, queue_size=1, latch=True)
+        self._pub_cancel = [rospy.Publisher(t, GoalID, queue_size=1, latch=False)
+                            for t in cancel_topics]
+        rospy.Subscriber("cmd_vel_teleop", Twist, self._on_command, "teleop")
+        rospy.Subscriber("cmd_vel_nav", Twist, self._on_command, "navigation")
+        rospy.Subscriber("loa_request", LoaRequest, self._on_request)
+        self._publish_state()
+        rospy.loginfo("%s: starting in %s", rospy.get_name(), self.mixer.level.name.lower())
+        self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._watchdog)
+        rospy.on_shutdown(self._stop_base)
+
+    def _on_command(self, msg, source):
+        if not _finite(msg):
+            rospy.logwarn_throttle(5.0, "%s: %s command with NaN or inf ignored: sending zero"
+                                   % (rospy.get_name(), source))
+            msg = None
+        with self._lock:
+            forward = self.mixer.on_command(source, msg, rospy.get_time())
+        if forward is not None:
+            self._pub_cmd.publish(forward)
+
+    def _on_request(self, msg):
+        try:
+            level, initiator = Level(msg.level), Initiator(msg.initiator)
+        except ValueError:
+            rospy.logwarn("%s: ignoring LOA request with level %d, initiator %d: level must be "
+                          "0-2 and initiator 0-2", rospy.get_name(), msg.level, msg.initiator)
+            return
+        with self._lock:
+            change = self.mixer.request(level, initiator, msg.reason)
+        if change is None:
+            return
+        self._pub_cmd.publish(Twist())
+        rospy.loginfo("%s: %s -> %s by %s%s", rospy.get_name(), change.previous.name.lower(),
+                      change.level.name.lower(), change.initiator.name.lower(),
+                      ": " + change.reason if change.reason else "")
+        if change.level == Level.STOP:
+            for pub in self._pub_cancel:
+                pub.publish(GoalID())
+        self._publish_state()
+
+    def _publish_state(self):
+        m = self.mixer
+        msg = LoaState(level=int(m.level), previous_level=int(m.previous_level),
+                       initiator=int(m.initiator), reason=m.reason,
+                       operator_switches=m.switch_counts[Initiator.OPERATOR],
+                       ai_switches=m.switch_counts[Initiator.AI],
+                       system_switches=m.switch_counts[Initiator.SYSTEM])
+        msg.header.stamp = rospy.Time.now()
+        self._pub_state.publish(msg)
+
+    def _watchdog(self, _event):
+        with self._lock:
+            silent = self.mixer.output(rospy.get_time()) is None
+        if silent:
+            self._pub_cmd.publish(Twist())
+
+    def _stop_base(self):
+        self._pub_cmd.publish(Twist())
+
+
+def main():
+    """Run the mixer node until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("mixer")
+    MixerNode()
+    rospy.spin()

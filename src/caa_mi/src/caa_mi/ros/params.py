@@ -1,0 +1,52 @@
+"""Private parameters into the core's parameter dataclasses."""
+import dataclasses
+import sys
+
+import rospy
+
+
+def read_parameters(cls, prefix="", **overrides):
+    """Build ``cls`` (a dataclass) from private parameters ``~<prefix><field>``.
+
+    Each field's default is the dataclass default (equal to config/*.yaml). A value of the
+    wrong type or out of range ends the node with a message naming the parameter: a robot
+    must not run on a mistyped configuration.
+    """
+    values = {}
+    for f in dataclasses.fields(cls):
+        name = prefix + f.name
+        if name in overrides:
+            continue
+        value = rospy.get_param("~" + name, f.default)
+        try:
+            values[f.name] = type(f.default)(value)
+        except (TypeError, ValueError):
+            fatal("parameter ~%s = %r: expected a %s" % (name, value, type(f.default).__name__))
+    values.update(overrides)
+    instance = cls(**values)
+    validate = getattr(instance, "validate", None)
+    if validate is not None:
+        try:
+            validate()
+        except ValueError as error:
+            fatal(str(error).replace("parameter ", "parameter ~" + prefix, 1))
+    return instance
+
+
+def fatal(message):
+    """Log ``message`` as fatal and exit with status 2 (a configuration error)."""
+    rospy.logfatal("%s: %s", rospy.get_name(), message)
+    sys.exit(2)
+
+
+def exit_on_help(doc, argv=None):
+    """Print ``doc`` and exit when the command line asks for --help (or -h).
+
+    Nodes take ROS remappings (name:=value) rather than options, so this is all they parse.
+    """
+    args = rospy.myargv(argv if argv is not None else sys.argv)[1:]
+    if "-h" in args or "--help" in args:
+        print(doc.strip())
+        print("\nROS remappings (topic:=new_topic) and private parameters (_name:=value) "
+              "are accepted as for any node.")
+        sys.exit(0)

@@ -1,0 +1,63 @@
+"""The joystick teleoperation node.
+
+Subscribes: joy (sensor_msgs/Joy). Publishes: cmd_vel_teleop (geometry_msgs/Twist) at
+~rate, zero when the joystick is silent; loa_request (caa_mi_msgs/LoaRequest) when an LOA
+button is pressed. Parameters: see config/teleop.yaml.
+"""
+import math
+import threading
+
+import rospy
+from caa_mi_msgs.msg import LoaRequest
+from geometry_msgs.msg import Twist
+from sensor_msgs.msg import Joy
+
+from caa_mi.loa import Initiator
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.teleop import JoyTeleop, TeleopMapping
+
+
+class TeleopNode:
+    """Joy in, velocity and LOA requests out."""
+
+    def __init__(self):
+        rate = rospy.get_param("~rate", 10.0)
+        if not (isinstance(rate, (int, float)) and rate > 0 and math.isfinite(rate)):
+            fatal("parameter ~rate = %r is out of range: it must be > 0" % (rate,))
+        self.teleop = JoyTeleop(read_parameters(TeleopMapping))
+        self._lock = threading.Lock()
+        self._reported = set()
+        self._pub_cmd = rospy.Publisher("cmd_vel_teleop", Twist, queue_size=10)
+        self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
+        rospy.Subscriber("joy", Joy, self._on_joy)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / rate), self._publish)
+        rospy.on_shutdown(lambda: self._pub_cmd.publish(Twist()))
+
+    def _on_joy(self, msg):
+        with self._lock:
+            levels = self.teleop.on_joy(msg.axes, msg.buttons, rospy.get_time())
+            problems = [p for p in self.teleop.problems if p not in self._reported]
+            self._reported.update(problems)
+        for problem in problems:
+            rospy.logwarn("%s: %s: check config/teleop.yaml", rospy.get_name(), problem)
+        for level in levels:
+            request = LoaRequest(level=int(level), initiator=int(Initiator.OPERATOR),
+                                 reason="joystick button")
+            request.header.stamp = rospy.Time.now()
+            self._pub_request.publish(request)
+
+    def _publish(self, _event):
+        with self._lock:
+            linear, angular = self.teleop.velocity(rospy.get_time())
+        twist = Twist()
+        twist.linear.x = linear
+        twist.angular.z = angular
+        self._pub_cmd.publish(twist)
+
+
+def main():
+    """Run the teleop node until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("teleop")
+    TeleopNode()
+    rospy.spin()

@@ -1,0 +1,102 @@
+"""Joystick teleoperation: sensor_msgs/Joy axes to a velocity, buttons to LOA requests.
+
+The mapping comes from YAML (config/teleop.yaml); no button number is hard-coded here.
+"""
+import math
+from dataclasses import dataclass
+
+from caa_mi.loa import Level
+
+
+@dataclass
+class TeleopMapping:
+    """Axes, scales and buttons of the teleoperation joystick.
+
+    A button index of -1 disables that button. enable_button, when >= 0, is a deadman
+    switch: no motion unless it is held.
+    """
+
+    linear_axis: int = 1
+    linear_scale: float = 0.5      # m/s at full deflection
+    angular_axis: int = 0
+    angular_scale: float = 0.9     # rad/s at full deflection
+    deadzone: float = 0.15         # |axis| below this reads as zero
+    button_teleop: int = 3
+    button_autonomy: int = 0
+    button_stop: int = 4
+    enable_button: int = -1
+    joy_timeout: float = 0.5       # s without Joy messages before the command is zero
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        if not 0.0 <= self.deadzone < 1.0:
+            raise ValueError("parameter deadzone = %r is out of range: it must be in [0, 1)"
+                             % self.deadzone)
+        if not (self.joy_timeout > 0 and math.isfinite(self.joy_timeout)):
+            raise ValueError("parameter joy_timeout = %r is out of range: it must be > 0"
+                             % self.joy_timeout)
+        for name in ("linear_scale", "angular_scale"):
+            if not math.isfinite(getattr(self, name)):
+                raise ValueError("parameter %s must be finite" % name)
+        for name in ("linear_axis", "angular_axis"):
+            if getattr(self, name) < 0:
+                raise ValueError("parameter %s = %r is out of range: it must be >= 0"
+                                 % (name, getattr(self, name)))
+        return self
+
+
+def apply_deadzone(value, deadzone):
+    """Zero inside the deadzone, rescaled outside it so the output stays continuous."""
+    if not math.isfinite(value) or abs(value) <= deadzone:
+        return 0.0
+    return math.copysign((min(abs(value), 1.0) - deadzone) / (1.0 - deadzone), value)
+
+
+class JoyTeleop:
+    """Turns Joy messages into a velocity and LOA requests."""
+
+    def __init__(self, mapping=None):
+        self.mapping = (mapping or TeleopMapping()).validate()
+        self._velocity = (0.0, 0.0)
+        self._stamp = -math.inf
+        self._buttons = ()
+        self.problems = []  # configuration problems seen in the Joy messages, for the node to log
+
+    def on_joy(self, axes, buttons, now):
+        """Record one Joy message; return the LOA levels whose buttons were just pressed."""
+        m = self.mapping
+
+        def axis(index):
+            if index >= len(axes):
+                self._report("axis %d is configured but the joystick has only %d axes"
+                             % (index, len(axes)))
+                return 0.0
+            return apply_deadzone(axes[index], m.deadzone)
+
+        def held(index, pressed):
+            return 0 <= index < len(pressed) and bool(pressed[index])
+
+        enabled = m.enable_button < 0 or held(m.enable_button, buttons)
+        if enabled:
+            self._velocity = (axis(m.linear_axis) * m.linear_scale,
+                              axis(m.angular_axis) * m.angular_scale)
+        else:
+            self._velocity = (0.0, 0.0)
+        self._stamp = now
+        requests = [level for index, level in ((m.button_stop, Level.STOP),
+                                               (m.button_teleop, Level.TELEOP),
+                                               (m.button_autonomy, Level.AUTONOMY))
+                    if held(index, buttons) and not held(index, self._buttons)]
+        self._buttons = tuple(buttons)
+        # Stop wins over anything pressed in the same message.
+        return requests[:1]
+
+    def velocity(self, now):
+        """Return (linear.x, angular.z); zero when the joystick has been silent too long."""
+        if now - self._stamp > self.mapping.joy_timeout:
+            return (0.0, 0.0)
+        return self._velocity
+
+    def _report(self, problem):
+        if problem not in self.problems:
+            self.problems.append(problem)
