@@ -6,9 +6,11 @@ Each event is ``struct js_event {__u32 time; __s16 value; __u8 type; __u8 number
 and counter-clockwise positive).
 """
 import errno
+import math
 import os
 import select
 import struct
+from dataclasses import dataclass
 
 EVENT_FORMAT = "IhBB"
 EVENT_SIZE = struct.calcsize(EVENT_FORMAT)
@@ -16,6 +18,25 @@ JS_EVENT_BUTTON = 0x01
 JS_EVENT_AXIS = 0x02
 JS_EVENT_INIT = 0x80
 AXIS_MAX = 32767.0
+
+
+@dataclass
+class JoystickParameters:
+    """The joystick node's parameters, defaults as in config/joystick.yaml."""
+
+    dev: str = "/dev/input/js0"
+    autorepeat_rate: float = 20.0  # Hz
+    retry_period: float = 1.0      # s between attempts to open a missing device
+    frame_id: str = "joy"
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        for name in ("autorepeat_rate", "retry_period"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be > 0"
+                                 % (name, value))
+        return self
 
 
 class JoystickState:

@@ -8,7 +8,7 @@ mixer counts who initiated each switch.
 import math
 from dataclasses import dataclass
 
-from caa_mi.loa import Initiator, Level
+from caa_mi.loa import Initiator, Level, parse_level
 
 #: Which source each level forwards; stop forwards none.
 SOURCE_OF_LEVEL = {Level.TELEOP: "teleop", Level.AUTONOMY: "navigation"}
@@ -22,6 +22,23 @@ class LevelChange:
     level: Level
     initiator: Initiator
     reason: str
+
+
+@dataclass
+class MixerParameters:
+    """The mixer node's parameters, defaults as in config/mixer.yaml."""
+
+    teleop_timeout: float = 0.5     # s of silence before the teleop command is zero
+    navigation_timeout: float = 0.5  # s of silence before the navigation command is zero
+    rate: float = 10.0              # Hz at which zero is sent while the active source is silent
+    initial_level: str = "teleop"   # stop, teleop or autonomy
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        if not (self.rate > 0 and math.isfinite(self.rate)):
+            raise ValueError("parameter rate = %r is out of range: it must be > 0" % self.rate)
+        parse_level(self.initial_level)
+        return self
 
 
 class _Source:

@@ -91,10 +91,12 @@ def _number(path, line, column, text, allow_empty=False, finite=True):
 def replay_fuzzy(path, rule_base):
     """Evaluate ``rule_base`` on every row of a fuzzy-only CSV.
 
+    Columns the rule base does not read (availability, for MI) may be empty.
     Yields (row dict of the input strings, :class:`caa_mi.fuzzy.FuzzyResult`).
     """
+    used = [c for c in FUZZY_COLUMNS if c in rule_base.input_names]
     for line, row in _read_csv(path, FUZZY_COLUMNS):
-        values = {c: _number(path, line, c, row[c], finite=False) for c in FUZZY_COLUMNS}
+        values = {c: _number(path, line, c, row[c], finite=False) for c in used}
         yield row, rule_base.evaluate(values)
 
 

@@ -9,8 +9,8 @@ from caa_mi.loa import Level
 
 
 @dataclass
-class TeleopMapping:
-    """Axes, scales and buttons of the teleoperation joystick.
+class TeleopParameters:
+    """Axes, scales, buttons and rate of the joystick teleoperation.
 
     A button index of -1 disables that button. enable_button, when >= 0, is a deadman
     switch: no motion unless it is held.
@@ -26,15 +26,18 @@ class TeleopMapping:
     button_stop: int = 4
     enable_button: int = -1
     joy_timeout: float = 0.5       # s without Joy messages before the command is zero
+    rate: float = 10.0             # Hz at which the velocity is published
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         if not 0.0 <= self.deadzone < 1.0:
             raise ValueError("parameter deadzone = %r is out of range: it must be in [0, 1)"
                              % self.deadzone)
-        if not (self.joy_timeout > 0 and math.isfinite(self.joy_timeout)):
-            raise ValueError("parameter joy_timeout = %r is out of range: it must be > 0"
-                             % self.joy_timeout)
+        for name in ("joy_timeout", "rate"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be > 0"
+                                 % (name, value))
         for name in ("linear_scale", "angular_scale"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError("parameter %s must be finite" % name)
@@ -55,8 +58,8 @@ def apply_deadzone(value, deadzone):
 class JoyTeleop:
     """Turns Joy messages into a velocity and LOA requests."""
 
-    def __init__(self, mapping=None):
-        self.mapping = (mapping or TeleopMapping()).validate()
+    def __init__(self, parameters=None):
+        self.mapping = (parameters or TeleopParameters()).validate()
         self._velocity = (0.0, 0.0)
         self._stamp = -math.inf
         self._buttons = ()

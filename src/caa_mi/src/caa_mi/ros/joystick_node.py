@@ -7,32 +7,12 @@ comes back. Parameters: see config/joystick.yaml.
 """
 import math
 import time
-from dataclasses import dataclass
 
 import rospy
 from sensor_msgs.msg import Joy
 
-from caa_mi.joystick import JoystickDevice
+from caa_mi.joystick import JoystickDevice, JoystickParameters
 from caa_mi.ros.params import exit_on_help, read_parameters
-
-
-@dataclass
-class JoystickParameters:
-    """The joystick node's parameters, defaults as in config/joystick.yaml."""
-
-    dev: str = "/dev/input/js0"
-    autorepeat_rate: float = 20.0  # Hz
-    retry_period: float = 1.0      # s between attempts to open a missing device
-    frame_id: str = "joy"
-
-    def validate(self):
-        """Raise ValueError naming the first parameter out of range."""
-        for name in ("autorepeat_rate", "retry_period"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
-        return self
 
 
 class JoystickNode:
@@ -76,6 +56,7 @@ class JoystickNode:
                 device.close()
                 device = None
                 warned = True
+                time.sleep(self.p.retry_period)
                 continue
             now = time.monotonic()
             if changed or now - last >= period:

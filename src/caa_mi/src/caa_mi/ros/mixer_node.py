@@ -8,7 +8,6 @@ Parameters: see config/mixer.yaml.
 """
 import math
 import threading
-from dataclasses import dataclass
 
 import rospy
 from actionlib_msgs.msg import GoalID
@@ -16,25 +15,8 @@ from caa_mi_msgs.msg import LoaRequest, LoaState
 from geometry_msgs.msg import Twist
 
 from caa_mi.loa import Initiator, Level, parse_level
-from caa_mi.mixer import Mixer
+from caa_mi.mixer import Mixer, MixerParameters
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-
-
-@dataclass
-class MixerParameters:
-    """The mixer node's parameters, defaults as in config/mixer.yaml."""
-
-    teleop_timeout: float = 0.5     # s of silence before the teleop command is zero
-    navigation_timeout: float = 0.5  # s of silence before the navigation command is zero
-    rate: float = 10.0              # Hz at which zero is sent while the active source is silent
-    initial_level: str = "teleop"   # stop, teleop or autonomy
-
-    def validate(self):
-        """Raise ValueError naming the first parameter out of range."""
-        if not (self.rate > 0 and math.isfinite(self.rate)):
-            raise ValueError("parameter rate = %r is out of range: it must be > 0" % self.rate)
-        parse_level(self.initial_level)
-        return self
 
 
 def _finite(twist):

@@ -4,7 +4,6 @@ Subscribes: joy (sensor_msgs/Joy). Publishes: cmd_vel_teleop (geometry_msgs/Twis
 ~rate, zero when the joystick is silent; loa_request (caa_mi_msgs/LoaRequest) when an LOA
 button is pressed. Parameters: see config/teleop.yaml.
 """
-import math
 import threading
 
 import rospy
@@ -13,24 +12,22 @@ from geometry_msgs.msg import Twist
 from sensor_msgs.msg import Joy
 
 from caa_mi.loa import Initiator
-from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi.teleop import JoyTeleop, TeleopMapping
+from caa_mi.ros.params import exit_on_help, read_parameters
+from caa_mi.teleop import JoyTeleop, TeleopParameters
 
 
 class TeleopNode:
     """Joy in, velocity and LOA requests out."""
 
     def __init__(self):
-        rate = rospy.get_param("~rate", 10.0)
-        if not (isinstance(rate, (int, float)) and rate > 0 and math.isfinite(rate)):
-            fatal("parameter ~rate = %r is out of range: it must be > 0" % (rate,))
-        self.teleop = JoyTeleop(read_parameters(TeleopMapping))
+        parameters = read_parameters(TeleopParameters)
+        self.teleop = JoyTeleop(parameters)
         self._lock = threading.Lock()
         self._reported = set()
         self._pub_cmd = rospy.Publisher("cmd_vel_teleop", Twist, queue_size=10)
         self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
         rospy.Subscriber("joy", Joy, self._on_joy)
-        self._timer = rospy.Timer(rospy.Duration(1.0 / rate), self._publish)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
         rospy.on_shutdown(lambda: self._pub_cmd.publish(Twist()))
 
     def _on_joy(self, msg):

@@ -1,0 +1,67 @@
+"""What the rostest nodes share: waiting for messages that satisfy a condition."""
+import threading
+import time
+
+import rospy
+
+
+class Recorder:
+    """Keeps every message of one topic with its receipt (wall) time."""
+
+    def __init__(self, topic, msg_type):
+        self.messages = []
+        self._cond = threading.Condition()
+        self.sub = rospy.Subscriber(topic, msg_type, self._on_msg)
+
+    def _on_msg(self, msg):
+        with self._cond:
+            self.messages.append((time.monotonic(), msg))
+            self._cond.notify_all()
+
+    def wait_for(self, predicate, timeout, since=0.0):
+        """Return the first message received after ``since`` that satisfies ``predicate``."""
+        deadline = time.monotonic() + timeout
+        with self._cond:
+            while True:
+                for stamp, msg in self.messages:
+                    if stamp >= since and predicate(msg):
+                        return msg
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or rospy.is_shutdown():
+                    return None
+                self._cond.wait(min(remaining, 0.1))
+
+    def since(self, start):
+        """Messages received at or after ``start``, as (time, message)."""
+        with self._cond:
+            return [(t, m) for t, m in self.messages if t >= start]
+
+
+class Repeater:
+    """Publishes a message at a fixed rate in a thread until stopped or replaced."""
+
+    def __init__(self, publisher, rate):
+        self.publisher = publisher
+        self.period = 1.0 / rate
+        self.msg = None
+        self.last_sent = None
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self):
+        while not rospy.is_shutdown():
+            msg = self.msg
+            if msg is not None:
+                self.publisher.publish(msg)
+                self.last_sent = time.monotonic()
+            time.sleep(self.period)
+
+
+def wait_for_subscribers(publishers, timeout=10.0):
+    """Wait until every publisher has a subscriber, so no early message is lost."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if all(p.get_num_connections() > 0 for p in publishers):
+            return True
+        time.sleep(0.05)
+    return False

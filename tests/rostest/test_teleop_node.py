@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""rostest: joystick events become cmd_vel_teleop and LOA requests; unplugging the joystick
+zeroes the velocity and replugging it brings it back."""
+import os
+import struct
+import time
+import unittest
+
+import rospy
+import rostest
+from caa_mi_msgs.msg import LoaRequest, LoaState
+from geometry_msgs.msg import Twist
+from sensor_msgs.msg import Joy
+
+from ros_helpers import Recorder
+
+JS_EVENT_BUTTON, JS_EVENT_AXIS = 0x01, 0x02
+
+
+def js_event(etype, number, value):
+    return struct.pack("IhBB", 0, value, etype, number)
+
+
+class FakeJoystick:
+    """A FIFO at the device path, held open for writing like a plugged-in joystick."""
+
+    def __init__(self, path):
+        self.path = path
+        self.fd = None
+
+    def plug(self):
+        if os.path.exists(self.path):
+            os.unlink(self.path)
+        os.mkfifo(self.path)
+        self.fd = os.open(self.path, os.O_RDWR | os.O_NONBLOCK)
+
+    def unplug(self):
+        os.close(self.fd)
+        self.fd = None
+        os.unlink(self.path)
+
+    def send(self, *events):
+        os.write(self.fd, b"".join(events))
+
+
+class TeleopTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_teleop")
+        cls.cmd = Recorder("cmd_vel_teleop", Twist)
+        cls.joy = Recorder("joy", Joy)
+        cls.requests = Recorder("loa_request", LoaRequest)
+        cls.device = FakeJoystick(rospy.get_param("~dev"))
+
+    @classmethod
+    def tearDownClass(cls):
+        if cls.device.fd is not None:
+            cls.device.unplug()
+
+    def test_1_no_joystick_gives_zero(self):
+        msg = self.cmd.wait_for(lambda m: True, 10.0)
+        self.assertIsNotNone(msg, "teleop publishes nothing without a joystick")
+        self.assertEqual((msg.linear.x, msg.angular.z), (0.0, 0.0))
+
+    def test_2_stick_drives(self):
+        self.device.plug()
+        self.device.send(js_event(JS_EVENT_AXIS, 0, 0), js_event(JS_EVENT_AXIS, 1, -32767))
+        msg = self.cmd.wait_for(lambda m: abs(m.linear.x - 0.5) < 1e-6, 10.0)
+        self.assertIsNotNone(msg, "full forward stick did not give 0.5 m/s")
+        # A stick held still keeps driving: the driver repeats Joy while nothing changes.
+        time.sleep(1.5)
+        recent = self.cmd.since(time.monotonic() - 0.5)
+        self.assertTrue(recent and all(abs(m.linear.x - 0.5) < 1e-6 for _, m in recent))
+
+    def test_3_button_requests_autonomy(self):
+        self.device.send(js_event(JS_EVENT_BUTTON, 0, 1))
+        request = self.requests.wait_for(lambda m: True, 5.0)
+        self.assertIsNotNone(request)
+        self.assertEqual((request.level, request.initiator),
+                         (LoaState.AUTONOMY, LoaState.INITIATOR_OPERATOR))
+        self.device.send(js_event(JS_EVENT_BUTTON, 0, 0))
+
+    def test_4_unplug_stops_and_replug_resumes(self):
+        self.device.unplug()
+        unplugged = time.monotonic()
+        self.assertIsNotNone(self.cmd.wait_for(lambda m: m.linear.x == 0.0, 5.0,
+                                               since=unplugged),
+                             "the velocity did not drop to zero when the joystick went away")
+        self.device.plug()
+        replugged = time.monotonic()
+        self.device.send(js_event(JS_EVENT_AXIS, 1, -32767))
+        self.assertIsNotNone(self.cmd.wait_for(lambda m: abs(m.linear.x - 0.5) < 1e-6, 10.0,
+                                               since=replugged),
+                             "the driver did not come back after the joystick was replugged")
+
+
+if __name__ == "__main__":
+    rostest.rosrun("caa_mi_tests", "test_teleop", TeleopTest)

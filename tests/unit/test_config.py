@@ -1,0 +1,32 @@
+"""config/*.yaml documents the defaults the code uses: they must not drift apart."""
+import dataclasses
+import os
+
+import pytest
+import yaml
+
+from caa_mi.controller import ControllerParameters
+from caa_mi.fuzzy import config_dir
+from caa_mi.joystick import JoystickParameters
+from caa_mi.mixer import MixerParameters
+from caa_mi.signals import SamplerTimeouts
+from caa_mi.teleop import TeleopParameters
+
+NODE_EXTRAS = {"controller.yaml": {"rule_base": "caa_mi", "fallback_rule_base": "mi"},
+               "mixer.yaml": {"cancel_topics": ["move_base/cancel"]}}
+
+
+@pytest.mark.parametrize("name,classes", [
+    ("controller.yaml", (ControllerParameters, SamplerTimeouts)),
+    ("mixer.yaml", (MixerParameters,)),
+    ("teleop.yaml", (TeleopParameters,)),
+    ("joystick.yaml", (JoystickParameters,)),
+])
+def test_yaml_equals_code_defaults(name, classes):
+    with open(os.path.join(config_dir(), name)) as stream:
+        documented = yaml.safe_load(stream)
+    defaults = dict(NODE_EXTRAS.get(name, {}))
+    for cls in classes:
+        defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
+        cls().validate()
+    assert documented == defaults
