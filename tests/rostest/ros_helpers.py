@@ -3,6 +3,7 @@ import threading
 import time
 
 import rospy
+from geometry_msgs.msg import Twist
 
 
 class Recorder:
@@ -65,3 +66,10 @@ def wait_for_subscribers(publishers, timeout=10.0):
             return True
         time.sleep(0.05)
     return False
+
+
+def twist(linear_x):
+    """A Twist moving straight at ``linear_x`` m/s."""
+    msg = Twist()
+    msg.linear.x = linear_x
+    return msg

@@ -11,16 +11,10 @@ from actionlib_msgs.msg import GoalStatus, GoalStatusArray
 from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaState
 from geometry_msgs.msg import Twist
 
-from ros_helpers import Recorder, Repeater, wait_for_subscribers
+from ros_helpers import Recorder, Repeater, twist, wait_for_subscribers
 
 AWAY = Availability(state=Availability.UNAVAILABLE, yaw=-35.0, cognitive_availability=35.0)
 WARMUP_S = 16 / 5.0
-
-
-def twist(x):
-    msg = Twist()
-    msg.linear.x = x
-    return msg
 
 
 class ControllerTest(unittest.TestCase):

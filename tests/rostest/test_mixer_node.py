@@ -10,15 +10,9 @@ from actionlib_msgs.msg import GoalID
 from caa_mi_msgs.msg import LoaRequest, LoaState
 from geometry_msgs.msg import Twist
 
-from ros_helpers import Recorder, Repeater, wait_for_subscribers
+from ros_helpers import Recorder, Repeater, twist, wait_for_subscribers
 
 TIMEOUT = 0.5  # config/mixer.yaml
-
-
-def twist(x):
-    msg = Twist()
-    msg.linear.x = x
-    return msg
 
 
 def is_zero(msg):
