@@ -1,7 +1,7 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(caa_mi_msgs)
 
-find_package(catkin REQUIRED COMPONENTS message_generation std_msgs)
+find_package(catkin REQUIRED COMPONENTS geometry_msgs message_generation std_msgs)
 
 add_message_files(
   FILES
@@ -12,6 +12,11 @@ add_message_files(
   LoaState.msg
 )
 
-generate_messages(DEPENDENCIES std_msgs)
+add_service_files(
+  FILES
+  SetRobotPose.srv
+)
 
-catkin_package(CATKIN_DEPENDS message_runtime std_msgs)
+generate_messages(DEPENDENCIES geometry_msgs std_msgs)
+
+catkin_package(CATKIN_DEPENDS geometry_msgs message_runtime std_msgs)

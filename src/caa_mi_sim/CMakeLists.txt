@@ -1,6 +1,15 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(caa_mi_sim)
 
-find_package(catkin REQUIRED)
+find_package(catkin REQUIRED COMPONENTS caa_mi_msgs)
 
-catkin_package()
+catkin_python_setup()
+
+catkin_package(CATKIN_DEPENDS caa_mi_msgs)
+
+file(GLOB _caa_mi_sim_programs ${CMAKE_CURRENT_SOURCE_DIR}/nodes/* ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+catkin_install_python(PROGRAMS ${_caa_mi_sim_programs}
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+
+install(DIRECTORY config worlds
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -18,6 +18,11 @@ def read_parameters(cls, prefix="", **overrides):
         if name in overrides:
             continue
         value = rospy.get_param("~" + name, f.default)
+        if isinstance(f.default, bool):
+            if not isinstance(value, bool):  # bool("false") would be True
+                fatal("parameter ~%s = %r: expected true or false" % (name, value))
+            values[f.name] = value
+            continue
         try:
             values[f.name] = type(f.default)(value)
         except (TypeError, ValueError):

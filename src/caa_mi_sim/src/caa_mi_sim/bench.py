@@ -1,0 +1,87 @@
+"""``rosrun caa_mi_sim bench_sim``: the bridge's real-time factor and where its time goes.
+
+Runs the bridge's per-step work in-process, without a master: physics, laser rays,
+rendering, and building and serialising every message the bridge publishes (clock each
+step, odom, ground truth and tf at 50 Hz, scan at 20 Hz, image and camera info at 10 Hz).
+"""
+import argparse
+import io
+import time
+
+from caa_mi_sim.physics import Simulation
+from caa_mi_sim.world import default_world_path, load_world
+
+
+def _serialise(messages, sink):
+    for msg in messages:
+        sink.seek(0)
+        msg.serialize(sink)
+
+
+def run(world, sim_seconds, camera):
+    """Simulate ``sim_seconds``; return (wall seconds, per-stage seconds)."""
+    import rospy
+    from rosgraph_msgs.msg import Clock
+    from tf2_msgs.msg import TFMessage
+
+    from caa_mi_sim.ros.convert import (camera_info_message, image_message, map_to_odom,
+                                        odometry_message, scan_message, transform_message)
+    sim = Simulation(world)
+    sim.drive.command(0.5, 0.3, 0.0)
+    sink = io.BytesIO()
+    build = serialise = 0.0
+    steps = int(round(sim_seconds / sim.timestep))
+    odom_every = int(round(1 / (50 * sim.timestep)))
+    scan_every = int(round(1 / (sim.laser.rate * sim.timestep)))
+    camera_every = int(round(1 / (sim.camera.rate * sim.timestep)))
+    start = time.perf_counter()
+    for k in range(steps):
+        if k % 20 == 0:
+            sim.drive.command(0.5, 0.3, sim.time)
+        sim.step()
+        ranges = sim.scan() if k % scan_every == 0 else None       # timed by sim.timings
+        image = sim.render() if camera and k % camera_every == 0 else None
+        t0 = time.perf_counter()
+        stamp = rospy.Time.from_sec(sim.time)
+        messages = [Clock(clock=stamp)]
+        if k % odom_every == 0:
+            truth, odom = sim.pose(), tuple(sim.odom_pose)
+            mx, my, myaw = map_to_odom(truth, odom)
+            messages += [odometry_message(odom, sim.odom_twist, stamp, "odom", "base_link"),
+                         odometry_message(truth, sim.body_velocity(), stamp, "map", "base_link"),
+                         TFMessage([transform_message("map", "odom", mx, my, myaw, stamp),
+                                    transform_message("odom", "base_link", *odom, stamp)])]
+        if ranges is not None:
+            messages.append(scan_message(ranges, sim.laser, stamp, "laser"))
+        if image is not None:
+            messages += [image_message(image, stamp, "camera_optical_frame"),
+                         camera_info_message(sim.camera, stamp, "camera_optical_frame")]
+        t1 = time.perf_counter()
+        _serialise(messages, sink)
+        build += t1 - t0
+        serialise += time.perf_counter() - t1
+    wall = time.perf_counter() - start
+    stages = {"physics": sim.timings["physics"], "rays": sim.timings["rays"],
+              "render": sim.timings["render"], "messages": build, "serialisation": serialise}
+    sim.close()
+    return wall, stages
+
+
+def main(argv=None):
+    """Entry point: print the real-time factor with the camera on and off."""
+    parser = argparse.ArgumentParser(prog="bench_sim", description=__doc__.splitlines()[0])
+    parser.add_argument("--world", default=default_world_path(), help="world YAML")
+    parser.add_argument("--seconds", type=float, default=60.0,
+                        help="simulated seconds per run (default 60)")
+    args = parser.parse_args(argv)
+    if not args.seconds > 0:
+        parser.error("--seconds must be > 0")
+    world = load_world(args.world)
+    for camera in (True, False):
+        wall, stages = run(world, args.seconds, camera)
+        print("camera %-3s: %.0f sim s in %.2f wall s = real-time factor %.1f"
+              % ("on" if camera else "off", args.seconds, wall, args.seconds / wall))
+        other = wall - sum(stages.values())
+        print("  " + ", ".join("%s %.0f%%" % (name, 100 * value / wall)
+                               for name, value in list(stages.items()) + [("other", other)]))
+    return 0

@@ -1,0 +1,1 @@
+"""The ROS interfaces of the simulation side; only this subpackage imports rospy."""

@@ -1,0 +1,246 @@
+"""The pybullet simulation bridge: the arena and a Husky-class robot, headless by default.
+
+Subscribes: cmd_vel (geometry_msgs/Twist).
+Publishes: /clock; scan (sensor_msgs/LaserScan, 20 Hz); odom (nav_msgs/Odometry, 50 Hz,
+odom -> base_link, twist in base_link); ground_truth (nav_msgs/Odometry, map -> base_link);
+camera/image_raw (sensor_msgs/Image rgb8) and camera/camera_info (10 Hz, off with
+~camera:=false); tf map -> odom -> base_link and static base_link -> laser, camera_link,
+camera_optical_frame; waypoints (geometry_msgs/PoseArray, latched) and waypoint_markers
+(visualization_msgs/MarkerArray, latched); collisions (std_msgs/UInt32, latched: contacts
+of the robot with any solid so far).
+Services: ~reset (std_srvs/Empty), ~pause (std_srvs/SetBool: true pauses, false resumes),
+~set_pose (caa_mi_msgs/SetRobotPose).
+Every stamp is simulation time. Parameters: see config/sim.yaml.
+"""
+import math
+import threading
+import time
+from dataclasses import dataclass
+
+import rospy
+import tf2_ros
+from caa_mi_msgs.srv import SetRobotPose, SetRobotPoseResponse
+from geometry_msgs.msg import PoseArray, Quaternion, Twist
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import CameraInfo, Image, LaserScan
+from std_msgs.msg import UInt32
+from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
+from visualization_msgs.msg import MarkerArray
+
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi_sim.drive import DriveParameters
+from caa_mi_sim.physics import CameraParameters, LaserParameters, Simulation
+from caa_mi_sim.ros.convert import (camera_info_message, image_message, map_to_odom,
+                                    odometry_message, scan_message, transform_message,
+                                    waypoint_messages)
+from caa_mi_sim.world import OCCUPIED, WorldError, default_world_path, load_world, rasterize
+
+# camera_link (x forward, z up) -> camera_optical_frame (z forward, x right, y down)
+OPTICAL_ROTATION = Quaternion(-0.5, 0.5, -0.5, 0.5)
+
+
+@dataclass
+class BridgeParameters:
+    """The bridge's own parameters, defaults as in config/sim.yaml."""
+
+    world: str = ""
+    real_time_factor: float = 1.0   # sim s per wall s; 0: as fast as the machine allows
+    physics_timestep: float = 0.01  # s
+    odometry_rate: float = 50.0     # Hz, odom, ground truth and tf
+    odometry_noise: float = 0.0     # std of the velocity noise, as a fraction of it
+    camera: bool = True
+    gui: bool = False
+    map_frame: str = "map"
+    odom_frame: str = "odom"
+    base_frame: str = "base_link"
+    laser_frame: str = "laser"
+    camera_frame: str = "camera_link"
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        if not (self.real_time_factor >= 0 and math.isfinite(self.real_time_factor)):
+            raise ValueError("parameter real_time_factor = %r is out of range: it must be >= 0"
+                             % self.real_time_factor)
+        for name in ("physics_timestep", "odometry_rate"):
+            if not getattr(self, name) > 0:
+                raise ValueError("parameter %s must be > 0" % name)
+        if not 0 <= self.odometry_noise < 1:
+            raise ValueError("parameter odometry_noise must be in [0, 1)")
+        return self
+
+
+class _Schedule:
+    """Fires every ``period`` of simulation time, at t = 0, period, 2 period, ..."""
+
+    def __init__(self, rate):
+        self.period = 1.0 / rate
+        self.next = 0.0
+
+    def due(self, now):
+        if now + 1e-9 < self.next:
+            return False
+        self.next += self.period * max(1, math.floor((now - self.next) / self.period + 1e-9) + 1)
+        return True
+
+
+class BridgeNode:
+    """Steps the simulation, paces it and publishes what a real robot would."""
+
+    def __init__(self):
+        p = read_parameters(BridgeParameters)
+        p.world = p.world or default_world_path()
+        self.p = p
+        laser = read_parameters(LaserParameters, prefix="laser_")
+        camera = read_parameters(CameraParameters, prefix="camera_")
+        drive = read_parameters(DriveParameters)
+        try:
+            self.world = load_world(p.world)
+        except WorldError as error:
+            fatal(str(error))
+        self.ground_truth_grid = rasterize(self.world, include_unmapped=True)
+        self.sim = Simulation(self.world, p.physics_timestep, laser=laser, camera=camera,
+                              drive=drive, odometry_noise=p.odometry_noise, gui=p.gui)
+        self._lock = threading.Lock()
+        self._paused = False
+        self._restart_pacing = True
+        self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=10)
+        self.pub_scan = rospy.Publisher("scan", LaserScan, queue_size=5)
+        self.pub_odom = rospy.Publisher("odom", Odometry, queue_size=10)
+        self.pub_truth = rospy.Publisher("ground_truth", Odometry, queue_size=10)
+        self.pub_collisions = rospy.Publisher("collisions", UInt32, queue_size=1, latch=True)
+        if p.camera:
+            self.pub_image = rospy.Publisher("camera/image_raw", Image, queue_size=2)
+            self.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2)
+        self.tf = tf2_ros.TransformBroadcaster()
+        self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self._publish_static()
+        rospy.Subscriber("cmd_vel", Twist, self._on_cmd_vel, queue_size=10)
+        rospy.Service("~reset", Empty, self._on_reset)
+        rospy.Service("~pause", SetBool, self._on_pause)
+        rospy.Service("~set_pose", SetRobotPose, self._on_set_pose)
+        self.schedules = {"odom": _Schedule(p.odometry_rate), "scan": _Schedule(laser.rate)}
+        if p.camera:
+            self.schedules["camera"] = _Schedule(camera.rate)
+        rospy.loginfo("%s: world %s (%d solids, %d waypoints), real-time factor %s, camera %s",
+                      rospy.get_name(), self.world.name, len(self.world.solids),
+                      len(self.world.waypoints), p.real_time_factor or "unlimited",
+                      "on" if p.camera else "off")
+
+    def _stamp(self):
+        return rospy.Time.from_sec(self.sim.time)
+
+    def _publish_static(self):
+        stamp = self._stamp()
+        laser, camera = self.sim.laser, self.sim.camera
+        self.static_tf.sendTransform([
+            transform_message(self.p.base_frame, self.p.laser_frame, laser.x, 0.0, 0.0, stamp,
+                              z=laser.z),
+            transform_message(self.p.base_frame, self.p.camera_frame, camera.x, 0.0, 0.0, stamp,
+                              z=camera.z),
+            transform_message(self.p.camera_frame, "camera_optical_frame", 0.0, 0.0, 0.0, stamp,
+                              rotation=OPTICAL_ROTATION)])
+        poses, markers = waypoint_messages(self.world, stamp, self.p.map_frame)
+        self.pub_waypoints = rospy.Publisher("waypoints", PoseArray, queue_size=1, latch=True)
+        self.pub_markers = rospy.Publisher("waypoint_markers", MarkerArray, queue_size=1,
+                                           latch=True)
+        self.pub_waypoints.publish(poses)
+        self.pub_markers.publish(markers)
+        self.pub_collisions.publish(UInt32(0))
+
+    # --- callbacks ---------------------------------------------------------------------
+
+    def _on_cmd_vel(self, msg):
+        with self._lock:
+            reason = self.sim.drive.command(msg.linear.x, msg.angular.z, self.sim.time)
+        if reason:
+            rospy.logwarn_throttle(2.0, "%s: cmd_vel rejected, robot stopped: %s"
+                                   % (rospy.get_name(), reason))
+
+    def _on_reset(self, _request):
+        with self._lock:
+            self.sim.reset()
+            self.pub_collisions.publish(UInt32(0))
+        rospy.loginfo("%s: world reset: robot at its start pose", rospy.get_name())
+        return EmptyResponse()
+
+    def _on_pause(self, request):
+        with self._lock:
+            self._paused = bool(request.data)
+            self._restart_pacing = True
+        state = "paused" if self._paused else "running"
+        rospy.loginfo("%s: simulation %s at t = %.2f s", rospy.get_name(), state, self.sim.time)
+        return SetBoolResponse(success=True, message=state)
+
+    def _on_set_pose(self, request):
+        x, y, yaw = request.pose.x, request.pose.y, request.pose.theta
+        if not all(math.isfinite(v) for v in (x, y, yaw)):
+            return SetRobotPoseResponse(False, "pose must be finite")
+        row, col = self.ground_truth_grid.world_to_cell(x, y)
+        grid = self.ground_truth_grid
+        if not (0 <= row < grid.height and 0 <= col < grid.width):
+            return SetRobotPoseResponse(False, "(%.2f, %.2f) is outside the world's bounds %s"
+                                        % (x, y, list(self.world.bounds)))
+        if grid.cells[row, col] == OCCUPIED:
+            return SetRobotPoseResponse(False, "(%.2f, %.2f) is inside an obstacle" % (x, y))
+        with self._lock:
+            self.sim.set_pose(x, y, yaw)
+        return SetRobotPoseResponse(True, "robot at (%.2f, %.2f, %.2f)" % (x, y, yaw))
+
+    # --- the loop ----------------------------------------------------------------------
+
+    def _publish_sensors(self):
+        sim, p, now = self.sim, self.p, self.sim.time
+        stamp = self._stamp()
+        if self.schedules["odom"].due(now):
+            truth, odom = sim.pose(), tuple(sim.odom_pose)
+            self.pub_odom.publish(odometry_message(odom, sim.odom_twist, stamp, p.odom_frame,
+                                                   p.base_frame))
+            self.pub_truth.publish(odometry_message(truth, sim.body_velocity(), stamp,
+                                                    p.map_frame, p.base_frame))
+            mx, my, myaw = map_to_odom(truth, odom)
+            self.tf.sendTransform([
+                transform_message(p.map_frame, p.odom_frame, mx, my, myaw, stamp),
+                transform_message(p.odom_frame, p.base_frame, odom[0], odom[1], odom[2], stamp)])
+        if self.schedules["scan"].due(now):
+            self.pub_scan.publish(scan_message(sim.scan(), sim.laser, stamp, p.laser_frame))
+        if p.camera and self.schedules["camera"].due(now):
+            if self.pub_image.get_num_connections() > 0:  # rendering is the costly part
+                self.pub_image.publish(image_message(sim.render(), stamp, "camera_optical_frame"))
+            self.pub_info.publish(camera_info_message(sim.camera, stamp, "camera_optical_frame"))
+        if sim.new_contacts:
+            self.pub_collisions.publish(UInt32(sim.collisions))
+            rospy.logwarn("%s: collision %d at t = %.2f s with %s", rospy.get_name(),
+                          sim.collisions, now, ", ".join(sim.new_contacts))
+
+    def spin(self):
+        """Run until shutdown."""
+        rtf = self.p.real_time_factor
+        while not rospy.is_shutdown():
+            with self._lock:
+                if self._restart_pacing:
+                    wall_origin, sim_origin = time.monotonic(), self.sim.time
+                    self._restart_pacing = False
+                paused = self._paused
+                if not paused:
+                    self.sim.step()
+            if paused:
+                time.sleep(0.05)
+                continue
+            self.pub_clock.publish(Clock(clock=self._stamp()))
+            with self._lock:
+                self._publish_sensors()
+            if rtf > 0:
+                ahead = (self.sim.time - sim_origin) / rtf - (time.monotonic() - wall_origin)
+                if ahead > 0:
+                    time.sleep(ahead)
+                elif ahead < -0.5:  # fell behind (machine too slow): do not race to catch up
+                    self._restart_pacing = True
+        self.sim.close()
+
+
+def main():
+    """Run the bridge until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("sim_bridge")
+    BridgeNode().spin()

@@ -1,0 +1,137 @@
+"""Simulation state into standard ROS messages (no master needed: the benchmark uses it too)."""
+import math
+
+import numpy as np
+from geometry_msgs.msg import Pose, PoseArray, Quaternion, TransformStamped
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
+from sensor_msgs.msg import CameraInfo, Image, LaserScan
+from visualization_msgs.msg import Marker, MarkerArray
+
+
+def yaw_quaternion(yaw):
+    """The quaternion of a rotation by ``yaw`` about z."""
+    return Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
+
+
+def scan_message(ranges, laser, stamp, frame_id):
+    """A LaserScan of ``ranges`` taken by a :class:`caa_mi_sim.physics.LaserParameters`."""
+    msg = LaserScan()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.angle_min, msg.angle_max = laser.angle_min, laser.angle_max
+    msg.angle_increment = laser.angle_increment
+    msg.scan_time = 1.0 / laser.rate
+    msg.time_increment = 0.0  # every beam is cast at the same instant
+    msg.range_min, msg.range_max = laser.range_min, laser.range_max
+    msg.ranges = ranges.astype(np.float32).tolist()
+    return msg
+
+
+def odometry_message(pose, twist, stamp, frame_id, child_frame_id):
+    """An Odometry at ``pose`` (x, y, yaw) with ``twist`` (v, w) in the child frame."""
+    msg = Odometry()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.child_frame_id = child_frame_id
+    msg.pose.pose.position.x, msg.pose.pose.position.y = pose[0], pose[1]
+    msg.pose.pose.orientation = yaw_quaternion(pose[2])
+    msg.twist.twist.linear.x, msg.twist.twist.angular.z = twist
+    return msg
+
+
+def transform_message(parent, child, x, y, yaw, stamp, z=0.0, rotation=None):
+    """A TransformStamped parent -> child."""
+    msg = TransformStamped()
+    msg.header.stamp = stamp
+    msg.header.frame_id = parent
+    msg.child_frame_id = child
+    msg.transform.translation.x, msg.transform.translation.y = x, y
+    msg.transform.translation.z = z
+    msg.transform.rotation = rotation or yaw_quaternion(yaw)
+    return msg
+
+
+def map_to_odom(ground_truth, odom):
+    """(x, y, yaw) of map -> odom such that map->odom->base_link is the ground truth."""
+    gx, gy, gyaw = ground_truth
+    ox, oy, oyaw = odom
+    yaw = gyaw - oyaw
+    c, s = math.cos(yaw), math.sin(yaw)
+    return gx - (c * ox - s * oy), gy - (s * ox + c * oy), math.atan2(math.sin(yaw),
+                                                                     math.cos(yaw))
+
+
+def image_message(rgb, stamp, frame_id):
+    """An rgb8 Image of an (h, w, 3) uint8 array."""
+    msg = Image()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.height, msg.width = rgb.shape[:2]
+    msg.encoding = "rgb8"
+    msg.is_bigendian = 0
+    msg.step = msg.width * 3
+    msg.data = rgb.tobytes()
+    return msg
+
+
+def camera_info_message(camera, stamp, frame_id):
+    """The pinhole CameraInfo of a :class:`caa_mi_sim.physics.CameraParameters`."""
+    fy = (camera.height / 2.0) / math.tan(math.radians(camera.fov) / 2.0)
+    fx = fy  # square pixels
+    cx, cy = camera.width / 2.0, camera.height / 2.0
+    msg = CameraInfo()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.width, msg.height = camera.width, camera.height
+    msg.distortion_model = "plumb_bob"
+    msg.D = [0.0] * 5
+    msg.K = [fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0]
+    msg.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+    msg.P = [fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0]
+    return msg
+
+
+def occupancy_grid_message(grid, stamp, frame_id):
+    """An OccupancyGrid of a :class:`caa_mi_sim.world.GridMap`."""
+    msg = OccupancyGrid()
+    msg.header.stamp = stamp
+    msg.header.frame_id = frame_id
+    msg.info = MapMetaData(map_load_time=stamp, resolution=grid.resolution,
+                           width=grid.width, height=grid.height)
+    msg.info.origin.position.x, msg.info.origin.position.y = grid.origin[0], grid.origin[1]
+    msg.info.origin.orientation = yaw_quaternion(grid.origin[2])
+    msg.data = grid.cells.ravel().tolist()
+    return msg
+
+
+def waypoint_messages(world, stamp, frame_id):
+    """The world's waypoints as a PoseArray (visiting order) and labelled MarkerArray."""
+    poses = PoseArray()
+    poses.header.stamp = stamp
+    poses.header.frame_id = frame_id
+    markers = MarkerArray()
+    for i, wp in enumerate(world.waypoints):
+        pose = Pose()
+        pose.position.x, pose.position.y = wp.position
+        pose.orientation.w = 1.0
+        poses.poses.append(pose)
+        for kind, offset in ((Marker.CYLINDER, 0), (Marker.TEXT_VIEW_FACING, 1)):
+            marker = Marker()
+            marker.header = poses.header
+            marker.ns = "waypoints"
+            marker.id = 2 * i + offset
+            marker.type = kind
+            marker.action = Marker.ADD
+            marker.pose.position.x, marker.pose.position.y = wp.position
+            marker.pose.position.z = 0.05 if kind == Marker.CYLINDER else 1.2
+            marker.pose.orientation.w = 1.0
+            if kind == Marker.CYLINDER:
+                marker.scale.x = marker.scale.y = 0.6
+                marker.scale.z = 0.1
+                marker.color.r, marker.color.g, marker.color.b, marker.color.a = 1, 0.8, 0, 0.6
+            else:
+                marker.scale.z = 0.8
+                marker.text = wp.name
+                marker.color.r = marker.color.g = marker.color.b = marker.color.a = 1.0
+            markers.markers.append(marker)
+    return poses, markers
