@@ -1,0 +1,42 @@
+# move_base (and expert_move_base): names as move_base users know them.
+global_frame: map
+robot_base_frame: base_link
+subscribe_simple_goal: true   # move_base_simple/goal; false for the expert, which follows
+follow: ""                    # namespace of a navigation whose goals and cancels to copy
+# move_base
+planner_frequency: 1.0        # Hz; also replans when the path is blocked
+controller_frequency: 5.0     # Hz
+planner_patience: 5.0         # s without a plan before aborting
+controller_patience: 15.0     # s without a valid command before recovering / aborting
+oscillation_timeout: 10.0     # s without oscillation_distance of progress: stuck
+oscillation_distance: 0.5     # m
+xy_goal_tolerance: 0.25       # m
+yaw_goal_tolerance: 0.3       # rad
+goal_timeout: 600.0           # s, 0 disables
+recovery_rotation_speed: 0.6  # rad/s, rotate-in-place recovery
+neutral_cost_factor: 3.0      # global planner: weight of the inflation cost against length
+recovery_behavior_enabled: true  # false for the expert: the robot's progress is not its own
+# costmap
+inflation_radius: 0.7
+cost_scaling_factor: 5.0
+inscribed_radius: 0.4
+obstacle_range: 2.5
+raytrace_range: 3.0
+track_unknown_space: false
+# local planner (DWA): the original's Husky values
+max_vel_x: 0.5
+min_vel_x: 0.0
+min_trans_vel: 0.1
+min_rot_vel: 0.4
+max_rot_vel: 0.9
+acc_lim_x: 1.0
+acc_lim_theta: 2.0
+sim_time: 2.0
+sim_granularity: 0.1
+vx_samples: 8
+vth_samples: 21
+path_distance_bias: 32.0
+goal_distance_bias: 24.0
+occdist_scale: 0.01
+forward_point_distance: 0.325
+local_goal_distance: 2.5

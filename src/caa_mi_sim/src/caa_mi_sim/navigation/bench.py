@@ -1,0 +1,57 @@
+"""``rosrun caa_mi_sim bench_nav``: global plan, local planner cycle and costmap update times."""
+import argparse
+import statistics
+import time
+
+import numpy as np
+
+from caa_mi_sim.navigation.costmap import Costmap
+from caa_mi_sim.navigation.global_planner import plan
+from caa_mi_sim.navigation.local_planner import LocalPlanner
+from caa_mi_sim.physics import Simulation
+from caa_mi_sim.world import default_world_path, load_world, rasterize
+
+
+def _median_ms(function, runs):
+    times = []
+    for _ in range(runs):
+        start = time.perf_counter()
+        function()
+        times.append(time.perf_counter() - start)
+    return 1e3 * statistics.median(times)
+
+
+def main(argv=None):
+    """Entry point: print median milliseconds of each navigation stage."""
+    parser = argparse.ArgumentParser(prog="bench_nav", description=__doc__.splitlines()[0])
+    parser.add_argument("--world", default=default_world_path(), help="world YAML")
+    parser.add_argument("--runs", type=int, default=20, help="repetitions (default 20)")
+    args = parser.parse_args(argv)
+    world = load_world(args.world)
+    grid = rasterize(world, include_unmapped=True)
+    costmap = Costmap(grid.cells, grid.resolution, grid.origin)
+    x0, y0, x1, y1 = world.bounds
+    start, goal = (x0 + 1.0, y0 + 1.0), (x1 - 1.0, y1 - 1.0)  # opposite corners
+    result = plan(costmap, start, goal)
+    print("grid %d x %d at %.2f m; corner-to-corner plan: %d points, %s"
+          % (grid.width, grid.height, grid.resolution, len(result.points),
+             "ok" if result.ok else result.reason))
+    print("global plan (skimage MCP_Geometric): median %.1f ms over %d"
+          % (_median_ms(lambda: plan(costmap, start, goal), args.runs), args.runs))
+    local = LocalPlanner()
+    local.set_path(costmap, result.points)
+    pose = (start[0], start[1], 0.7)
+    print("local planner cycle (%d x %d samples, %.1f s rollouts): median %.2f ms"
+          % (local.p.vx_samples + 1, local.p.vth_samples, local.p.sim_time,
+             _median_ms(lambda: local.compute(costmap, pose, (0.3, 0.0), 0.2), args.runs * 5)))
+    sim = Simulation(world)
+    laser = sim.laser
+    ranges = sim.scan()
+    (ox, oy, _), yaw = sim.laser_origin()
+    angles = laser.angle_min + np.arange(laser.beams) * laser.angle_increment + yaw
+    print("costmap update (541-beam scan, mark, clear, inflate): median %.1f ms"
+          % _median_ms(lambda: costmap.update_from_scan((ox, oy), angles, ranges,
+                                                        laser.range_min, laser.range_max),
+                       args.runs))
+    sim.close()
+    return 0

@@ -1,0 +1,122 @@
+"""A costmap as costmap_2d builds one: static layer, obstacle layer from the laser, inflation.
+
+Costs follow costmap_2d: 254 lethal, 253 inscribed (the robot's centre there means a
+collision), 252 * exp(-cost_scaling_factor * (d - inscribed_radius)) out to
+inflation_radius, 0 free, 255 unknown. Laser beams mark their end points within
+obstacle_range and clear the cells they pass through within raytrace_range; NaN, -inf
+and out-of-range beams mark nothing, +inf (no return) clears along the whole raytrace range.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+LETHAL = 254
+INSCRIBED = 253
+FREE = 0
+NO_INFORMATION = 255
+
+
+@dataclass
+class CostmapParameters:
+    """costmap_2d's parameters, with the original Husky setup's values."""
+
+    inflation_radius: float = 0.7
+    cost_scaling_factor: float = 5.0
+    inscribed_radius: float = 0.4        # half the Husky's width plus a margin
+    obstacle_range: float = 2.5
+    raytrace_range: float = 3.0
+    track_unknown_space: bool = False    # unknown map cells are free for planning
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        for name in ("inflation_radius", "cost_scaling_factor", "inscribed_radius",
+                     "obstacle_range", "raytrace_range"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be > 0"
+                                 % (name, value))
+        if self.inflation_radius < self.inscribed_radius:
+            raise ValueError("parameter inflation_radius must be >= inscribed_radius")
+        return self
+
+
+class Costmap:
+    """Static map plus laser obstacles, inflated; ``costs`` is uint8, row 0 at origin y."""
+
+    def __init__(self, static_cells, resolution, origin, parameters=None):
+        self.p = (parameters or CostmapParameters()).validate()
+        self.resolution = float(resolution)
+        self.origin = (float(origin[0]), float(origin[1]))
+        static = np.asarray(static_cells)
+        self.static_lethal = static >= 65  # map_server's occupied
+        self.unknown = static < 0
+        self.obstacles = np.zeros(static.shape, dtype=bool)
+        self.shape = static.shape
+        self.update_inflation()
+
+    def world_to_cell(self, x, y):
+        """(row, col) of a map-frame point; may be outside the grid."""
+        return (int(math.floor((y - self.origin[1]) / self.resolution)),
+                int(math.floor((x - self.origin[0]) / self.resolution)))
+
+    def cell_to_world(self, row, col):
+        """Map-frame centre of a cell (arrays welcome)."""
+        return (self.origin[0] + (np.asarray(col) + 0.5) * self.resolution,
+                self.origin[1] + (np.asarray(row) + 0.5) * self.resolution)
+
+    def inside(self, row, col):
+        """True when (row, col) is a cell of the grid."""
+        return 0 <= row < self.shape[0] and 0 <= col < self.shape[1]
+
+    def clear_obstacles(self):
+        """Forget every laser obstacle (~clear_costmaps)."""
+        self.obstacles[:] = False
+        self.update_inflation()
+
+    def update_from_scan(self, origin_xy, angles, ranges, range_min, range_max):
+        """Mark and clear with one scan taken at ``origin_xy`` (map frame); angles in map frame."""
+        ox, oy = origin_xy
+        ranges = np.asarray(ranges, dtype=float)
+        angles = np.asarray(angles, dtype=float)
+        valid = ~np.isnan(ranges) & (ranges != -np.inf)
+        no_return = valid & ((ranges == np.inf) | (ranges > range_max))
+        hit = valid & ~no_return & (ranges >= range_min)
+        clear_to = np.where(no_return, self.p.raytrace_range,
+                            np.minimum(np.where(hit, ranges, 0.0), self.p.raytrace_range))
+        # Clear every cell a beam passes through before its end point.
+        steps = np.arange(0.0, self.p.raytrace_range, self.resolution / 2)
+        along = steps[None, :] < (clear_to[:, None] - self.resolution)
+        xs = ox + np.cos(angles)[:, None] * steps[None, :]
+        ys = oy + np.sin(angles)[:, None] * steps[None, :]
+        self._set(xs[along], ys[along], False)
+        mark = hit & (ranges <= self.p.obstacle_range)
+        self._set(ox + np.cos(angles[mark]) * ranges[mark],
+                  oy + np.sin(angles[mark]) * ranges[mark], True)
+        self.update_inflation()
+
+    def _set(self, xs, ys, value):
+        cols = np.floor((xs - self.origin[0]) / self.resolution).astype(int)
+        rows = np.floor((ys - self.origin[1]) / self.resolution).astype(int)
+        ok = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
+        self.obstacles[rows[ok], cols[ok]] = value
+
+    def update_inflation(self):
+        """Recompute ``costs`` from the layers (one Euclidean distance transform)."""
+        lethal = self.static_lethal | self.obstacles
+        distance = ndimage.distance_transform_edt(~lethal) * self.resolution
+        costs = np.zeros(self.shape, dtype=np.uint8)
+        ring = (distance > self.p.inscribed_radius) & (distance <= self.p.inflation_radius)
+        costs[ring] = (252 * np.exp(-self.p.cost_scaling_factor
+                                    * (distance[ring] - self.p.inscribed_radius))).astype(np.uint8)
+        costs[distance <= self.p.inscribed_radius] = INSCRIBED
+        costs[lethal] = LETHAL
+        if self.p.track_unknown_space:
+            costs[self.unknown & ~lethal] = NO_INFORMATION
+        self.costs = costs
+
+    def cost_at(self, x, y):
+        """Cost of the cell at a map-frame point; None outside the grid."""
+        row, col = self.world_to_cell(x, y)
+        return int(self.costs[row, col]) if self.inside(row, col) else None

@@ -1,0 +1,134 @@
+"""Local planner in the dynamic-window style of base_local_planner's DWA.
+
+Each cycle samples (v, w) pairs reachable within one controller period under the
+acceleration limits, rolls each out for sim_time, rejects those that pass through lethal
+or inscribed cells, and scores the rest as DWA does: path_distance_bias x distance to the
+global path + goal_distance_bias x distance to the local goal (both at a point
+forward_point_distance ahead of the trajectory's end, in cells) + occdist_scale x the
+highest cost along the way.
+"""
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+
+from caa_mi_sim.navigation.costmap import INSCRIBED
+
+
+@dataclass
+class LocalPlannerParameters:
+    """DWA parameters; velocities and sim_time from the original's Husky setup."""
+
+    max_vel_x: float = 0.5
+    min_vel_x: float = 0.0
+    min_trans_vel: float = 0.1     # |v| below this is a rotation in place...
+    min_rot_vel: float = 0.4       # ...which must turn at least this fast
+    max_rot_vel: float = 0.9
+    acc_lim_x: float = 1.0
+    acc_lim_theta: float = 2.0
+    sim_time: float = 2.0
+    sim_granularity: float = 0.1   # s between rollout points
+    vx_samples: int = 8
+    vth_samples: int = 21
+    path_distance_bias: float = 32.0
+    goal_distance_bias: float = 24.0
+    occdist_scale: float = 0.01
+    forward_point_distance: float = 0.325
+    local_goal_distance: float = 2.5  # how far along the path the local goal lies (m)
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        for name in ("max_vel_x", "max_rot_vel", "acc_lim_x", "acc_lim_theta", "sim_time",
+                     "sim_granularity", "local_goal_distance"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be > 0"
+                                 % (name, value))
+        if self.vx_samples < 1 or self.vth_samples < 1:
+            raise ValueError("parameters vx_samples and vth_samples must be >= 1")
+        if self.min_vel_x > self.max_vel_x:
+            raise ValueError("parameter min_vel_x must be <= max_vel_x")
+        return self
+
+
+class LocalPlanner:
+    """Chooses (v, w) each controller cycle to follow a global path."""
+
+    def __init__(self, parameters=None):
+        self.p = (parameters or LocalPlannerParameters()).validate()
+        self._path = None
+        self._path_distance = None
+
+    def set_path(self, costmap, points):
+        """Follow ``points`` (map-frame (x, y)) from now on."""
+        self._path = np.asarray(points, dtype=float)
+        mask = np.ones(costmap.shape, dtype=bool)
+        cols = np.floor((self._path[:, 0] - costmap.origin[0]) / costmap.resolution).astype(int)
+        rows = np.floor((self._path[:, 1] - costmap.origin[1]) / costmap.resolution).astype(int)
+        ok = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
+        mask[rows[ok], cols[ok]] = False
+        self._path_distance = ndimage.distance_transform_edt(mask)  # in cells
+
+    def local_goal(self, pose):
+        """The path point local_goal_distance along the path from the point nearest ``pose``."""
+        path = self._path
+        nearest = int(np.argmin(np.hypot(path[:, 0] - pose[0], path[:, 1] - pose[1])))
+        steps = np.hypot(np.diff(path[nearest:, 0]), np.diff(path[nearest:, 1]))
+        along = np.concatenate([[0.0], np.cumsum(steps)])
+        index = nearest + int(np.searchsorted(along, self.p.local_goal_distance))
+        return path[min(index, len(path) - 1)], nearest
+
+    def compute(self, costmap, pose, velocity, period):
+        """Return (v, w) for the next ``period`` s, or None when every trajectory collides."""
+        p = self.p
+        x0, y0, th0 = pose
+        v0, w0 = velocity
+        vs = np.linspace(max(p.min_vel_x, v0 - p.acc_lim_x * period),
+                         min(p.max_vel_x, v0 + p.acc_lim_x * period), p.vx_samples)
+        ws = np.linspace(max(-p.max_rot_vel, w0 - p.acc_lim_theta * period),
+                         min(p.max_rot_vel, w0 + p.acc_lim_theta * period), p.vth_samples)
+        v, w = (a.ravel() for a in np.meshgrid(np.append(vs, 0.0), ws))
+        # Slow translation counts as rotating in place, which must turn fast enough.
+        rotating = np.abs(v) < p.min_trans_vel
+        keep = ~rotating | ((np.abs(w) >= p.min_rot_vel) & (v == 0.0))
+        v, w = v[keep], w[keep]
+        if v.size == 0:
+            return None
+        t = np.arange(1, int(round(p.sim_time / p.sim_granularity)) + 1) * p.sim_granularity
+        th = th0 + w[:, None] * t[None, :]
+        straight = np.abs(w) < 1e-6
+        w_safe = np.where(straight, 1.0, w)[:, None]
+        xs = np.where(straight[:, None], x0 + v[:, None] * t * math.cos(th0),
+                      x0 + v[:, None] / w_safe * (np.sin(th) - math.sin(th0)))
+        ys = np.where(straight[:, None], y0 + v[:, None] * t * math.sin(th0),
+                      y0 - v[:, None] / w_safe * (np.cos(th) - math.cos(th0)))
+        rows = np.floor((ys - costmap.origin[1]) / costmap.resolution).astype(int)
+        cols = np.floor((xs - costmap.origin[0]) / costmap.resolution).astype(int)
+        inside = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
+        costs = np.full(rows.shape, 255, dtype=np.int32)
+        costs[inside] = costmap.costs[rows[inside], cols[inside]]
+        start_cost = costmap.cost_at(x0, y0) or 0
+        # A robot already in an inflated cell may drive out of it, never deeper into lethal.
+        blocked = (costs >= INSCRIBED) & ~((costs == INSCRIBED) & (start_cost >= INSCRIBED))
+        valid = ~blocked.any(axis=1)
+        if not valid.any():
+            return None
+        goal, _ = self.local_goal((x0, y0))
+        # Scoring a point ahead aligns the robot with the path; near the end of the path it
+        # would stop the robot short of the goal, so the trajectory's end is scored there.
+        end = self._path[-1]
+        ahead = p.forward_point_distance if math.hypot(end[0] - x0, end[1] - y0) > 1.0 else 0.0
+        fx = xs[:, -1] + ahead * np.cos(th[:, -1])
+        fy = ys[:, -1] + ahead * np.sin(th[:, -1])
+        f_rows = np.clip(np.floor((fy - costmap.origin[1]) / costmap.resolution).astype(int),
+                         0, costmap.shape[0] - 1)
+        f_cols = np.clip(np.floor((fx - costmap.origin[0]) / costmap.resolution).astype(int),
+                         0, costmap.shape[1] - 1)
+        path_cost = self._path_distance[f_rows, f_cols]
+        goal_cost = np.hypot(fx - goal[0], fy - goal[1]) / costmap.resolution
+        score = (p.path_distance_bias * path_cost + p.goal_distance_bias * goal_cost
+                 + p.occdist_scale * costs.max(axis=1))
+        score[~valid] = np.inf
+        best = int(np.argmin(score))
+        return float(v[best]), float(w[best])

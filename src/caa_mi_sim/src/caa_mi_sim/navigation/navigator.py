@@ -1,0 +1,193 @@
+"""One navigation goal at a time, as move_base runs it: plan, follow, recover, or abort.
+
+Recovery when stuck (no valid trajectory, or no progress for oscillation_timeout): clear
+the laser obstacles and replan, then rotate in place once; if the robot is still stuck
+after controller_patience it aborts. A goal that cannot be planned for planner_patience
+aborts with the planner's reason (outside the map, in an obstacle, no path).
+"""
+import math
+from dataclasses import dataclass
+from typing import Optional
+
+from caa_mi_sim.navigation.costmap import INSCRIBED
+from caa_mi_sim.navigation.global_planner import plan
+
+ACTIVE = "active"
+SUCCEEDED = "succeeded"
+ABORTED = "aborted"
+IDLE = "idle"
+
+
+@dataclass
+class NavigatorParameters:
+    """move_base's own parameters (names as move_base users know them)."""
+
+    planner_frequency: float = 1.0     # Hz; replanning also happens when the path is blocked
+    controller_frequency: float = 5.0  # Hz
+    planner_patience: float = 5.0      # s without a plan before aborting
+    controller_patience: float = 15.0  # s without a valid command before aborting
+    oscillation_timeout: float = 10.0  # s without oscillation_distance of progress: stuck
+    oscillation_distance: float = 0.5  # m
+    xy_goal_tolerance: float = 0.25    # m
+    yaw_goal_tolerance: float = 0.3    # rad
+    goal_timeout: float = 600.0        # s; 0 disables
+    recovery_rotation_speed: float = 0.6  # rad/s
+    neutral_cost_factor: float = 3.0   # global planner: weight of the inflation cost
+    recovery_behavior_enabled: bool = True  # false for the expert, which never drives
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        for name in ("planner_frequency", "controller_frequency", "planner_patience",
+                     "controller_patience", "oscillation_timeout", "oscillation_distance",
+                     "xy_goal_tolerance", "yaw_goal_tolerance", "recovery_rotation_speed"):
+            value = getattr(self, name)
+            if not (value > 0 and math.isfinite(value)):
+                raise ValueError("parameter %s = %r is out of range: it must be > 0"
+                                 % (name, value))
+        if self.goal_timeout < 0:
+            raise ValueError("parameter goal_timeout must be >= 0")
+        return self
+
+
+@dataclass
+class Step:
+    """What the navigator wants now."""
+
+    linear: float
+    angular: float
+    status: str
+    reason: str = ""
+
+
+def _angle(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+class Navigator:
+    """Runs one goal over a :class:`Costmap` with a :class:`LocalPlanner`."""
+
+    def __init__(self, costmap, local_planner, parameters=None):
+        self.costmap = costmap
+        self.local = local_planner
+        self.p = (parameters or NavigatorParameters()).validate()
+        self.goal = None
+        self.path = None
+        self.status = IDLE
+        self.reason = ""
+
+    def set_goal(self, x, y, yaw, pose, now):
+        """Start a new goal (replacing any); return the Step (ABORTED at once if unplannable
+        because the goal is outside the map or in an obstacle)."""
+        self.goal = (float(x), float(y), float(yaw))
+        self.status = ACTIVE
+        self.reason = ""
+        self._goal_start = now
+        self._last_plan = -math.inf
+        self._plan_ok_at = now
+        self._valid_cmd_at = now
+        self._progress = (pose[0], pose[1], now)
+        self._recovery = 0  # 0 none yet, 1 cleared, 2 rotated
+        self._rotate_until = None
+        self._xy_reached = False
+        self.path = None
+        result = self._replan(pose, now)
+        if not result.ok and ("outside the map" in result.reason or "in an obstacle"
+                              in result.reason):
+            return self._finish(ABORTED, result.reason)
+        return Step(0.0, 0.0, ACTIVE)
+
+    def cancel(self):
+        """Drop the goal; the robot stops."""
+        self.goal = None
+        self.status = IDLE
+
+    def make_plan(self, start, goal):
+        """A plan between two points without touching the goal (~make_plan)."""
+        return plan(self.costmap, start, goal, self.p.neutral_cost_factor)
+
+    def _replan(self, pose, now):
+        self._last_plan = now
+        result = plan(self.costmap, pose[:2], self.goal[:2], self.p.neutral_cost_factor)
+        if result.ok:
+            self.path = result.points
+            self.local.set_path(self.costmap, result.points)
+            self._plan_ok_at = now
+        self._last_plan_result = result
+        return result
+
+    def _path_blocked(self, pose):
+        if not self.path:
+            return True
+        _, nearest = self.local.local_goal(pose)
+        ahead = self.path[nearest + 4:]  # the cells right by the robot may be inflated
+        for x, y in ahead[::2]:
+            cost = self.costmap.cost_at(x, y)
+            if cost is not None and cost >= INSCRIBED:
+                return True
+        return False
+
+    def _finish(self, status, reason=""):
+        self.status = status
+        self.reason = reason
+        self.goal = None
+        return Step(0.0, 0.0, status, reason)
+
+    def update(self, pose, velocity, now):
+        """One controller cycle at ``pose`` (x, y, yaw) moving at ``velocity`` (v, w)."""
+        if self.goal is None:
+            return Step(0.0, 0.0, self.status, self.reason)
+        p = self.p
+        if p.goal_timeout and now - self._goal_start > p.goal_timeout:
+            return self._finish(ABORTED, "timed out after %.0f s" % p.goal_timeout)
+        gx, gy, gyaw = self.goal
+        distance = math.hypot(gx - pose[0], gy - pose[1])
+        if distance <= p.xy_goal_tolerance or self._xy_reached:
+            self._xy_reached = True  # latched, as latch_xy_goal_tolerance: turning may drift
+            error = _angle(gyaw - pose[2])
+            if abs(error) <= p.yaw_goal_tolerance:
+                return self._finish(SUCCEEDED, "goal reached")
+            speed = max(self.local.p.min_rot_vel, min(self.local.p.max_rot_vel, abs(error)))
+            return Step(0.0, math.copysign(speed, error), ACTIVE)
+        if self._rotate_until is not None:
+            if now < self._rotate_until:
+                return Step(0.0, p.recovery_rotation_speed, ACTIVE, "recovery: rotating")
+            self._rotate_until = None
+            self._progress = (pose[0], pose[1], now)
+            self._valid_cmd_at = now
+            self._replan(pose, now)
+        due = now - self._last_plan >= 1.0 / p.planner_frequency
+        if due or self.path is None or self._path_blocked(pose):
+            result = self._replan(pose, now)
+            if not result.ok:
+                if now - self._plan_ok_at > p.planner_patience:
+                    return self._finish(ABORTED, result.reason)
+                return Step(0.0, 0.0, ACTIVE, result.reason)
+        command = self.local.compute(self.costmap, pose, velocity, 1.0 / p.controller_frequency)
+        px, py, pt = self._progress
+        if math.hypot(pose[0] - px, pose[1] - py) >= p.oscillation_distance:
+            self._progress = (pose[0], pose[1], now)
+            self._recovery = 0
+        # An instance that does not drive (the expert) cannot judge progress by its own
+        # commands: it only recovers when it has no valid command at all.
+        no_progress = (p.recovery_behavior_enabled
+                       and now - self._progress[2] > p.oscillation_timeout)
+        if command is not None:
+            self._valid_cmd_at = now
+            if not no_progress:
+                return Step(command[0], command[1], ACTIVE)
+        elif now - self._valid_cmd_at <= p.controller_patience:
+            return Step(0.0, 0.0, ACTIVE, "no valid trajectory")
+        # Stuck: escalate the recoveries, each with a fresh allowance of time.
+        self._progress = (pose[0], pose[1], now)
+        self._valid_cmd_at = now
+        if self._recovery == 0:
+            self._recovery = 1
+            self.costmap.clear_obstacles()
+            self._replan(pose, now)
+            return Step(0.0, 0.0, ACTIVE, "recovery: costmap cleared")
+        if self._recovery == 1:
+            self._recovery = 2
+            self._rotate_until = now + 2 * math.pi / p.recovery_rotation_speed
+            return Step(0.0, p.recovery_rotation_speed, ACTIVE, "recovery: rotating")
+        return self._finish(ABORTED, "stuck: no progress after clearing the costmap and "
+                            "rotating in place")

@@ -1,0 +1,70 @@
+"""Laser noise injection, as in the original experiment.
+
+Subscribes: scan (sensor_msgs/LaserScan); ~trigger (std_msgs/Empty) starts noise.
+Publishes: scan_with_noise (sensor_msgs/LaserScan), ~active (std_msgs/Bool, latched).
+Service: ~trigger (std_srvs/Trigger) starts noise for ~noise_period (15 s).
+Parameters: ~sigma_fraction (0.3), ~noise_period (15.0), ~seed (-1: random).
+"""
+import threading
+
+import rospy
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Bool
+from std_msgs.msg import Empty as EmptyMsg
+from std_srvs.srv import Trigger, TriggerResponse
+
+from caa_mi.ros.params import exit_on_help, fatal
+from caa_mi_sim.laser_noise import LaserNoise
+
+
+class LaserNoiseNode:
+    """Passes scans through, noisy while triggered."""
+
+    def __init__(self):
+        seed = rospy.get_param("~seed", -1)
+        try:
+            self.noise = LaserNoise(float(rospy.get_param("~sigma_fraction", 0.3)),
+                                    float(rospy.get_param("~noise_period", 15.0)),
+                                    None if seed < 0 else int(seed))
+        except (TypeError, ValueError) as error:
+            fatal(str(error))
+        self._lock = threading.Lock()
+        self._was_active = None
+        self.pub = rospy.Publisher("scan_with_noise", LaserScan, queue_size=5)
+        self.pub_active = rospy.Publisher("~active", Bool, queue_size=1, latch=True)
+        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=5)
+        rospy.Subscriber("~trigger", EmptyMsg, lambda _msg: self._trigger())
+        rospy.Service("~trigger", Trigger, lambda _req: TriggerResponse(True, self._trigger()))
+        self._report(rospy.get_time())
+
+    def _trigger(self):
+        now = rospy.get_time()
+        with self._lock:
+            self.noise.trigger(now)
+        message = "laser noise on for %.1f s" % self.noise.noise_period
+        rospy.loginfo("%s: %s", rospy.get_name(), message)
+        self._report(now)
+        return message
+
+    def _report(self, now):
+        active = self.noise.active(now)
+        if active != self._was_active:
+            self._was_active = active
+            self.pub_active.publish(Bool(active))
+
+    def _on_scan(self, msg):
+        now = msg.header.stamp.to_sec() or rospy.get_time()
+        with self._lock:
+            if self.noise.active(now):
+                msg.ranges = self.noise.apply(msg.ranges, msg.range_min, msg.range_max,
+                                              now).astype("float32").tolist()
+        self._report(now)
+        self.pub.publish(msg)
+
+
+def main():
+    """Run the laser noise node until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("laser_noise")
+    LaserNoiseNode()
+    rospy.spin()

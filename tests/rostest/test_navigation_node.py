@@ -1,0 +1,89 @@
+#!/usr/bin/env python3
+"""rostest: move_base reaches every waypoint of the arena without a collision; bad goals
+abort with a reason; with laser noise the robot slows while the expert does not."""
+import time
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus
+from geometry_msgs.msg import PoseArray, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseActionResult, MoveBaseGoal
+from nav_msgs.msg import Odometry
+from std_msgs.msg import UInt32
+from std_srvs.srv import Trigger
+
+from ros_helpers import Recorder
+
+
+def goal_at(x, y):
+    goal = MoveBaseGoal()
+    goal.target_pose.header.frame_id = "map"
+    goal.target_pose.header.stamp = rospy.Time.now()
+    goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = x, y
+    goal.target_pose.pose.orientation.w = 1.0
+    return goal
+
+
+class NavigationTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_navigation")
+        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        assert cls.client.wait_for_server(rospy.Duration(60.0))
+        cls.waypoints = rospy.wait_for_message("waypoints", PoseArray, 30.0)
+        cls.robot_cmd = Recorder("cmd_vel", Twist)
+        cls.expert_cmd = Recorder("cmd_vel_expert", Twist)
+        cls.expert_results = Recorder("expert_move_base/result", MoveBaseActionResult)
+        rospy.sleep(2.0)  # both costmaps have seen a few scans
+
+    def send(self, x, y, timeout):
+        self.client.send_goal(goal_at(x, y))
+        finished = self.client.wait_for_result(rospy.Duration(timeout))
+        return finished, self.client.get_state(), self.client.get_goal_status_text()
+
+    def test_1_every_waypoint_without_a_collision(self):
+        for i, pose in enumerate(self.waypoints.poses):
+            finished, state, text = self.send(pose.position.x, pose.position.y, 180.0)
+            self.assertTrue(finished, "waypoint %d not reached in time" % i)
+            self.assertEqual(state, GoalStatus.SUCCEEDED, "waypoint %d: %s" % (i, text))
+        # The expert followed every goal sent to move_base (it plans from the robot's pose).
+        expert_done = [m for _, m in self.expert_results.messages
+                       if m.status.status == GoalStatus.SUCCEEDED]
+        self.assertGreaterEqual(len(expert_done), len(self.waypoints.poses) - 1)
+        self.assertEqual(rospy.wait_for_message("collisions", UInt32, 5.0).data, 0)
+
+    def test_2_bad_goals_abort_with_a_reason(self):
+        for (x, y), reason in (((40.0, 0.0), "outside the map"),
+                               ((0.0, 0.0), "in an obstacle")):
+            finished, state, text = self.send(x, y, 20.0)
+            self.assertTrue(finished)
+            self.assertEqual(state, GoalStatus.ABORTED)
+            self.assertIn(reason, text)
+
+    def test_3_noise_slows_the_robot_not_the_expert(self):
+        start = rospy.wait_for_message("ground_truth", Odometry, 5.0).pose.pose.position
+        target = max((p.position for p in self.waypoints.poses),
+                     key=lambda q: (q.x - start.x) ** 2 + (q.y - start.y) ** 2)
+        rospy.ServiceProxy("laser_noise/trigger", Trigger)()
+        began = rospy.get_time()
+        wall = time.monotonic()
+        self.client.send_goal(goal_at(target.x, target.y))
+        rospy.sleep(12.0)
+        self.client.cancel_all_goals()
+        rospy.sleep(1.0)
+        self.assertLess(rospy.get_time() - began, 15.5)  # all of it with the noise on
+        robot = [abs(m.linear.x) for _, m in self.robot_cmd.since(wall)]
+        expert = [abs(m.linear.x) for _, m in self.expert_cmd.since(wall)]
+        self.assertTrue(expert, "the expert did not follow the goal sent to move_base")
+        self.assertTrue(robot, "the robot's navigation sent nothing")
+        robot_mean, expert_mean = sum(robot) / len(robot), sum(expert) / len(expert)
+        rospy.loginfo("with noise from (%.1f, %.1f): robot %.3f m/s, expert %.3f m/s",
+                      start.x, start.y, robot_mean, expert_mean)
+        self.assertGreater(expert_mean, 0.2)
+        self.assertLess(robot_mean, 0.75 * expert_mean)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("caa_mi_tests", "test_navigation", NavigationTest)

@@ -1,0 +1,158 @@
+"""Navigation core: planner optimality, abort reasons, laser handling, noise, a full drive."""
+import math
+
+import numpy as np
+import pytest
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import dijkstra
+
+from caa_mi_sim.laser_noise import LaserNoise
+from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, Costmap
+from caa_mi_sim.navigation.global_planner import plan, traversal_costs
+from caa_mi_sim.navigation.local_planner import LocalPlanner
+from caa_mi_sim.navigation.navigator import ABORTED, ACTIVE, SUCCEEDED, Navigator
+from caa_mi_sim.physics import Simulation
+from caa_mi_sim.world import parse_world, rasterize
+
+
+def dijkstra_cost(cells, start, goal):
+    """The oracle: the same 8-connected graph, edge = mean of the two cells x step length."""
+    rows, cols = cells.shape
+    index = np.arange(rows * cols).reshape(rows, cols)
+    src, dst, weight = [], [], []
+    for dr, dc in [(0, 1), (1, 0), (1, 1), (1, -1)]:
+        r0, r1 = max(0, -dr), rows - max(0, dr)
+        c0, c1 = max(0, -dc), cols - max(0, dc)
+        a = cells[r0:r1, c0:c1]
+        b = cells[r0 + dr:r1 + dr, c0 + dc:c1 + dc]
+        w = (a + b) / 2 * math.hypot(dr, dc)
+        ok = np.isfinite(w)
+        ia, ib = index[r0:r1, c0:c1][ok], index[r0 + dr:r1 + dr, c0 + dc:c1 + dc][ok]
+        src += [ia, ib]
+        dst += [ib, ia]
+        weight += [w[ok], w[ok]]
+    graph = coo_matrix((np.concatenate(weight), (np.concatenate(src), np.concatenate(dst))),
+                       shape=(rows * cols, rows * cols)).tocsr()
+    return dijkstra(graph, indices=index[start])[index[goal]]
+
+
+def random_costmap(seed, size=60):
+    rng = np.random.default_rng(seed)
+    static = np.where(rng.random((size, size)) < 0.12, 100, 0)
+    static[0, 0] = static[-1, -1] = 0
+    costmap = Costmap(static, 0.1, (0.0, 0.0))
+    costmap.costs[:] = np.where(static == 100, LETHAL, rng.integers(0, 253, (size, size)) *
+                                (rng.random((size, size)) < 0.3)).astype(np.uint8)
+    costmap.costs[0, 0] = costmap.costs[-1, -1] = 0
+    return costmap
+
+
+@pytest.mark.parametrize("seed", range(8))
+def test_plan_cost_equals_dijkstra(seed):
+    costmap = random_costmap(seed)
+    start, goal = (0.05, 0.05), (5.95, 5.95)
+    result = plan(costmap, start, goal)
+    expected = dijkstra_cost(traversal_costs(costmap.costs), (0, 0), (59, 59))
+    if math.isinf(expected):
+        assert not result.ok and "no path" in result.reason
+    else:
+        assert result.ok
+        assert result.cost / costmap.resolution == pytest.approx(expected, rel=0.01)
+        steps = np.diff(np.array(result.points), axis=0)
+        assert np.all(np.hypot(*steps.T) <= 0.1 * math.sqrt(2) + 1e-9)  # 8-connected
+
+
+def box_world(extra_walls=()):
+    walls = [[-5, -5, 5, -5], [5, -5, 5, 5], [5, 5, -5, 5], [-5, 5, -5, -5]] + list(extra_walls)
+    return parse_world({"bounds": [-5, -5, 5, 5], "walls": walls,
+                        "obstacles": [{"center": [2, 2], "size": [1, 1, 1], "mapped": True}],
+                        "robot": {"start": [-3, 0, 0]}})
+
+
+def navigator_for(world):
+    grid = rasterize(world, include_unmapped=False)
+    return Navigator(Costmap(grid.cells, grid.resolution, grid.origin), LocalPlanner())
+
+
+@pytest.mark.parametrize("goal,reason", [((9.0, 0.0), "outside the map"),
+                                         ((2.0, 2.0), "in an obstacle")])
+def test_bad_goals_abort_at_once_with_a_reason(goal, reason):
+    nav = navigator_for(box_world())
+    step = nav.set_goal(goal[0], goal[1], 0.0, (-3.0, 0.0, 0.0), 0.0)
+    assert step.status == ABORTED and reason in step.reason
+    assert nav.set_goal(3.0, -3.0, 0.0, (-3.0, 0.0, 0.0), 1.0).status == ACTIVE
+
+
+def test_walled_off_goal_aborts_after_planner_patience_then_serves_the_next():
+    nav = navigator_for(box_world(extra_walls=[[1, -5, 1, 5]]))
+    pose = (-3.0, 0.0, 0.0)
+    assert nav.set_goal(3.0, 0.0, 0.0, pose, 0.0).status == ACTIVE
+    t, step = 0.0, None
+    while t < 10.0:
+        t += 0.2
+        step = nav.update(pose, (0.0, 0.0), t)
+        assert (step.linear, step.angular) == (0.0, 0.0)
+        if step.status != ACTIVE:
+            break
+    assert step.status == ABORTED and "no path" in step.reason
+    assert t == pytest.approx(nav.p.planner_patience + 0.2, abs=0.21)
+    assert nav.set_goal(-1.0, 3.0, 0.0, pose, t).status == ACTIVE
+
+
+def test_scan_marks_clears_and_ignores_bad_beams():
+    costmap = Costmap(np.zeros((100, 100)), 0.05, (0.0, 0.0))
+    angles = np.array([0.0, 0.5, 1.0, 1.5, 2.0, 2.5])
+    costmap.update_from_scan((2.5, 2.5), angles, [1.0, np.nan, np.inf, -np.inf, 0.05, 40.0],
+                             0.1, 30.0)
+    assert costmap.obstacles.sum() == 1 and costmap.cost_at(3.5, 2.5) == LETHAL
+    assert costmap.cost_at(3.2, 2.5) == INSCRIBED            # inflated within 0.4 m
+    assert 0 < costmap.cost_at(3.5 - 0.55, 2.5) < INSCRIBED  # decaying beyond it
+    costmap.update_from_scan((2.5, 2.5), angles[:1], [np.inf], 0.1, 30.0)  # nothing there now
+    assert costmap.obstacles.sum() == 0
+    costmap.update_from_scan((2.5, 2.5), np.linspace(0, 6, 541), np.full(541, np.nan), 0.1, 30)
+    assert costmap.obstacles.sum() == 0
+
+
+def test_navigates_around_unmapped_debris_with_nan_beams():
+    world = parse_world({"bounds": [-6, -6, 6, 6],
+                         "walls": [[-6, -6, 6, -6], [6, -6, 6, 6], [6, 6, -6, 6], [-6, 6, -6, -6]],
+                         "obstacles": [{"center": [0, 0], "size": [0.8, 2.0, 0.6],
+                                        "mapped": False}],
+                         "robot": {"start": [-4, 0, 0]}})
+    sim = Simulation(world)
+    try:
+        nav = navigator_for(world)
+        laser = sim.laser
+        base = laser.angle_min + np.arange(laser.beams) * laser.angle_increment
+        nav.set_goal(4.0, 0.0, 0.0, sim.pose(), sim.time)
+        while nav.status == ACTIVE and sim.time < 90:
+            ranges = sim.scan()
+            ranges[::3] = np.nan  # a third of the beams are garbage
+            (ox, oy, _), yaw = sim.laser_origin()
+            nav.costmap.update_from_scan((ox, oy), base + yaw, ranges, laser.range_min,
+                                         laser.range_max)
+            step = nav.update(sim.pose(), sim.body_velocity(), sim.time)
+            for _ in range(20):
+                sim.drive.command(step.linear, step.angular, sim.time)
+                sim.step()
+        assert nav.status == SUCCEEDED, nav.reason
+        assert sim.collisions == 0
+        assert math.hypot(sim.pose()[0] - 4.0, sim.pose()[1]) <= 0.3
+    finally:
+        sim.close()
+
+
+def test_laser_noise():
+    noise = LaserNoise(sigma_fraction=0.3, noise_period=15.0, seed=1)
+    ranges = np.array([5.0] * 2000 + [29.5, 0.15, np.inf, np.nan])
+    assert np.array_equal(noise.apply(ranges, 0.1, 30.0, 0.0), ranges, equal_nan=True)
+    noise.trigger(10.0)
+    assert noise.active(24.9) and not noise.active(25.0)
+    noisy = noise.apply(ranges, 0.1, 30.0, 12.0)
+    assert np.std(noisy[:2000]) == pytest.approx(1.5, rel=0.1)  # 0.3 x 5 m
+    assert noisy[:-2].max() <= 30.0 and noisy[:2000].min() >= 0.1
+    assert np.isinf(noisy[-2]) and np.isnan(noisy[-1])
+    low = noise.apply(np.full(1000, 0.11), 0.1, 30.0, 12.0)
+    assert set(np.round(low[low < 0.1], 3)) == set()  # below range_min keeps the old range
+    with pytest.raises(ValueError):
+        LaserNoise(noise_period=0)
