@@ -33,6 +33,7 @@
     <param name="follow" value="move_base"/>
     <param name="subscribe_simple_goal" value="false"/>
     <param name="recovery_behavior_enabled" value="false"/>
+    <param name="window_from_command" value="true"/>
     <remap from="map" to="map_ground_truth"/>
     <remap from="cmd_vel" to="cmd_vel_expert"/>
   </node>

@@ -3,6 +3,7 @@ global_frame: map
 robot_base_frame: base_link
 subscribe_simple_goal: true   # move_base_simple/goal; false for the expert, which follows
 follow: ""                    # namespace of a navigation whose goals and cancels to copy
+window_from_command: false    # true for the expert: its last command, not odom, is its velocity
 # move_base
 planner_frequency: 1.0        # Hz; also replans when the path is blocked
 controller_frequency: 5.0     # Hz

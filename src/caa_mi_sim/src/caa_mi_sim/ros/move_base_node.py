@@ -54,6 +54,10 @@ class MoveBaseNode:
         self.navigator = None
         self._scan = None
         self._velocity = (0.0, 0.0)
+        self._commanded = (0.0, 0.0)
+        # The expert, which never drives, takes its own last command as its velocity: it
+        # shows what an ideal robot would do, not a window around the real robot's stall.
+        self.window_from_command = bool(rospy.get_param("~window_from_command", False))
         self._was_active = False
         self.tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self.tf)
@@ -223,7 +227,9 @@ class MoveBaseNode:
                 self.pub_cmd.publish(Twist())
                 return
             before = self.navigator.path
-            step = self.navigator.update(pose, self._velocity, rospy.get_time())
+            velocity = self._commanded if self.window_from_command else self._velocity
+            step = self.navigator.update(pose, velocity, rospy.get_time())
+            self._commanded = (step.linear, step.angular)
             if self.navigator.path is not before:
                 self._publish_plan()
             cmd = Twist()
