@@ -49,8 +49,13 @@ class NavigationTest(unittest.TestCase):
             self.assertTrue(finished, "waypoint %d not reached in time" % i)
             self.assertEqual(state, GoalStatus.SUCCEEDED, "waypoint %d: %s" % (i, text))
         # The expert followed every goal sent to move_base (it plans from the robot's pose).
-        # (Each of its goals ends succeeded, or preempted by the next goal a moment earlier.)
-        self.assertGreaterEqual(len(self.expert_results.messages), len(self.waypoints.poses))
+        # Each of its goals ends succeeded, or preempted by the next goal; the last one may
+        # end a moment after the robot's.
+        deadline = time.monotonic() + 10.0
+        while (len(self.expert_results.messages) < len(self.waypoints.poses)
+               and time.monotonic() < deadline):
+            time.sleep(0.1)
+        self.assertEqual(len(self.expert_results.messages), len(self.waypoints.poses))
         self.assertEqual(rospy.wait_for_message("collisions", UInt32, 5.0).data, 0)
 
     def test_2_bad_goals_abort_with_a_reason(self):

@@ -153,16 +153,19 @@ def default_world_path():
     return os.path.normpath(os.path.join(here, "..", "..", "worlds", "arena.yaml"))
 
 
-def load_world(path):
-    """Load and check a world YAML file."""
+def _read_yaml(path):
     try:
         with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
+            return yaml.safe_load(stream)
     except OSError as error:
         raise WorldError("%s: cannot read: %s" % (path, error.strerror)) from None
     except yaml.YAMLError as error:
         raise WorldError("%s: not valid YAML: %s" % (path, error)) from None
-    return parse_world(data, path)
+
+
+def load_world(path):
+    """Load and check a world YAML file."""
+    return parse_world(_read_yaml(path), path)
 
 
 @dataclass
@@ -277,13 +280,7 @@ def _read_pgm(path):
 
 def read_map_server(yaml_path):
     """Read a map_server YAML + PGM as a :class:`GridMap` (trinary and scale modes)."""
-    try:
-        with open(yaml_path, encoding="utf-8") as stream:
-            meta = yaml.safe_load(stream)
-    except OSError as error:
-        raise WorldError("%s: cannot read: %s" % (yaml_path, error.strerror)) from None
-    except yaml.YAMLError as error:
-        raise WorldError("%s: not valid YAML: %s" % (yaml_path, error)) from None
+    meta = _read_yaml(yaml_path)
     if not isinstance(meta, dict):
         raise WorldError("%s: expected a map_server YAML mapping" % yaml_path)
     for key in ("image", "resolution", "origin"):
