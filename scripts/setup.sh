@@ -2,7 +2,8 @@
 # Installs what the CAA-MI workspace needs and builds it; safe to run again, when it only
 # verifies. Steps: Debian's ROS 1 packages (apt), the virtual environment .venv with the
 # pinned pip packages of requirements.txt, the catkin build into build/ and devel/.
-# Environment: CAA_MI_TORCH_INDEX_URL  extra pip index for torch (e.g. a CPU-only index).
+# Environment: CAA_MI_TORCH_INDEX_URL  extra pip index for torch (e.g. a CPU-only index);
+#              CAA_MI_MODEL_DIR       where the face models go (~/.cache/caa_mi/models).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -61,6 +62,40 @@ install_venv() {
     || { echo "[setup] error: $VENV is broken; delete it and run scripts/setup.sh again" >&2; exit 1; }
 }
 
+# MediaPipe's Apache-2.0 face models ship inside this one wheel (later releases dropped
+# them). It is downloaded, never installed: only the two model files are extracted.
+MEDIAPIPE_WHEEL=mediapipe-0.10.21-cp311-cp311-manylinux_2_28_x86_64.whl
+MEDIAPIPE_SHA256=05dc4a9e593655a79558d05d6227d31018c2537a4bd3362b51e230cf22aecfe3
+MODELS=(mediapipe/modules/face_detection/face_detection_short_range.tflite
+        mediapipe/modules/face_landmark/face_landmark.tflite)
+
+install_face_models() {
+  local dir="${CAA_MI_MODEL_DIR:-$HOME/.cache/caa_mi/models}"
+  local missing=0
+  for model in "${MODELS[@]}"; do [ -s "$dir/$(basename "$model")" ] || missing=1; done
+  if [ $missing -eq 0 ]; then
+    log "face models: present in $dir"
+    return
+  fi
+  log "face models: fetching $MEDIAPIPE_WHEEL (no install) into $dir"
+  local tmp
+  tmp="$(mktemp -d)"
+  "$VENV/bin/python3" -m pip download -q --no-deps --only-binary=:all: --python-version 3.11 \
+    --platform manylinux_2_28_x86_64 -d "$tmp" mediapipe==0.10.21
+  echo "$MEDIAPIPE_SHA256  $tmp/$MEDIAPIPE_WHEEL" | sha256sum -c --quiet - \
+    || { echo "[setup] error: $MEDIAPIPE_WHEEL does not have the expected SHA-256" >&2; exit 1; }
+  mkdir -p "$dir"
+  "$VENV/bin/python3" - "$tmp/$MEDIAPIPE_WHEEL" "$dir" "${MODELS[@]}" <<'PY'
+import os, sys, zipfile
+wheel, target, members = sys.argv[1], sys.argv[2], sys.argv[3:]
+with zipfile.ZipFile(wheel) as archive:
+    for member in members:
+        with archive.open(member) as source, open(os.path.join(target, os.path.basename(member)), "wb") as out:
+            out.write(source.read())
+PY
+  rm -rf "$tmp"
+}
+
 build_workspace() {
   mkdir -p "$ROOT/build" "$ROOT/devel"
   # catkin crawls the whole source space (the repository root) for packages: skip these.
@@ -80,4 +115,5 @@ build_workspace() {
 
 install_apt_packages
 install_venv
+install_face_models
 build_workspace
