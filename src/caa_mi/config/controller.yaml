@@ -1,6 +1,7 @@
 # mi_controller: the MI / CAA-MI level-of-autonomy controller. Defaults are the original's.
 rule_base: caa_mi          # caa_mi, mi, or the path of an FLL file
 fallback_rule_base: mi     # evaluated while the operator's availability is unknown
+attention_calibration: ""  # YAML from calibrate_attention; "": the rule base's 18 / 22 deg
 rate: 5.0                  # Hz, ticks of the controller
 error_clip: 0.1            # m/s, |v_expert - v_cmd| is clipped to this
 warmup_ticks: 16           # ticks averaged (sum / warmup_ticks) before the first decision

@@ -115,6 +115,24 @@ class RuleBase:
         except _NotCompilable:
             self._compiled = None
 
+    def set_availability_thresholds(self, available_max, unavailable_min):
+        """Move the available/unavailable crossover to a calibrated one (degrees):
+        available 0 0 available_max unavailable_min, unavailable available_max
+        unavailable_min max max (the defaults are 18 and 22)."""
+        if not self.uses_availability:
+            return
+        if not 0 <= available_max < unavailable_min:
+            raise RuleBaseError("attention thresholds must satisfy 0 <= available_max < "
+                                "unavailable_min, got %r and %r" % (available_max,
+                                                                   unavailable_min))
+        variable = self.engine.input_variable(AVAILABILITY_INPUT)
+        top = float(variable.maximum)
+        available, unavailable = variable.term("available"), variable.term("unavailable")
+        available.top_right, available.bottom_right = available_max, unavailable_min
+        unavailable.bottom_left, unavailable.top_left = available_max, unavailable_min
+        unavailable.top_right = unavailable.bottom_right = top
+        self._compiled = _CompiledEngine(self.engine) if self._compiled else None
+
     @property
     def uses_availability(self):
         """True when the rule base reads the operator's cognitive availability."""

@@ -15,6 +15,7 @@ from actionlib_msgs.msg import GoalStatusArray
 from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaRequest, LoaState
 from geometry_msgs.msg import Twist
 
+from caa_mi.availability import load_calibration
 from caa_mi.controller import ControllerParameters, MixedInitiativeController
 from caa_mi.fuzzy import RuleBaseError, load_rule_base
 from caa_mi.loa import Initiator, Level
@@ -34,8 +35,16 @@ class ControllerNode:
         timeouts = read_parameters(SamplerTimeouts)
         names = (rospy.get_param("~rule_base", "caa_mi"),
                  rospy.get_param("~fallback_rule_base", "mi"))
+        calibration = rospy.get_param("~attention_calibration", "")
         try:
             rule_base, fallback = (load_rule_base(n) for n in names)
+            if calibration:
+                limits = load_calibration(calibration)
+                rule_base.set_availability_thresholds(limits["available_max"],
+                                                      limits["unavailable_min"])
+                rospy.loginfo("%s: attention thresholds %.1f / %.1f deg from %s",
+                              rospy.get_name(), limits["available_max"],
+                              limits["unavailable_min"], calibration)
             self.controller = MixedInitiativeController(rule_base, fallback, parameters)
         except (RuleBaseError, ValueError) as error:
             fatal(str(error))

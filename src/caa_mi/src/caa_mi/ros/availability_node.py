@@ -1,0 +1,66 @@
+"""The operator's cognitive availability from the head pose.
+
+Subscribes: head_pose (caa_mi_msgs/HeadPose). Publishes: availability
+(caa_mi_msgs/Availability) at ~rate: state AVAILABLE / UNAVAILABLE / UNKNOWN, smoothed signed
+yaw and the controller's input (smoothed |yaw|, or unavailable_value when no face is seen).
+Parameters: see config/availability.yaml; ~attention_calibration (a calibrate_attention
+YAML) sets yaw_offset, available_max and unavailable_min.
+"""
+import math
+import threading
+
+import rospy
+from caa_mi_msgs.msg import Availability, HeadPose
+
+from caa_mi.availability import (AVAILABLE, UNAVAILABLE, AvailabilityFilter,
+                                 AvailabilityParameters, load_calibration)
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+
+STATE_NAMES = {0: "unknown", AVAILABLE: "available", UNAVAILABLE: "unavailable"}
+
+
+class AvailabilityNode:
+    """Filters head yaw and publishes availability at a fixed rate."""
+
+    def __init__(self):
+        calibration = rospy.get_param("~attention_calibration", "")
+        try:
+            overrides = load_calibration(calibration) if calibration else {}
+            parameters = read_parameters(AvailabilityParameters, **overrides)
+        except ValueError as error:
+            fatal(str(error))
+        rate = rospy.get_param("~rate", 10.0)
+        if not (isinstance(rate, (int, float)) and rate > 0):
+            fatal("parameter ~rate = %r is out of range: it must be > 0" % (rate,))
+        self.filter = AvailabilityFilter(parameters)
+        self._lock = threading.Lock()
+        self._state = None
+        self.pub = rospy.Publisher("availability", Availability, queue_size=10)
+        rospy.Subscriber("head_pose", HeadPose, self._on_pose, queue_size=10)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / rate), self._publish)
+
+    def _on_pose(self, msg):
+        stamp = msg.header.stamp.to_sec() or rospy.get_time()
+        with self._lock:
+            self.filter.update(stamp, msg.face_found, msg.yaw)
+
+    def _publish(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            estimate = self.filter.estimate(now)
+        if estimate.state != self._state:
+            rospy.loginfo("%s: operator %s", rospy.get_name(), STATE_NAMES[estimate.state])
+            self._state = estimate.state
+        msg = Availability(state=estimate.state,
+                           yaw=estimate.yaw if math.isfinite(estimate.yaw) else float("nan"),
+                           cognitive_availability=estimate.cognitive_availability)
+        msg.header.stamp = rospy.Time.from_sec(now)
+        self.pub.publish(msg)
+
+
+def main():
+    """Run the availability node until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("availability")
+    AvailabilityNode()
+    rospy.spin()

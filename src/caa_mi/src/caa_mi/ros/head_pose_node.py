@@ -1,0 +1,101 @@
+"""Head pose of the operator from camera images.
+
+Subscribes: image (sensor_msgs/Image: rgb8, bgr8 or mono8; remap it to the operator
+camera). Publishes: head_pose (caa_mi_msgs/HeadPose) per frame; ~debug_image (rgb8, the
+landmarks drawn) only with ~debug_image:=true: by default no image of the operator's face
+leaves this node. Parameters: ~device (cpu, or cuda when present), ~tracking (true),
+~model_dir (default $CAA_MI_MODEL_DIR or ~/.cache/caa_mi/models), ~debug_image (false).
+"""
+import threading
+
+import cv2
+import numpy as np
+import rospy
+from caa_mi_msgs.msg import HeadPose
+from sensor_msgs.msg import Image
+
+from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
+from caa_mi.ros.params import exit_on_help, fatal
+from caa_mi.tflite_torch import TfliteError
+
+
+def image_to_rgb(msg):
+    """An RGB uint8 array of a sensor_msgs/Image; ValueError for other encodings."""
+    channels = {"rgb8": 3, "bgr8": 3, "mono8": 1}.get(msg.encoding)
+    if channels is None:
+        raise ValueError("image encoding %r is not supported: use rgb8, bgr8 or mono8"
+                         % msg.encoding)
+    data = np.frombuffer(msg.data, dtype=np.uint8)
+    if data.size < msg.step * msg.height:
+        raise ValueError("image data is shorter than step x height")
+    rows = data[:msg.step * msg.height].reshape(msg.height, msg.step)
+    image = rows[:, :msg.width * channels].reshape(msg.height, msg.width, channels)
+    if msg.encoding == "bgr8":
+        return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
+    if msg.encoding == "mono8":
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)
+    return np.ascontiguousarray(image)
+
+
+class HeadPoseNode:
+    """One estimate per image; frames that arrive while one is being processed are dropped."""
+
+    def __init__(self):
+        device = rospy.get_param("~device", "cpu")
+        try:
+            self.estimator = HeadPoseEstimator(rospy.get_param("~model_dir", "") or None,
+                                               device, tracking=rospy.get_param("~tracking",
+                                                                                True))
+        except (ModelMissingError, TfliteError) as error:
+            fatal(str(error))
+        self._busy = threading.Lock()
+        self.pub = rospy.Publisher("head_pose", HeadPose, queue_size=10)
+        self.debug = rospy.get_param("~debug_image", False)
+        if self.debug:
+            self.pub_debug = rospy.Publisher("~debug_image", Image, queue_size=1)
+        rospy.Subscriber("image", Image, self._on_image, queue_size=1, buff_size=2 ** 24)
+        rospy.loginfo("%s: head pose on %s (%s), waiting for %s", rospy.get_name(), device,
+                      "tracking" if self.estimator.tracking else "detecting every frame",
+                      rospy.resolve_name("image"))
+
+    def _on_image(self, msg):
+        if not self._busy.acquire(blocking=False):
+            return
+        try:
+            try:
+                rgb = image_to_rgb(msg)
+            except ValueError as error:
+                rospy.logwarn_throttle(10.0, "%s: %s" % (rospy.get_name(), error))
+                return
+            result = self.estimator.process(rgb)
+            out = HeadPose(face_found=result.face_found, confidence=result.confidence)
+            out.header = msg.header
+            if result.face_found:
+                out.yaw, out.pitch, out.roll = result.yaw, result.pitch, result.roll
+            else:
+                out.yaw = out.pitch = out.roll = float("nan")
+            self.pub.publish(out)
+            if self.debug:
+                self._publish_debug(msg, rgb, result)
+        finally:
+            self._busy.release()
+
+    def _publish_debug(self, msg, rgb, result):
+        image = rgb.copy()
+        if result.face_found:
+            for x, y in result.landmarks[:, :2].astype(int):
+                cv2.circle(image, (int(x), int(y)), 1, (0, 255, 0), -1)
+            cv2.putText(image, "yaw %.0f" % result.yaw, (10, 30), cv2.FONT_HERSHEY_SIMPLEX,
+                        1.0, (255, 255, 0), 2)
+        debug = Image(height=image.shape[0], width=image.shape[1], encoding="rgb8",
+                      step=image.shape[1] * 3, data=image.tobytes())
+        debug.header = msg.header
+        self.pub_debug.publish(debug)
+
+
+def main():
+    """Run the head pose node until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("head_pose")
+    HeadPoseNode()
+    rospy.spin()
