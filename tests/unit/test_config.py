@@ -35,9 +35,45 @@ def test_yaml_equals_code_defaults(name, classes):
     for cls in classes:
         defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
         cls().validate()
+    _check(documented, defaults)
+
+
+def _check(documented, defaults):
     assert set(documented) == set(defaults)
     for key, value in defaults.items():
         if isinstance(value, float):
             assert documented[key] == pytest.approx(value, rel=1e-6), key
         else:
             assert documented[key] == value, key
+
+
+def _sim_config(name):
+    from caa_mi_sim.world import default_world_path
+    path = os.path.join(os.path.dirname(os.path.dirname(default_world_path())), "config", name)
+    with open(path) as stream:
+        return yaml.safe_load(stream)
+
+
+def test_move_base_yaml_equals_code_defaults():
+    from caa_mi_sim.navigation.costmap import CostmapParameters
+    from caa_mi_sim.navigation.local_planner import LocalPlannerParameters
+    from caa_mi_sim.navigation.navigator import NavigatorParameters
+    defaults = {"global_frame": "map", "robot_base_frame": "base_link",
+                "subscribe_simple_goal": True, "follow": "", "window_from_command": False}
+    for cls in (NavigatorParameters, LocalPlannerParameters, CostmapParameters):
+        defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
+    _check(_sim_config("move_base.yaml"), defaults)
+
+
+def test_sim_yaml_equals_code_defaults():
+    pytest.importorskip("caa_mi_msgs.srv", reason="caa_mi_msgs is not built: run "
+                        "scripts/setup.sh and source devel/setup.bash")
+    from caa_mi_sim.drive import DriveParameters
+    from caa_mi_sim.physics import CameraParameters as SimCamera, LaserParameters
+    from caa_mi_sim.ros.bridge_node import BridgeParameters
+    defaults = {f.name: f.default for f in dataclasses.fields(BridgeParameters)}
+    del defaults["world"]  # the launch file passes it
+    defaults.update({f.name: f.default for f in dataclasses.fields(DriveParameters)})
+    defaults.update({"laser_" + f.name: f.default for f in dataclasses.fields(LaserParameters)})
+    defaults.update({"camera_" + f.name: f.default for f in dataclasses.fields(SimCamera)})
+    _check(_sim_config("sim.yaml"), defaults)

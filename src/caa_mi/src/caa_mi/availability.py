@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import yaml
 
+from caa_mi.validation import require_positive
+
 UNKNOWN = 0
 AVAILABLE = 1
 UNAVAILABLE = 2
@@ -36,11 +38,7 @@ class AvailabilityParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("time_constant", "initial_window", "no_face_timeout", "frame_timeout"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("time_constant", "initial_window", "no_face_timeout", "frame_timeout"))
         if not 0 <= self.available_max <= self.unavailable_min <= self.unavailable_value:
             raise ValueError("parameters must satisfy 0 <= available_max <= unavailable_min "
                              "<= unavailable_value")

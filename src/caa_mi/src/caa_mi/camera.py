@@ -3,10 +3,11 @@
 Opening and reading never raise: a lost device is reported and retried with exponential
 backoff by the caller, so an unplugged webcam never kills the node.
 """
-import math
 from dataclasses import dataclass
 
 import cv2
+
+from caa_mi.validation import require_positive
 
 
 @dataclass
@@ -25,11 +26,7 @@ class CameraParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("width", "height", "fps", "retry_min", "retry_max", "fov"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("width", "height", "fps", "retry_min", "retry_max", "fov"))
         if self.retry_max < self.retry_min:
             raise ValueError("parameter retry_max must be >= retry_min")
         return self

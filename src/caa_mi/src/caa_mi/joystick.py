@@ -6,11 +6,12 @@ Each event is ``struct js_event {__u32 time; __s16 value; __u8 type; __u8 number
 and counter-clockwise positive).
 """
 import errno
-import math
 import os
 import select
 import struct
 from dataclasses import dataclass
+
+from caa_mi.validation import require_positive
 
 EVENT_FORMAT = "IhBB"
 EVENT_SIZE = struct.calcsize(EVENT_FORMAT)
@@ -31,11 +32,7 @@ class JoystickParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("autorepeat_rate", "retry_period"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("autorepeat_rate", "retry_period"))
         return self
 
 

@@ -6,6 +6,7 @@ import math
 from dataclasses import dataclass
 
 from caa_mi.loa import Level
+from caa_mi.validation import require_positive
 
 
 @dataclass
@@ -33,11 +34,7 @@ class TeleopParameters:
         if not 0.0 <= self.deadzone < 1.0:
             raise ValueError("parameter deadzone = %r is out of range: it must be in [0, 1)"
                              % self.deadzone)
-        for name in ("joy_timeout", "rate"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("joy_timeout", "rate"))
         for name in ("linear_scale", "angular_scale"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError("parameter %s must be finite" % name)

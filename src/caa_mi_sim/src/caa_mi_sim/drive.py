@@ -2,6 +2,8 @@
 import math
 from dataclasses import dataclass
 
+from caa_mi.validation import require_positive
+
 
 @dataclass
 class DriveParameters:
@@ -16,12 +18,8 @@ class DriveParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("max_linear", "max_angular", "linear_acceleration", "angular_acceleration",
-                     "command_timeout", "absurd_factor"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("max_linear", "max_angular", "linear_acceleration", "angular_acceleration",
+                     "command_timeout", "absurd_factor"))
         return self
 
 

@@ -12,6 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from caa_mi.validation import require_positive
+
 LETHAL = 254
 INSCRIBED = 253
 FREE = 0
@@ -31,12 +33,8 @@ class CostmapParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("inflation_radius", "cost_scaling_factor", "inscribed_radius",
-                     "obstacle_range", "raytrace_range"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("inflation_radius", "cost_scaling_factor", "inscribed_radius",
+                     "obstacle_range", "raytrace_range"))
         if self.inflation_radius < self.inscribed_radius:
             raise ValueError("parameter inflation_radius must be >= inscribed_radius")
         return self

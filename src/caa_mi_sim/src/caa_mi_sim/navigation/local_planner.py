@@ -13,6 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import ndimage
 
+from caa_mi.validation import require_positive
 from caa_mi_sim.navigation.costmap import INSCRIBED
 
 
@@ -39,12 +40,8 @@ class LocalPlannerParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("max_vel_x", "max_rot_vel", "acc_lim_x", "acc_lim_theta", "sim_time",
-                     "sim_granularity", "local_goal_distance"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+        require_positive(self, ("max_vel_x", "max_rot_vel", "acc_lim_x", "acc_lim_theta", "sim_time",
+                     "sim_granularity", "local_goal_distance"))
         if self.vx_samples < 1 or self.vth_samples < 1:
             raise ValueError("parameters vx_samples and vth_samples must be >= 1")
         if self.min_vel_x > self.max_vel_x:

@@ -7,8 +7,8 @@ aborts with the planner's reason (outside the map, in an obstacle, no path).
 """
 import math
 from dataclasses import dataclass
-from typing import Optional
 
+from caa_mi.validation import require_positive
 from caa_mi_sim.navigation.costmap import INSCRIBED
 from caa_mi_sim.navigation.global_planner import plan
 
@@ -37,13 +37,9 @@ class NavigatorParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        for name in ("planner_frequency", "controller_frequency", "planner_patience",
+        require_positive(self, ("planner_frequency", "controller_frequency", "planner_patience",
                      "controller_patience", "oscillation_timeout", "oscillation_distance",
-                     "xy_goal_tolerance", "yaw_goal_tolerance", "recovery_rotation_speed"):
-            value = getattr(self, name)
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (name, value))
+                     "xy_goal_tolerance", "yaw_goal_tolerance", "recovery_rotation_speed"))
         if self.goal_timeout < 0:
             raise ValueError("parameter goal_timeout must be >= 0")
         return self
