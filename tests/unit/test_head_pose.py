@@ -124,3 +124,29 @@ def test_missing_and_broken_models(tmp_path):
     bad.write_bytes(b"not a flatbuffer at all")
     with pytest.raises(TfliteError, match="cannot read"):
         TfliteModel(str(bad))
+
+
+@needs_models
+@needs_faces
+def test_calibrate_attention_from_a_video(tmp_path, capsys):
+    import yaml
+    from caa_mi.head_pose_cli import calibrate_attention
+    video = tmp_path / "pilot.avi"
+    writer = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"MJPG"), 10.0, (640, 480))
+    for name in ("1.jpg", "2.jpg", "6.jpg"):  # centre, left limit, right limit
+        frame = np.full((480, 640, 3), 90, np.uint8)
+        frame[120:360, 200:440] = cv2.resize(cv2.imread(os.path.join(FACES, name)), (240, 240))
+        for _ in range(8):
+            writer.write(frame)
+    writer.release()
+    out = tmp_path / "attention.yaml"
+    assert calibrate_attention([str(out), "--video", str(video), "--frames", "8"]) == 0
+    limits = yaml.safe_load(out.read_text())
+    assert limits["yaw_offset"] == pytest.approx(14.0, abs=4.0)
+    limit = min(limits["measured_left"] - limits["yaw_offset"],
+                limits["yaw_offset"] - limits["measured_right"])
+    assert limits["available_max"] == pytest.approx(limit - 2.0)
+    assert limits["unavailable_min"] == pytest.approx(limit + 2.0)
+    assert calibrate_attention([str(tmp_path / "x.yaml"), "--video",
+                                str(tmp_path / "absent.avi")]) == 2
+    assert "cannot open" in capsys.readouterr().err
