@@ -156,3 +156,30 @@ def test_laser_noise():
     assert set(np.round(low[low < 0.1], 3)) == set()  # below range_min keeps the old range
     with pytest.raises(ValueError):
         LaserNoise(noise_period=0)
+
+
+def test_corridor_search_falls_back_when_the_coarse_plan_misleads():
+    # A one-cell wall vanishes in the coarse grid (each coarse cell is as cheap as its
+    # cheapest fine cell), so the coarse plan goes straight through it; the only gap is
+    # far outside the corridor, and the full search must find it.
+    static = np.zeros((100, 100))
+    static[:96, 51] = 100
+    costmap = Costmap(static, 0.05, (0.0, 0.0))
+    costmap.costs[:] = np.where(static == 100, LETHAL, 0).astype(np.uint8)
+    start, goal = (0.525, 0.525), (4.525, 0.525)
+    result = plan(costmap, start, goal)
+    assert result.ok
+    assert max(y for _, y in result.points) > 4.75  # through the gap at the far end
+    expected = dijkstra_cost(traversal_costs(costmap.costs), (10, 10), (10, 90))
+    assert result.cost / costmap.resolution == pytest.approx(expected, rel=0.01)
+
+
+def test_corridor_plan_equals_the_full_search_on_the_arena():
+    from caa_mi_sim.world import default_world_path, load_world
+    grid = rasterize(load_world(default_world_path()), include_unmapped=True)
+    costmap = Costmap(grid.cells, grid.resolution, grid.origin)
+    for start, goal in (((-11, -11), (11, 11)), ((-8, -9), (8, 1.5)), ((0, 8), (-8, -1.5))):
+        fast = plan(costmap, start, goal)
+        full = plan(costmap, start, goal, coarse_factor=1)
+        assert fast.ok and full.ok
+        assert fast.cost == pytest.approx(full.cost, rel=0.01)

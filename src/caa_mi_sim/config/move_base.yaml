@@ -16,6 +16,8 @@ yaw_goal_tolerance: 0.3       # rad
 goal_timeout: 600.0           # s, 0 disables
 recovery_rotation_speed: 0.6  # rad/s, rotate-in-place recovery
 neutral_cost_factor: 3.0      # global planner: weight of the inflation cost against length
+planner_coarse_factor: 3      # global planner: plans first on 3 x 3 cells (1: whole fine grid)
+planner_corridor_width: 1.0   # m around the coarse plan searched on the fine grid
 recovery_behavior_enabled: true  # false for the expert: the robot's progress is not its own
 # costmap
 inflation_radius: 0.7

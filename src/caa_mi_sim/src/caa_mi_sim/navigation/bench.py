@@ -36,8 +36,11 @@ def main(argv=None):
     print("grid %d x %d at %.2f m; corner-to-corner plan: %d points, %s"
           % (grid.width, grid.height, grid.resolution, len(result.points),
              "ok" if result.ok else result.reason))
-    print("global plan (skimage MCP_Geometric): median %.1f ms over %d"
+    print("global plan, coarse 3 x 3 then a 1 m corridor: median %.1f ms over %d"
           % (_median_ms(lambda: plan(costmap, start, goal), args.runs), args.runs))
+    print("global plan, whole fine grid (baseline): median %.1f ms over %d"
+          % (_median_ms(lambda: plan(costmap, start, goal, coarse_factor=1), args.runs),
+             args.runs))
     local = LocalPlanner()
     local.set_path(costmap, result.points)
     pose = (start[0], start[1], 0.7)

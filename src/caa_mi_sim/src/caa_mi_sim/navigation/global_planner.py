@@ -4,12 +4,19 @@ Each cell costs 1 + neutral_cost_factor * cost / 252 to cross (free cells 1, cel
 obstacles more); lethal and inscribed cells, and unknown ones when tracked, cannot be
 crossed. scikit-image's minimum-cost-path (MCP_Geometric: the mean of two cells' costs
 times the step length) finds the path, as NavFn's Dijkstra does on move_base's costmap.
+
+A search of the whole 480 x 480 arena takes about 75 ms here, so the planner first plans
+on a grid coarsened 3 x 3 (each coarse cell as cheap as its cheapest fine cell, so the
+coarse plan never misses a passage), then searches the fine grid only within
+corridor_width of that plan, and falls back to the whole fine grid when the corridor holds
+no path. The tests hold its costs against scipy's Dijkstra on the full graph.
 """
 import math
 from dataclasses import dataclass
 from typing import List, Optional, Tuple
 
 import numpy as np
+from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
 from caa_mi_sim.navigation.costmap import INSCRIBED
@@ -36,8 +43,44 @@ def traversal_costs(costs, cost_factor=3.0):
     return cell
 
 
-def plan(costmap, start, goal, cost_factor=3.0):
+def _corridor(costs, start, goal, factor, corridor_cells, cost_factor):
+    """The fine cells within ``corridor_cells`` coarse cells of the coarse plan, or None."""
+    rows, cols = costs.shape[0] // factor * factor, costs.shape[1] // factor * factor
+    if rows < factor * 4 or cols < factor * 4:
+        return None
+    # Pool the uint8 costs (cheap); crossing costs grow with them, so the minimum carries.
+    pooled = costs[:rows, :cols].reshape(rows // factor, factor, cols // factor, factor)
+    coarse = traversal_costs(pooled.min(axis=(1, 3)), cost_factor)
+    cs = (min(start[0] // factor, coarse.shape[0] - 1), min(start[1] // factor,
+                                                            coarse.shape[1] - 1))
+    cg = (min(goal[0] // factor, coarse.shape[0] - 1), min(goal[1] // factor,
+                                                           coarse.shape[1] - 1))
+    coarse[cs] = coarse[cg] = 1.0
+    mcp = MCP_Geometric(coarse, fully_connected=True)
+    cumulative, _ = mcp.find_costs([cs], [cg])
+    if not math.isfinite(cumulative[cg]):
+        return None
+    route = np.array(mcp.traceback(cg))
+    band = np.zeros(coarse.shape, dtype=bool)
+    band[route[:, 0], route[:, 1]] = True
+    band = ndimage.maximum_filter(band, size=2 * corridor_cells + 1)
+    mask = np.zeros(costs.shape, dtype=bool)
+    mask[:rows, :cols] = np.repeat(np.repeat(band, factor, axis=0), factor, axis=1)
+    mask[start] = mask[goal] = True
+    return mask
+
+
+def _search(cells, start, goal):
+    mcp = MCP_Geometric(cells, fully_connected=True)
+    cumulative, _ = mcp.find_costs([start], [goal])
+    total = float(cumulative[goal])
+    return total, (np.array(mcp.traceback(goal)) if math.isfinite(total) else None)
+
+
+def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_factor=3):
     """Plan from ``start`` to ``goal`` (map-frame (x, y)) over ``costmap``.
+
+    coarse_factor 1 searches the whole fine grid at once.
 
     Reasons for no plan: the goal outside the map, the goal in an obstacle, no path.
     A start in an inflated cell is allowed (the robot may stand close to a wall).
@@ -52,13 +95,19 @@ def plan(costmap, start, goal, cost_factor=3.0):
         return PlanResult([], math.inf, "the goal (%.2f, %.2f) is in an obstacle" % goal)
     cells = traversal_costs(costmap.costs, cost_factor)
     cells[s_row, s_col] = 1.0  # leave the start even when it is inflated
-    mcp = MCP_Geometric(cells, fully_connected=True)
-    cumulative, _ = mcp.find_costs([(s_row, s_col)], [(g_row, g_col)])
-    total = float(cumulative[g_row, g_col])
-    if not math.isfinite(total):
+    start_cell, goal_cell = (s_row, s_col), (g_row, g_col)
+    total, route = math.inf, None
+    if coarse_factor > 1:
+        corridor_cells = max(1, int(round(corridor_width / (costmap.resolution * coarse_factor))))
+        mask = _corridor(costmap.costs, start_cell, goal_cell, coarse_factor, corridor_cells,
+                         cost_factor)
+        if mask is not None:
+            total, route = _search(np.where(mask, cells, np.inf), start_cell, goal_cell)
+    if route is None:
+        total, route = _search(cells, start_cell, goal_cell)
+    if route is None:
         return PlanResult([], math.inf, "no path from (%.2f, %.2f) to the goal (%.2f, %.2f)"
                           % (start + goal))
-    route = np.array(mcp.traceback((g_row, g_col)))
     xs, ys = costmap.cell_to_world(route[:, 0], route[:, 1])
     points = list(zip(xs.tolist(), ys.tolist()))
     points[-1] = (float(goal[0]), float(goal[1]))

@@ -33,6 +33,8 @@ class NavigatorParameters:
     goal_timeout: float = 600.0        # s; 0 disables
     recovery_rotation_speed: float = 0.6  # rad/s
     neutral_cost_factor: float = 3.0   # global planner: weight of the inflation cost
+    planner_coarse_factor: int = 3     # global planner: coarse grid cells per side (1: off)
+    planner_corridor_width: float = 1.0  # m around the coarse plan searched on the fine grid
     recovery_behavior_enabled: bool = True  # false for the expert, which never drives
 
     def validate(self):
@@ -99,11 +101,15 @@ class Navigator:
 
     def make_plan(self, start, goal):
         """A plan between two points without touching the goal (~make_plan)."""
-        return plan(self.costmap, start, goal, self.p.neutral_cost_factor)
+        return self._plan(start, goal)
+
+    def _plan(self, start, goal):
+        return plan(self.costmap, start, goal, self.p.neutral_cost_factor,
+                    self.p.planner_corridor_width, self.p.planner_coarse_factor)
 
     def _replan(self, pose, now):
         self._last_plan = now
-        result = plan(self.costmap, pose[:2], self.goal[:2], self.p.neutral_cost_factor)
+        result = self._plan(pose[:2], self.goal[:2])
         if result.ok:
             self.path = result.points
             self.local.set_path(self.costmap, result.points)
