@@ -43,3 +43,6 @@ goal_distance_bias: 24.0
 occdist_scale: 0.01
 forward_point_distance: 0.325
 local_goal_distance: 2.5
+footprint_length: 0.99        # m, checked along every rollout
+footprint_width: 0.67
+footprint_padding: 0.05

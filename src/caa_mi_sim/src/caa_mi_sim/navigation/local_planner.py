@@ -14,7 +14,7 @@ import numpy as np
 from scipy import ndimage
 
 from caa_mi.validation import require_positive
-from caa_mi_sim.navigation.costmap import INSCRIBED
+from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL
 
 
 @dataclass
@@ -37,11 +37,15 @@ class LocalPlannerParameters:
     occdist_scale: float = 0.01
     forward_point_distance: float = 0.325
     local_goal_distance: float = 2.5  # how far along the path the local goal lies (m)
+    footprint_length: float = 0.99    # m, the Husky's rectangle, checked along every rollout
+    footprint_width: float = 0.67
+    footprint_padding: float = 0.05
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        require_positive(self, ("max_vel_x", "max_rot_vel", "acc_lim_x", "acc_lim_theta", "sim_time",
-                     "sim_granularity", "local_goal_distance"))
+        require_positive(self, ("max_vel_x", "max_rot_vel", "acc_lim_x", "acc_lim_theta",
+                                "sim_time", "sim_granularity", "local_goal_distance",
+                                "footprint_length", "footprint_width"))
         if self.vx_samples < 1 or self.vth_samples < 1:
             raise ValueError("parameters vx_samples and vth_samples must be >= 1")
         if self.min_vel_x > self.max_vel_x:
@@ -56,6 +60,17 @@ class LocalPlanner:
         self.p = (parameters or LocalPlannerParameters()).validate()
         self._path = None
         self._path_distance = None
+        # The footprint's outline in base_link, every 10 cm: the corners swing wider than
+        # the inscribed circle when the robot turns beside an obstacle.
+        half_l = self.p.footprint_length / 2 + self.p.footprint_padding
+        half_w = self.p.footprint_width / 2 + self.p.footprint_padding
+        corners = np.array([(half_l, half_w), (-half_l, half_w), (-half_l, -half_w),
+                            (half_l, -half_w), (half_l, half_w)])
+        outline = []
+        for a, b in zip(corners[:-1], corners[1:]):
+            steps = max(1, int(math.ceil(np.hypot(*(b - a)) / 0.1)))
+            outline += [a + (b - a) * k / steps for k in range(steps)]
+        self._outline = np.array(outline)
 
     def set_path(self, costmap, points):
         """Follow ``points`` (map-frame (x, y)) from now on."""
@@ -75,6 +90,19 @@ class LocalPlanner:
         along = np.concatenate([[0.0], np.cumsum(steps)])
         index = nearest + int(np.searchsorted(along, self.p.local_goal_distance))
         return path[min(index, len(path) - 1)], nearest
+
+    def _footprint_hits(self, costmap, xs, ys, th):
+        """Per trajectory: does the footprint outline touch a lethal cell at any step?"""
+        c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+        ox, oy = self._outline[:, 0], self._outline[:, 1]
+        px = xs[..., None] + c * ox - s * oy
+        py = ys[..., None] + s * ox + c * oy
+        rows = np.floor((py - costmap.origin[1]) / costmap.resolution).astype(int)
+        cols = np.floor((px - costmap.origin[0]) / costmap.resolution).astype(int)
+        inside = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
+        lethal = np.zeros(rows.shape, dtype=bool)
+        lethal[inside] = costmap.costs[rows[inside], cols[inside]] == LETHAL
+        return lethal.any(axis=(1, 2))
 
     def compute(self, costmap, pose, velocity, period):
         """Return (v, w) for the next ``period`` s, or None when every trajectory collides."""
@@ -108,7 +136,7 @@ class LocalPlanner:
         start_cost = costmap.cost_at(x0, y0) or 0
         # A robot already in an inflated cell may drive out of it, never deeper into lethal.
         blocked = (costs >= INSCRIBED) & ~((costs == INSCRIBED) & (start_cost >= INSCRIBED))
-        valid = ~blocked.any(axis=1)
+        valid = ~blocked.any(axis=1) & ~self._footprint_hits(costmap, xs, ys, th)
         if not valid.any():
             return None
         goal, _ = self.local_goal((x0, y0))
