@@ -17,7 +17,7 @@ from caa_mi.teleop import TeleopParameters
 NODE_EXTRAS = {"controller.yaml": {"rule_base": "caa_mi", "fallback_rule_base": "mi",
                                    "attention_calibration": ""},
                "mixer.yaml": {"cancel_topics": ["move_base/cancel"]},
-               "availability.yaml": {"rate": 10.0, "attention_calibration": ""}}
+               "availability.yaml": {"attention_calibration": ""}}
 
 
 @pytest.mark.parametrize("name,classes", [

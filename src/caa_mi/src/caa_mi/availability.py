@@ -35,10 +35,12 @@ class AvailabilityParameters:
     available_max: float = 18.0           # deg, |yaw| up to which the operator is available
     unavailable_min: float = 22.0         # deg, |yaw| from which the operator is not
     unavailable_value: float = 50.0       # deg fed to the controller when no face is seen
+    rate: float = 10.0                    # Hz at which the node publishes availability
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        require_positive(self, ("time_constant", "initial_window", "no_face_timeout", "frame_timeout"))
+        require_positive(self, ("time_constant", "initial_window", "no_face_timeout",
+                                "frame_timeout", "rate"))
         if not 0 <= self.available_max <= self.unavailable_min <= self.unavailable_value:
             raise ValueError("parameters must satisfy 0 <= available_max <= unavailable_min "
                              "<= unavailable_value")

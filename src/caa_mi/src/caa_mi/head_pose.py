@@ -269,8 +269,8 @@ class HeadPoseEstimator:
     def process(self, rgb):
         """Estimate the head pose in an RGB uint8 image."""
         timings = {}
-        tracked = self.tracking and self._roi is not None
-        roi = self._roi if tracked else None
+        roi = self._roi  # set only while tracking
+        tracked = roi is not None
         if roi is None:
             start = time.perf_counter()
             faces = self.detector.detect(rgb)

@@ -9,6 +9,7 @@ import math
 from dataclasses import dataclass
 
 from caa_mi.loa import Initiator, Level, parse_level
+from caa_mi.validation import require_positive
 
 #: Which source each level forwards; stop forwards none.
 SOURCE_OF_LEVEL = {Level.TELEOP: "teleop", Level.AUTONOMY: "navigation"}
@@ -35,8 +36,7 @@ class MixerParameters:
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        if not (self.rate > 0 and math.isfinite(self.rate)):
-            raise ValueError("parameter rate = %r is out of range: it must be > 0" % self.rate)
+        require_positive(self, ("teleop_timeout", "navigation_timeout", "rate"))
         parse_level(self.initial_level)
         return self
 

@@ -24,8 +24,8 @@ def run(world, sim_seconds, camera):
     from rosgraph_msgs.msg import Clock
     from tf2_msgs.msg import TFMessage
 
-    from caa_mi_sim.ros.convert import (camera_info_message, image_message, map_to_odom,
-                                        odometry_message, scan_message, transform_message)
+    from caa_mi.ros.images import rgb_image_message
+    from caa_mi_sim.ros.convert import camera_info_message, odometry_messages, scan_message
     sim = Simulation(world)
     sim.drive.command(0.5, 0.3, 0.0)
     sink = io.BytesIO()
@@ -45,16 +45,12 @@ def run(world, sim_seconds, camera):
         stamp = rospy.Time.from_sec(sim.time)
         messages = [Clock(clock=stamp)]
         if k % odom_every == 0:
-            truth, odom = sim.pose(), tuple(sim.odom_pose)
-            mx, my, myaw = map_to_odom(truth, odom)
-            messages += [odometry_message(odom, sim.odom_twist, stamp, "odom", "base_link"),
-                         odometry_message(truth, sim.body_velocity(), stamp, "map", "base_link"),
-                         TFMessage([transform_message("map", "odom", mx, my, myaw, stamp),
-                                    transform_message("odom", "base_link", *odom, stamp)])]
+            odom, truth, transforms = odometry_messages(sim, stamp, "map", "odom", "base_link")
+            messages += [odom, truth, TFMessage(transforms)]
         if ranges is not None:
             messages.append(scan_message(ranges, sim.laser, stamp, "laser"))
         if image is not None:
-            messages += [image_message(image, stamp, "camera_optical_frame"),
+            messages += [rgb_image_message(image, stamp, "camera_optical_frame"),
                          camera_info_message(sim.camera, stamp, "camera_optical_frame")]
         t1 = time.perf_counter()
         _serialise(messages, sink)

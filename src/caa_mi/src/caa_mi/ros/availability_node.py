@@ -29,15 +29,12 @@ class AvailabilityNode:
             parameters = read_parameters(AvailabilityParameters, **overrides)
         except ValueError as error:
             fatal(str(error))
-        rate = rospy.get_param("~rate", 10.0)
-        if not (isinstance(rate, (int, float)) and rate > 0):
-            fatal("parameter ~rate = %r is out of range: it must be > 0" % (rate,))
         self.filter = AvailabilityFilter(parameters)
         self._lock = threading.Lock()
         self._state = None
         self.pub = rospy.Publisher("availability", Availability, queue_size=10)
         rospy.Subscriber("head_pose", HeadPose, self._on_pose, queue_size=10)
-        self._timer = rospy.Timer(rospy.Duration(1.0 / rate), self._publish)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
 
     def _on_pose(self, msg):
         stamp = msg.header.stamp.to_sec() or rospy.get_time()

@@ -15,18 +15,8 @@ from sensor_msgs.msg import CameraInfo, Image
 from std_msgs.msg import Bool
 
 from caa_mi.camera import Camera, CameraParameters, backoff
+from caa_mi.ros.images import pinhole_camera_info, rgb_image_message
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-
-
-def _info(width, height, fov, frame_id, stamp):
-    f = (width / 2.0) / math.tan(math.radians(fov) / 2.0)
-    msg = CameraInfo(width=width, height=height, distortion_model="plumb_bob")
-    msg.header.stamp, msg.header.frame_id = stamp, frame_id
-    msg.D = [0.0] * 5
-    msg.K = [f, 0.0, width / 2.0, 0.0, f, height / 2.0, 0.0, 0.0, 1.0]
-    msg.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-    msg.P = [f, 0.0, width / 2.0, 0.0, 0.0, f, height / 2.0, 0.0, 0.0, 0.0, 1.0, 0.0]
-    return msg
 
 
 def main():
@@ -71,10 +61,9 @@ def main():
             continue
         stamp = rospy.Time.now()
         h, w = frame.shape[:2]
-        msg = Image(height=h, width=w, encoding="rgb8", step=w * 3, data=frame.tobytes())
-        msg.header.stamp, msg.header.frame_id = stamp, p.frame_id
-        pub_image.publish(msg)
-        pub_info.publish(_info(w, h, p.fov, p.frame_id, stamp))
+        pub_image.publish(rgb_image_message(frame, stamp, p.frame_id))
+        focal = (w / 2.0) / math.tan(math.radians(p.fov) / 2.0)  # ~fov is horizontal
+        pub_info.publish(pinhole_camera_info(w, h, focal, stamp, p.frame_id))
         if p.is_file:  # pace a file; a device paces itself
             next_frame += period
             time.sleep(max(0.0, next_frame - time.monotonic()))

@@ -9,32 +9,14 @@ leaves this node. Parameters: ~device (cpu, or cuda when present), ~tracking (tr
 import threading
 
 import cv2
-import numpy as np
 import rospy
 from caa_mi_msgs.msg import HeadPose
 from sensor_msgs.msg import Image
 
 from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
+from caa_mi.ros.images import image_to_rgb, rgb_image_message
 from caa_mi.ros.params import exit_on_help, fatal
 from caa_mi.tflite_torch import TfliteError
-
-
-def image_to_rgb(msg):
-    """An RGB uint8 array of a sensor_msgs/Image; ValueError for other encodings."""
-    channels = {"rgb8": 3, "bgr8": 3, "mono8": 1}.get(msg.encoding)
-    if channels is None:
-        raise ValueError("image encoding %r is not supported: use rgb8, bgr8 or mono8"
-                         % msg.encoding)
-    data = np.frombuffer(msg.data, dtype=np.uint8)
-    if data.size < msg.step * msg.height:
-        raise ValueError("image data is shorter than step x height")
-    rows = data[:msg.step * msg.height].reshape(msg.height, msg.step)
-    image = rows[:, :msg.width * channels].reshape(msg.height, msg.width, channels)
-    if msg.encoding == "bgr8":
-        return cv2.cvtColor(image, cv2.COLOR_BGR2RGB)
-    if msg.encoding == "mono8":
-        return cv2.cvtColor(image, cv2.COLOR_GRAY2RGB)
-    return np.ascontiguousarray(image)
 
 
 class HeadPoseNode:
@@ -87,10 +69,7 @@ class HeadPoseNode:
                 cv2.circle(image, (int(x), int(y)), 1, (0, 255, 0), -1)
             cv2.putText(image, "yaw %.0f" % result.yaw, (10, 30), cv2.FONT_HERSHEY_SIMPLEX,
                         1.0, (255, 255, 0), 2)
-        debug = Image(height=image.shape[0], width=image.shape[1], encoding="rgb8",
-                      step=image.shape[1] * 3, data=image.tobytes())
-        debug.header = msg.header
-        self.pub_debug.publish(debug)
+        self.pub_debug.publish(rgb_image_message(image, msg.header.stamp, msg.header.frame_id))
 
 
 def main():

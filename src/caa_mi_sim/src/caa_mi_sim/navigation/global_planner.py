@@ -29,6 +29,7 @@ class PlanResult:
     points: List[Tuple[float, float]]
     cost: float
     reason: Optional[str] = None
+    goal_invalid: bool = False  # the goal itself is outside the map or in an obstacle
 
     @property
     def ok(self):
@@ -88,11 +89,13 @@ def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_facto
     s_row, s_col = costmap.world_to_cell(*start)
     g_row, g_col = costmap.world_to_cell(*goal)
     if not costmap.inside(g_row, g_col):
-        return PlanResult([], math.inf, "the goal (%.2f, %.2f) is outside the map" % goal)
+        return PlanResult([], math.inf, "the goal (%.2f, %.2f) is outside the map" % goal,
+                          goal_invalid=True)
     if not costmap.inside(s_row, s_col):
         return PlanResult([], math.inf, "the robot (%.2f, %.2f) is outside the map" % start)
     if costmap.costs[g_row, g_col] >= INSCRIBED:
-        return PlanResult([], math.inf, "the goal (%.2f, %.2f) is in an obstacle" % goal)
+        return PlanResult([], math.inf, "the goal (%.2f, %.2f) is in an obstacle" % goal,
+                          goal_invalid=True)
     cells = traversal_costs(costmap.costs, cost_factor)
     cells[s_row, s_col] = 1.0  # leave the start even when it is inflated
     start_cell, goal_cell = (s_row, s_col), (g_row, g_col)

@@ -89,8 +89,7 @@ class Navigator:
         self._xy_reached = False
         self.path = None
         result = self._replan(pose, now)
-        if not result.ok and ("outside the map" in result.reason or "in an obstacle"
-                              in result.reason):
+        if result.goal_invalid:
             return self._finish(ABORTED, result.reason)
         return Step(0.0, 0.0, ACTIVE)
 
@@ -114,7 +113,6 @@ class Navigator:
             self.path = result.points
             self.local.set_path(self.costmap, result.points)
             self._plan_ok_at = now
-        self._last_plan_result = result
         return result
 
     def _path_blocked(self, pose):
@@ -165,7 +163,7 @@ class Navigator:
                     return self._finish(ABORTED, result.reason)
                 return Step(0.0, 0.0, ACTIVE, result.reason)
         command = self.local.compute(self.costmap, pose, velocity, 1.0 / p.controller_frequency)
-        px, py, pt = self._progress
+        px, py, _ = self._progress
         if math.hypot(pose[0] - px, pose[1] - py) >= p.oscillation_distance:
             self._progress = (pose[0], pose[1], now)
             self._recovery = 0

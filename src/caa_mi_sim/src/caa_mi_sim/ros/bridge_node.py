@@ -28,12 +28,12 @@ from std_msgs.msg import UInt32
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 from visualization_msgs.msg import MarkerArray
 
+from caa_mi.ros.images import rgb_image_message
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi_sim.drive import DriveParameters
 from caa_mi_sim.physics import CameraParameters, LaserParameters, Simulation
-from caa_mi_sim.ros.convert import (camera_info_message, image_message, map_to_odom,
-                                    odometry_message, scan_message, transform_message,
-                                    waypoint_messages)
+from caa_mi_sim.ros.convert import (camera_info_message, odometry_messages, scan_message,
+                                    transform_message, waypoint_messages)
 from caa_mi_sim.world import OCCUPIED, WorldError, default_world_path, load_world, rasterize
 
 # camera_link (x forward, z up) -> camera_optical_frame (z forward, x right, y down)
@@ -193,20 +193,17 @@ class BridgeNode:
         sim, p, now = self.sim, self.p, self.sim.time
         stamp = self._stamp()
         if self.schedules["odom"].due(now):
-            truth, odom = sim.pose(), tuple(sim.odom_pose)
-            self.pub_odom.publish(odometry_message(odom, sim.odom_twist, stamp, p.odom_frame,
-                                                   p.base_frame))
-            self.pub_truth.publish(odometry_message(truth, sim.body_velocity(), stamp,
-                                                    p.map_frame, p.base_frame))
-            mx, my, myaw = map_to_odom(truth, odom)
-            self.tf.sendTransform([
-                transform_message(p.map_frame, p.odom_frame, mx, my, myaw, stamp),
-                transform_message(p.odom_frame, p.base_frame, odom[0], odom[1], odom[2], stamp)])
+            odom, truth, transforms = odometry_messages(sim, stamp, p.map_frame, p.odom_frame,
+                                                        p.base_frame)
+            self.pub_odom.publish(odom)
+            self.pub_truth.publish(truth)
+            self.tf.sendTransform(transforms)
         if self.schedules["scan"].due(now):
             self.pub_scan.publish(scan_message(sim.scan(), sim.laser, stamp, p.laser_frame))
         if p.camera and self.schedules["camera"].due(now):
             if self.pub_image.get_num_connections() > 0:  # rendering is the costly part
-                self.pub_image.publish(image_message(sim.render(), stamp, "camera_optical_frame"))
+                self.pub_image.publish(rgb_image_message(sim.render(), stamp,
+                                                         "camera_optical_frame"))
             self.pub_info.publish(camera_info_message(sim.camera, stamp, "camera_optical_frame"))
         if sim.new_contacts:
             self.pub_collisions.publish(UInt32(sim.collisions))

@@ -4,8 +4,10 @@ import math
 import numpy as np
 from geometry_msgs.msg import Pose, PoseArray, Quaternion, TransformStamped
 from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
-from sensor_msgs.msg import CameraInfo, Image, LaserScan
+from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker, MarkerArray
+
+from caa_mi.ros.images import pinhole_camera_info
 
 
 def yaw_quaternion(yaw):
@@ -61,34 +63,21 @@ def map_to_odom(ground_truth, odom):
                                                                      math.cos(yaw))
 
 
-def image_message(rgb, stamp, frame_id):
-    """An rgb8 Image of an (h, w, 3) uint8 array."""
-    msg = Image()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.height, msg.width = rgb.shape[:2]
-    msg.encoding = "rgb8"
-    msg.is_bigendian = 0
-    msg.step = msg.width * 3
-    msg.data = rgb.tobytes()
-    return msg
-
-
 def camera_info_message(camera, stamp, frame_id):
     """The pinhole CameraInfo of a :class:`caa_mi_sim.physics.CameraParameters`."""
-    fy = (camera.height / 2.0) / math.tan(math.radians(camera.fov) / 2.0)
-    fx = fy  # square pixels
-    cx, cy = camera.width / 2.0, camera.height / 2.0
-    msg = CameraInfo()
-    msg.header.stamp = stamp
-    msg.header.frame_id = frame_id
-    msg.width, msg.height = camera.width, camera.height
-    msg.distortion_model = "plumb_bob"
-    msg.D = [0.0] * 5
-    msg.K = [fx, 0.0, cx, 0.0, fy, cy, 0.0, 0.0, 1.0]
-    msg.R = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-    msg.P = [fx, 0.0, cx, 0.0, 0.0, fy, cy, 0.0, 0.0, 0.0, 1.0, 0.0]
-    return msg
+    focal = (camera.height / 2.0) / math.tan(math.radians(camera.fov) / 2.0)  # fov: vertical
+    return pinhole_camera_info(camera.width, camera.height, focal, stamp, frame_id)
+
+
+def odometry_messages(sim, stamp, map_frame, odom_frame, base_frame):
+    """What the bridge publishes at the odometry rate: (odom, ground truth, [map -> odom,
+    odom -> base_link]), the map -> odom transform making the chain the ground truth."""
+    truth, odom = sim.pose(), tuple(sim.odom_pose)
+    mx, my, myaw = map_to_odom(truth, odom)
+    return (odometry_message(odom, sim.odom_twist, stamp, odom_frame, base_frame),
+            odometry_message(truth, sim.body_velocity(), stamp, map_frame, base_frame),
+            [transform_message(map_frame, odom_frame, mx, my, myaw, stamp),
+             transform_message(odom_frame, base_frame, odom[0], odom[1], odom[2], stamp)])
 
 
 def occupancy_grid_message(grid, stamp, frame_id):
