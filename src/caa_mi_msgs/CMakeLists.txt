@@ -10,6 +10,12 @@ add_message_files(
   HeadPose.msg
   LoaRequest.msg
   LoaState.msg
+  SecondaryTaskAnswer.msg
+  SecondaryTaskEvent.msg
+  SecondaryTaskQuestion.msg
+  TrialEvent.msg
+  TrialInfo.msg
+  TrialStatus.msg
 )
 
 add_service_files(
