@@ -10,6 +10,8 @@
   <arg name="camera" default="true"/>
   <arg name="gui" default="false"/>
   <arg name="nav_cmd_vel" default="cmd_vel_nav" doc="where the robot's navigation sends velocity"/>
+  <arg name="noise_period" default="15.0" doc="s of laser noise per trigger"/>
+  <arg name="noise_seed" default="-1" doc="seed of the laser noise; -1: a different noise each run"/>
 
   <include file="$(dirname)/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -20,6 +22,8 @@
 
   <node pkg="caa_mi_sim" type="laser_noise" name="laser_noise" output="screen">
     <rosparam command="load" file="$(find caa_mi_sim)/config/laser_noise.yaml"/>
+    <param name="noise_period" value="$(arg noise_period)"/>
+    <param name="seed" value="$(arg noise_seed)"/>
   </node>
 
   <node pkg="caa_mi_sim" type="move_base" name="move_base" output="screen">

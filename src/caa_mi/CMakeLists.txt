@@ -7,7 +7,7 @@ catkin_python_setup()
 
 catkin_package(CATKIN_DEPENDS caa_mi_msgs)
 
-file(GLOB _caa_mi_programs ${CMAKE_CURRENT_SOURCE_DIR}/nodes/* ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
+file(GLOB _caa_mi_programs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/* ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
 catkin_install_python(PROGRAMS ${_caa_mi_programs}
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 

@@ -15,6 +15,11 @@ def yaw_quaternion(yaw):
     return Quaternion(0.0, 0.0, math.sin(yaw / 2), math.cos(yaw / 2))
 
 
+def yaw_of(q):
+    """The rotation about z of the quaternion ``q`` (any object with x, y, z, w)."""
+    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+
+
 def scan_message(ranges, laser, stamp, frame_id):
     """A LaserScan of ``ranges`` taken by a :class:`caa_mi_sim.physics.LaserParameters`."""
     msg = LaserScan()

@@ -34,11 +34,7 @@ from caa_mi_sim.navigation.costmap import Costmap, CostmapParameters
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
 from caa_mi_sim.navigation.navigator import (ABORTED, ACTIVE, SUCCEEDED, Navigator,
                                              NavigatorParameters)
-from caa_mi_sim.ros.convert import yaw_quaternion
-
-
-def _yaw(q):
-    return math.atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))
+from caa_mi_sim.ros.convert import yaw_of, yaw_quaternion
 
 
 class MoveBaseNode:
@@ -120,7 +116,7 @@ class MoveBaseNode:
         t = self.tf.lookup_transform(self.global_frame, self.base_frame, rospy.Time(0),
                                      rospy.Duration(0.2))
         tr = t.transform
-        return tr.translation.x, tr.translation.y, _yaw(tr.rotation)
+        return tr.translation.x, tr.translation.y, yaw_of(tr.rotation)
 
     def _integrate_scan(self):
         scan, self._scan = self._scan, None
@@ -134,7 +130,7 @@ class MoveBaseNode:
             rospy.logwarn_throttle(5.0, "%s: scan dropped, no transform: %s"
                                    % (rospy.get_name(), error))
             return
-        yaw = _yaw(t.transform.rotation)
+        yaw = yaw_of(t.transform.rotation)
         angles = scan.angle_min + np.arange(len(scan.ranges)) * scan.angle_increment + yaw
         self.navigator.costmap.update_from_scan(
             (t.transform.translation.x, t.transform.translation.y), angles, scan.ranges,
@@ -164,7 +160,7 @@ class MoveBaseNode:
             self.server.set_aborted(MoveBaseResult(), "no transform: %s" % error)
             return
         p = goal.pose
-        x, y, yaw = p.position.x, p.position.y, _yaw(p.orientation)
+        x, y, yaw = p.position.x, p.position.y, yaw_of(p.orientation)
         if not all(math.isfinite(v) for v in (x, y, yaw)):
             self.server.set_aborted(MoveBaseResult(), "the goal is not finite")
             return

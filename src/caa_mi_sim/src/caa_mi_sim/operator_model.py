@@ -1,0 +1,477 @@
+"""A simulated operator at the operator control unit (OCU), for exercising controllers.
+
+It is a model for running and comparing MI and CAA-MI, not a claim about people. It acts
+only through what a person at the OCU has: the joystick (axes and LOA buttons), goal
+clicks on the map, its head (the yaw a webcam would see) and the secondary task's answer
+keys. It sees only what the display shows: the robot's pose on the map, the LOA, the
+robot's plan, the goal's status, the robot's speed and the laser's view of nearby
+obstacles, and the secondary task's current question.
+
+Behaviour, as the paper instructed its participants:
+
+* Primary task: visit the waypoints in order; at each, stop and count the boxes (for
+  ``count_time``), then click the next waypoint as the goal. Each leg is driven in
+  autonomy with probability ``autonomy_preference``, else in teleop (the operator presses
+  the button for the leg's level if the robot is not in it). In teleop it follows the plan
+  the display draws (pure pursuit with noise on the stick, slowing for turns, the goal
+  and obstacles close ahead). In autonomy it watches; when the robot visibly stalls for
+  ``stall_patience`` it takes over in teleop with probability ``takeover_probability``.
+  A goal the display shows as aborted is clicked again.
+* Secondary task, which has priority: when it starts, the operator hands the robot over
+  to autonomy first with probability ``handover_probability`` (if it is in teleop), then
+  turns to the secondary screen; it answers each question after a drawn response time
+  (only time spent looking at the secondary screen counts), right with probability
+  ``accuracy``; after an answer it glances back at the main screen with probability
+  ``glance_probability``. An LOA change pulls its attention back with probability
+  ``attention_pull`` (the display changes colour); seeing teleop while the secondary task
+  runs, it hands back to autonomy with probability ``handover_probability``. Its hands
+  leave the joystick while it looks at the secondary screen.
+* Head: near its straight-ahead yaw (with a slow wander) while on the main screen, at
+  ``secondary_yaw`` degrees to one side while on the secondary screen; the head turns with
+  a first-order lag, the measurement has noise, and the face is lost to the camera beyond
+  ``dropout_yaw`` and in occasional short dropouts.
+
+Every parameter is drawn per participant from population ranges (config/operator.yaml);
+reaction times delay every decision. Times are the simulation's.
+"""
+import math
+import random
+from dataclasses import asdict, dataclass, fields
+from typing import List, Optional, Tuple
+
+import yaml
+
+from caa_mi.loa import Level
+
+GOAL_ACTIVE = 1     # actionlib_msgs/GoalStatus
+GOAL_ABORTED = 4
+SAME, MIRRORED = 0, 1  # caa_mi_msgs/SecondaryTaskQuestion
+
+
+class PopulationError(ValueError):
+    """The population file is malformed; the message names the entry."""
+
+
+@dataclass
+class OperatorProfile:
+    """One simulated participant: every parameter of the model (units in the comments)."""
+
+    participant: int = 1
+    drive_speed: float = 0.85          # fraction of full stick on a straight
+    steering_gain: float = 1.5         # rad/s of turn per rad of heading error
+    lookahead: float = 1.2             # m along the plan
+    stick_noise: float = 0.05          # std of the noise on each axis (fraction of full)
+    reaction_time: float = 0.7         # s from seeing to acting
+    count_time: float = 4.0            # s spent counting boxes at each waypoint
+    autonomy_preference: float = 0.5   # probability a leg is driven in autonomy
+    handover_probability: float = 0.8  # hands over to autonomy for the secondary task
+    takeover_probability: float = 0.6  # takes over in teleop when autonomy stalls
+    stall_patience: float = 5.0        # s of a visible stall before deciding to take over
+    answer_time: float = 4.5           # s, median response time of the secondary task
+    answer_time_spread: float = 0.3    # log-normal sigma of the response time
+    accuracy: float = 0.85             # probability an answer is right
+    secondary_yaw: float = 50.0        # deg of head yaw on the secondary screen
+    secondary_side: float = 1.0        # +1: the secondary screen is on the image's left
+    yaw_offset: float = 0.0            # deg, straight ahead at the main screen
+    yaw_wander: float = 3.0            # deg, std of the slow wander of the head
+    measurement_noise: float = 1.5     # deg, std of the vision's yaw noise per frame
+    head_turn_time: float = 0.3        # s, time constant of a head turn
+    dropout_yaw: float = 65.0          # deg beyond which the camera loses the face
+    dropout_rate: float = 1.0          # short face dropouts per minute
+    glance_probability: float = 0.25   # glances back at the main screen after an answer
+    glance_duration: float = 1.0       # s of a glance back
+    attention_pull: float = 0.5        # an LOA change pulls attention back
+
+
+_PROBABILITIES = ("autonomy_preference", "handover_probability", "takeover_probability",
+                  "accuracy", "glance_probability", "attention_pull")
+_NON_NEGATIVE = ("stick_noise", "answer_time_spread", "yaw_wander", "measurement_noise",
+                 "dropout_rate")
+
+
+def check_profile(profile):
+    """Raise ValueError naming the first parameter of ``profile`` out of range."""
+    for f in fields(OperatorProfile):
+        value = getattr(profile, f.name)
+        if f.name == "participant":
+            continue
+        if not math.isfinite(value):
+            raise ValueError("operator parameter %s = %r must be finite" % (f.name, value))
+        if f.name in _PROBABILITIES and not 0 <= value <= 1:
+            raise ValueError("operator parameter %s = %r must be in [0, 1]" % (f.name, value))
+        if f.name in _NON_NEGATIVE and value < 0:
+            raise ValueError("operator parameter %s = %r must be >= 0" % (f.name, value))
+        if f.name not in _PROBABILITIES + _NON_NEGATIVE + ("secondary_side", "yaw_offset") \
+                and value <= 0:
+            raise ValueError("operator parameter %s = %r must be > 0" % (f.name, value))
+    if profile.secondary_side not in (-1.0, 1.0):
+        raise ValueError("operator parameter secondary_side must be -1 or 1")
+    return profile
+
+
+def load_population(path):
+    """Read population ranges: ``name: [low, high]`` (uniform) for every profile parameter
+    but participant and secondary_side (drawn as -1 or 1 with ``secondary_left``)."""
+    try:
+        with open(path, encoding="utf-8") as stream:
+            data = yaml.safe_load(stream)
+    except OSError as error:
+        raise PopulationError("%s: cannot read: %s" % (path, error.strerror)) from None
+    except yaml.YAMLError as error:
+        raise PopulationError("%s: not valid YAML: %s" % (path, error)) from None
+    return parse_population(data, path)
+
+
+def parse_population(data, source="population"):
+    """Check a population mapping (see :func:`load_population`) and return it."""
+    if not isinstance(data, dict):
+        raise PopulationError("%s: expected a mapping of parameter: [low, high]" % source)
+    wanted = {f.name for f in fields(OperatorProfile)} - {"participant", "secondary_side"}
+    wanted.add("secondary_left")
+    unknown = sorted(set(data) - wanted)
+    missing = sorted(wanted - set(data))
+    if unknown:
+        raise PopulationError("%s: unknown parameter %s (known: %s)"
+                              % (source, unknown[0], ", ".join(sorted(wanted))))
+    if missing:
+        raise PopulationError("%s: parameter %s has no range" % (source, missing[0]))
+    ranges = {}
+    for name in sorted(wanted):
+        value = data[name]
+        if name == "secondary_left":
+            if not (isinstance(value, (int, float)) and 0 <= value <= 1):
+                raise PopulationError("%s: secondary_left must be a probability in [0, 1]"
+                                      % source)
+            ranges[name] = float(value)
+            continue
+        if (not isinstance(value, list) or len(value) != 2
+                or not all(isinstance(v, (int, float)) and math.isfinite(v) for v in value)
+                or value[0] > value[1]):
+            raise PopulationError("%s: %s must be [low, high] with low <= high, not %r"
+                                  % (source, name, value))
+        ranges[name] = (float(value[0]), float(value[1]))
+    return ranges
+
+
+def draw_profile(population, participant, population_seed=0):
+    """Draw participant ``participant`` from ``population`` (see :func:`parse_population`).
+
+    The same participant and population seed always give the same person, whatever the
+    trial's seed, so a participant is the same simulated person under both controllers.
+    """
+    rng = random.Random("participant-%d-%d" % (int(population_seed), int(participant)))
+    values = {"participant": int(participant)}
+    for f in fields(OperatorProfile):
+        if f.name in ("participant", "secondary_side"):
+            continue
+        low, high = population[f.name]
+        values[f.name] = round(rng.uniform(low, high), 4)
+    values["secondary_side"] = 1.0 if rng.random() < population["secondary_left"] else -1.0
+    return check_profile(OperatorProfile(**values))
+
+
+def profile_to_yaml(profile):
+    """The profile as YAML (participant.yaml, caa_mi_msgs/TrialInfo.participant_yaml)."""
+    return yaml.safe_dump(asdict(profile), sort_keys=False)
+
+
+def profile_from_yaml(text, source="participant"):
+    """Read a profile written by :func:`profile_to_yaml`; ValueError names what is wrong."""
+    try:
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as error:
+        raise ValueError("%s: not valid YAML: %s" % (source, error)) from None
+    if not isinstance(data, dict):
+        raise ValueError("%s: expected a mapping of operator parameters" % source)
+    known = {f.name: f for f in fields(OperatorProfile)}
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ValueError("%s: unknown operator parameter %s" % (source, unknown[0]))
+    try:
+        values = {k: (int(v) if k == "participant" else float(v)) for k, v in data.items()}
+    except (TypeError, ValueError):
+        raise ValueError("%s: every operator parameter must be a number" % source) from None
+    return check_profile(OperatorProfile(**values))
+
+
+@dataclass
+class Question:
+    """The secondary task's current question, as the presenter shows it."""
+
+    id: int
+    correct_answer: int
+
+
+@dataclass
+class Observation:
+    """What the operator can see at one instant."""
+
+    t: float
+    started: bool                          # the experimenter said go
+    pose: Optional[Tuple[float, float, float]] = None  # x, y, yaw on the map
+    speed: float = 0.0                     # m/s, the robot's
+    level: Optional[int] = None            # the LOA shown
+    plan: Optional[List[Tuple[float, float]]] = None
+    goal_status: Optional[int] = None      # actionlib status of the newest goal
+    front_clearance: float = math.inf      # m to the nearest obstacle ahead
+    question: Optional[Question] = None
+    secondary_active: bool = False
+
+
+@dataclass
+class Action:
+    """What the operator does at one instant. Axes are raw stick values in [-1, 1]."""
+
+    linear_axis: float = 0.0
+    angular_axis: float = 0.0
+    button: Optional[Level] = None
+    goal: Optional[Tuple[float, float, float]] = None
+    answer: Optional[Tuple[int, int]] = None  # question id, SAME or MIRRORED
+
+
+@dataclass
+class StickMapping:
+    """How the joystick's deflection becomes velocity (the teleop node's mapping)."""
+
+    linear_scale: float = 0.5
+    angular_scale: float = 0.9
+    deadzone: float = 0.15
+
+
+def _angle(a):
+    return math.atan2(math.sin(a), math.cos(a))
+
+
+def _clip(value, limit=1.0):
+    return max(-limit, min(limit, value))
+
+
+class SimulatedOperator:
+    """The model; call :meth:`step` at the joystick's rate and :meth:`head_pose` at the
+    camera's rate, both with the simulation time."""
+
+    def __init__(self, profile, waypoints, waypoint_radius, stick=None, seed=0):
+        self.profile = check_profile(profile)
+        self.waypoints = [(str(n), float(x), float(y)) for n, x, y in waypoints]
+        if not self.waypoints:
+            raise ValueError("the simulated operator needs at least one waypoint")
+        self.radius = float(waypoint_radius)
+        self.stick = stick or StickMapping()
+        self.rng = random.Random("operator-%d-%d" % (profile.participant, int(seed)))
+        self.index = 0                 # next waypoint
+        self.phase = "waiting"         # waiting, leg, counting, done
+        self.count_until = 0.0
+        self.leg_level = None
+        self.pending = []              # (due time, kind, payload)
+        self.last_t = None
+        self.last_level = None
+        self.last_goal_click = -math.inf
+        self.stall_since = None
+        self.stall_decided = False
+        self.secondary_seen = False
+        self.on_secondary = False      # attention on the secondary screen
+        self.glance_until = -math.inf
+        self.question_id = None
+        self.question_needed = 0.0
+        self.question_spent = 0.0
+        self._noise = [0.0, 0.0]
+        # head
+        self._yaw = profile.yaw_offset
+        self._wander = 0.0
+        self._head_t = None
+        self._dropout_until = -math.inf
+
+    # --- attention -----------------------------------------------------------------------
+
+    def looking_at_main(self, t):
+        """True while the operator's eyes are on the main screen."""
+        return not self.on_secondary or t < self.glance_until
+
+    def _schedule(self, t, kind, payload=None, delay=None):
+        self.pending.append((t + (self.profile.reaction_time if delay is None else delay),
+                             kind, payload))
+
+    def _press_for(self, t, level, current):
+        if current is not None and int(current) != int(level):
+            self._schedule(t, "button", level)
+
+    # --- the primary task ------------------------------------------------------------------
+
+    def _goal_for(self, index, pose):
+        _, x, y = self.waypoints[index]
+        yaw = math.atan2(y - pose[1], x - pose[0]) if pose else 0.0
+        return (x, y, yaw)
+
+    def _start_leg(self, t, obs):
+        self.phase = "leg"
+        self.stall_since, self.stall_decided = None, False
+        self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
+        self.leg_level = Level.AUTONOMY if self.rng.random() < self.profile.autonomy_preference \
+            else Level.TELEOP
+        self._press_for(t, self.leg_level, obs.level)
+
+    def _primary(self, t, obs, action):
+        p = self.profile
+        if self.phase == "waiting":
+            self._start_leg(t, obs)
+            return
+        if self.phase == "done":
+            return
+        name, wx, wy = self.waypoints[self.index]
+        distance = math.hypot(wx - obs.pose[0], wy - obs.pose[1])
+        if self.phase == "leg" and distance <= self.radius:
+            self.phase = "counting"
+            self.count_until = t + p.count_time * self.rng.uniform(0.7, 1.3)
+        if self.phase == "counting":
+            if t >= self.count_until:
+                self.index += 1
+                if self.index == len(self.waypoints):
+                    self.phase = "done"
+                else:
+                    self._start_leg(t, obs)
+            return
+        if obs.goal_status == GOAL_ABORTED and t - self.last_goal_click > 5.0:
+            self.last_goal_click = t  # the click itself follows after the reaction time
+            self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
+        if obs.level == Level.AUTONOMY:
+            if obs.speed < 0.05 and obs.goal_status == GOAL_ACTIVE:
+                if self.stall_since is None:
+                    self.stall_since = t
+                elif not self.stall_decided and t - self.stall_since > p.stall_patience:
+                    self.stall_decided = True
+                    if self.rng.random() < p.takeover_probability:
+                        self.leg_level = Level.TELEOP
+                        self._schedule(t, "button", Level.TELEOP)
+            elif obs.speed > 0.1:
+                self.stall_since, self.stall_decided = None, False
+        elif obs.level == Level.TELEOP:
+            action.linear_axis, action.angular_axis = self._drive(obs, (wx, wy), distance)
+
+    def _drive(self, obs, waypoint, distance):
+        """Pure pursuit along the displayed plan (or straight at the waypoint without one)."""
+        p, s = self.profile, self.stick
+        x, y, yaw = obs.pose
+        target = waypoint
+        plan = obs.plan or []
+        if plan:
+            nearest = min(range(len(plan)), key=lambda i: math.hypot(plan[i][0] - x,
+                                                                      plan[i][1] - y))
+            if math.hypot(plan[nearest][0] - x, plan[nearest][1] - y) < 2.0:
+                target = plan[-1]
+                for px, py in plan[nearest:]:
+                    if math.hypot(px - x, py - y) >= p.lookahead:
+                        target = (px, py)
+                        break
+        error = _angle(math.atan2(target[1] - y, target[0] - x) - yaw)
+        turn = _clip(p.steering_gain * error / s.angular_scale)
+        forward = 0.0 if abs(error) > 1.0 else p.drive_speed * (1.0 - abs(error) / 1.2)
+        forward *= min(1.0, max(0.3, distance / 1.5))
+        if obs.front_clearance < 0.9:  # a person eases off when the camera shows it close
+            forward *= max(0.0, (obs.front_clearance - 0.45) / 0.45)
+        return self._stick(forward, 0), self._stick(turn, 1)
+
+    def _stick(self, fraction, axis):
+        """The stick deflection that gives ``fraction`` of full speed past the deadzone."""
+        self._noise[axis] = 0.9 * self._noise[axis] + self.rng.gauss(
+            0.0, self.profile.stick_noise * math.sqrt(1 - 0.9 ** 2))
+        fraction = _clip(fraction + (self._noise[axis] if fraction else 0.0))
+        if abs(fraction) < 1e-3:
+            return 0.0
+        return _clip(math.copysign(self.stick.deadzone + (1 - self.stick.deadzone)
+                                   * abs(fraction), fraction))
+
+    # --- the secondary task ----------------------------------------------------------------
+
+    def _secondary(self, t, dt, obs, action):
+        p = self.profile
+        if obs.secondary_active and not self.secondary_seen:
+            self.secondary_seen = True
+            delay = p.reaction_time
+            if obs.level == Level.TELEOP and self.rng.random() < p.handover_probability:
+                self._schedule(t, "button", Level.AUTONOMY)
+                delay += 0.5  # a look that the switch happened, then away
+            self._schedule(t, "attend_secondary", None, delay)
+        elif not obs.secondary_active and self.secondary_seen:
+            self.secondary_seen = False
+            self.on_secondary = False
+            self.question_id = None
+        if not (self.on_secondary and obs.secondary_active):
+            return
+        question = obs.question
+        if question is None or question.id == 0:
+            return
+        if question.id != self.question_id:
+            self.question_id = question.id
+            self.question_spent = 0.0
+            self.question_needed = p.answer_time * math.exp(
+                self.rng.gauss(0.0, p.answer_time_spread))
+        if self.looking_at_main(t):
+            return
+        self.question_spent += dt
+        if self.question_spent >= self.question_needed:
+            right = self.rng.random() < p.accuracy
+            answer = question.correct_answer if right else (
+                MIRRORED if question.correct_answer == SAME else SAME)
+            action.answer = (question.id, answer)
+            self.question_id = None
+            self.question_needed = math.inf
+            if self.rng.random() < p.glance_probability:
+                self.glance_until = t + p.glance_duration * self.rng.uniform(0.6, 1.4)
+
+    def _on_level_change(self, t, obs):
+        p = self.profile
+        if self.on_secondary and obs.secondary_active and self.rng.random() < p.attention_pull:
+            self.glance_until = max(self.glance_until, t + p.reaction_time + 1.0)
+            if obs.level == Level.TELEOP and self.rng.random() < p.handover_probability:
+                self._schedule(t, "button", Level.AUTONOMY)
+
+    # --- the tick ----------------------------------------------------------------------------
+
+    def step(self, obs):
+        """Advance to ``obs.t`` and return the :class:`Action` to take now."""
+        t = obs.t
+        dt = 0.0 if self.last_t is None else max(0.0, t - self.last_t)
+        self.last_t = t
+        action = Action()
+        if not obs.started or obs.pose is None:
+            return action
+        if obs.level != self.last_level:
+            if self.last_level is not None:
+                self._on_level_change(t, obs)
+            self.last_level = obs.level
+        self._secondary(t, dt, obs, action)
+        if self.looking_at_main(t):
+            self._primary(t, obs, action)
+        due = [item for item in self.pending if item[0] <= t]
+        self.pending = [item for item in self.pending if item[0] > t]
+        for _, kind, payload in due:
+            if kind == "button" and action.button is None:
+                if obs.level != payload:
+                    action.button = payload
+            elif kind == "goal":
+                action.goal = payload
+                self.last_goal_click = t
+            elif kind == "attend_secondary" and obs.secondary_active:
+                self.on_secondary = True
+        if not self.looking_at_main(t):
+            action.linear_axis = action.angular_axis = 0.0  # hands off the stick
+        return action
+
+    # --- the head ----------------------------------------------------------------------------
+
+    def head_pose(self, t):
+        """(face_found, yaw in degrees) as the vision node would measure it at ``t``."""
+        p = self.profile
+        dt = 0.0 if self._head_t is None else max(0.0, t - self._head_t)
+        self._head_t = t
+        target = p.yaw_offset + (p.secondary_side * p.secondary_yaw
+                                 if not self.looking_at_main(t) else 0.0)
+        decay = math.exp(-dt / 2.0)  # the wander's 2 s correlation time
+        self._wander = decay * self._wander + self.rng.gauss(0.0, p.yaw_wander) * math.sqrt(
+            1 - decay ** 2)
+        self._yaw += (target + self._wander - self._yaw) * (1 - math.exp(-dt / p.head_turn_time))
+        if t >= self._dropout_until and self.rng.random() < p.dropout_rate / 60.0 * dt:
+            self._dropout_until = t + self.rng.uniform(0.1, 0.6)
+        if t < self._dropout_until or abs(self._yaw) > p.dropout_yaw:
+            return False, math.nan
+        return True, self._yaw + self.rng.gauss(0.0, p.measurement_noise)

@@ -1,0 +1,235 @@
+"""The trial director: starts the trial, fires its degradations on schedule, ends it.
+
+What an experimenter does in the paper's trials, by the schedule drawn from ~seed
+(caa_mi_sim.trial): once the robot, its navigation and the controller are up, it publishes
+trial/info (latched) and trial_start; it triggers the laser noise (laser_noise/trigger)
+and starts the secondary task (secondary_task/start) when each is due and the robot is
+between waypoints; it tracks the waypoints visited on the ground truth; and it ends the
+trial when every waypoint is visited (completed) or at ~timeout s of sim time (timed_out).
+It then exits, which ends a launch that marks it required.
+Subscribes: ground_truth (nav_msgs/Odometry), loa_state (caa_mi_msgs/LoaState),
+move_base/status and mi_controller/diagnostics (to know they are up).
+Publishes: trial/info (caa_mi_msgs/TrialInfo, latched), trial/events (caa_mi_msgs/TrialEvent),
+trial/status (caa_mi_msgs/TrialStatus, at ~status_rate), laser_noise/trigger
+(std_msgs/Empty), secondary_task/start (std_msgs/Float32: the duration).
+Parameters: see config/director.yaml (and the schedule's ranges there).
+"""
+import threading
+from dataclasses import dataclass
+
+import rospy
+from actionlib_msgs.msg import GoalStatusArray
+from caa_mi_msgs.msg import ControllerDiagnostics, LoaState, TrialEvent, TrialInfo, TrialStatus
+from nav_msgs.msg import Odometry
+from std_msgs.msg import Empty, Float32
+
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.validation import require_positive
+from caa_mi_sim.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START, SECONDARY_TASK_START,
+                              TIMED_OUT, TRIAL_END, TRIAL_START, WAYPOINT_VISITED,
+                              ScheduleParameters, WaypointTracker, draw_schedule)
+from caa_mi_sim.world import WorldError, default_world_path, load_world
+
+
+@dataclass
+class DirectorParameters:
+    """The director's own parameters, defaults as in config/director.yaml."""
+
+    participant: str = "1"
+    controller: str = "caa_mi"
+    operator: str = "simulated"
+    seed: int = 1
+    world: str = ""
+    participant_file: str = ""    # the simulated operator's participant.yaml, recorded in info
+    waypoint_count: int = 0       # visit the first N waypoints; 0: all of them
+    waypoint_radius: float = 1.0  # m
+    timeout: float = 600.0        # s of sim time; 0: none
+    start_delay: float = 2.0      # s of sim time between everything up and trial_start
+    degradations: bool = True     # false: no laser noise and no secondary task
+    rate: float = 10.0            # Hz of the director's checks
+    status_rate: float = 1.0      # Hz of trial/status
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        require_positive(self, ("waypoint_radius", "rate", "status_rate"))
+        for name in ("waypoint_count", "timeout", "start_delay"):
+            if not getattr(self, name) >= 0:
+                raise ValueError("parameter %s = %r is out of range: it must be >= 0"
+                                 % (name, getattr(self, name)))
+        if self.operator not in ("simulated", "human"):
+            raise ValueError("parameter operator = %r: use simulated or human" % self.operator)
+        return self
+
+
+class DirectorNode:
+    """Runs one trial from start to end."""
+
+    def __init__(self):
+        p = self.p = read_parameters(DirectorParameters)
+        schedule_p = read_parameters(ScheduleParameters)
+        try:
+            world = load_world(p.world or default_world_path())
+        except WorldError as error:
+            fatal(str(error))
+        waypoints = world.waypoints[:p.waypoint_count or None]
+        if p.waypoint_count > len(world.waypoints):
+            fatal("parameter ~waypoint_count = %d but the world has %d waypoints"
+                  % (p.waypoint_count, len(world.waypoints)))
+        self.tracker = WaypointTracker([(w.name, *w.position) for w in waypoints],
+                                       p.waypoint_radius)
+        self.schedule = draw_schedule(p.seed, schedule_p)
+        participant_yaml = ""
+        if p.participant_file:
+            try:
+                with open(p.participant_file, encoding="utf-8") as stream:
+                    participant_yaml = stream.read()
+            except OSError as error:
+                fatal("parameter ~participant_file: %s: %s" % (p.participant_file,
+                                                               error.strerror))
+        self.info = TrialInfo(participant=p.participant, controller=p.controller, seed=p.seed,
+                              operator=p.operator, world=p.world or default_world_path(),
+                              waypoints=[w.name for w in waypoints],
+                              waypoint_radius=p.waypoint_radius, timeout=p.timeout,
+                              schedule_yaml=self.schedule.to_yaml() if p.degradations else "",
+                              participant_yaml=participant_yaml)
+        self._lock = threading.Lock()
+        self._seen = set()
+        self._pose = None
+        self._level = 0
+        self.start = None
+        self._ready_at = None
+        self.outcome = ""
+        self._fired = set()
+        self._secondary_started_at = None
+        self.pub_info = rospy.Publisher("trial/info", TrialInfo, queue_size=1, latch=True)
+        self.pub_event = rospy.Publisher("trial/events", TrialEvent, queue_size=10)
+        self.pub_status = rospy.Publisher("trial/status", TrialStatus, queue_size=2)
+        self.pub_noise = rospy.Publisher("laser_noise/trigger", Empty, queue_size=1)
+        self.pub_secondary = rospy.Publisher("secondary_task/start", Float32, queue_size=1)
+        rospy.Subscriber("ground_truth", Odometry, self._on_truth, queue_size=50)
+        rospy.Subscriber("loa_state", LoaState, self._on_loa)
+        rospy.Subscriber("move_base/status", GoalStatusArray,
+                         lambda _m: self._seen.add("navigation"), queue_size=1)
+        rospy.Subscriber("mi_controller/diagnostics", ControllerDiagnostics,
+                         lambda _m: self._seen.add("controller"), queue_size=1)
+        rospy.on_shutdown(self._on_shutdown)
+        self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._tick)
+        self._status_timer = rospy.Timer(rospy.Duration(1.0 / p.status_rate), self._status)
+        rospy.loginfo("%s: participant %s, controller %s, seed %d, %d waypoints; schedule: %s",
+                      rospy.get_name(), p.participant, p.controller, p.seed,
+                      len(waypoints), "secondary task at %.0f s for %.0f s, noise at %.0f s "
+                      "for %.0f s" % (self.schedule.secondary_start,
+                                      self.schedule.secondary_duration,
+                                      self.schedule.noise_start, self.schedule.noise_period)
+                      if p.degradations else "no degradations")
+
+    def _on_truth(self, msg):
+        # Every ground-truth sample is tracked, as the bag's metrics track them, so the
+        # live count and the analysis agree.
+        x, y = msg.pose.pose.position.x, msg.pose.pose.position.y
+        with self._lock:
+            self._seen.add("simulation")
+            self._pose = (x, y)
+            if self.start is not None and not self.outcome:
+                reached = self.tracker.update(x, y, msg.header.stamp.to_sec() - self.start)
+                if reached:
+                    self._event(WAYPOINT_VISITED, reached)
+
+    def _on_loa(self, msg):
+        self._seen.add("mixer")
+        self._level = msg.level
+
+    def _event(self, name, detail=""):
+        event = TrialEvent(name=name, detail=detail)
+        event.header.stamp = rospy.Time.now()
+        self.pub_event.publish(event)
+        elapsed = rospy.get_time() - self.start if self.start is not None else 0.0
+        rospy.loginfo("%s: %.1f s: %s %s", rospy.get_name(), elapsed, name, detail)
+
+    def _tick(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            if self.outcome:
+                return
+            if self.start is None:
+                self._wait_for_start(now)
+                return
+            elapsed = now - self.start
+            if self._pose is not None and self.p.degradations:
+                self._degrade(elapsed)
+            if self.tracker.done:
+                self._finish(COMPLETED)
+            elif self.p.timeout and elapsed >= self.p.timeout:
+                self._finish(TIMED_OUT)
+
+    def _wait_for_start(self, now):
+        missing = {"simulation", "mixer", "navigation", "controller"} - self._seen
+        if missing:
+            rospy.loginfo_throttle(10.0, "%s: waiting for %s" % (rospy.get_name(),
+                                                                 ", ".join(sorted(missing))))
+            self._ready_at = None
+            return
+        if self._ready_at is None:
+            self._ready_at = now
+        if now - self._ready_at >= self.p.start_delay:
+            self.start = now
+            self.info.header.stamp = rospy.Time.from_sec(now)
+            self.pub_info.publish(self.info)
+            self._event(TRIAL_START, "participant %s, controller %s, seed %d"
+                        % (self.p.participant, self.p.controller, self.p.seed))
+
+    def _degrade(self, elapsed):
+        """Fire each window when due, never while the robot stands at a waypoint."""
+        s = self.schedule
+        between = not self.tracker.near_any(*self._pose)
+        if SECONDARY_TASK_START not in self._fired and elapsed >= s.secondary_start and between:
+            self._fired.add(SECONDARY_TASK_START)
+            self._secondary_started_at = elapsed
+            self.pub_secondary.publish(Float32(s.secondary_duration))
+            self._event(SECONDARY_TASK_START, "%.0f s" % s.secondary_duration)
+        # The noise keeps its drawn offset from the secondary task's actual start, so the
+        # two windows overlap even when the start waited for the robot to leave a waypoint.
+        if (LASER_NOISE_START not in self._fired and self._secondary_started_at is not None
+                and elapsed >= self._secondary_started_at + s.noise_start - s.secondary_start
+                and between):
+            self._fired.add(LASER_NOISE_START)
+            self.pub_noise.publish(Empty())
+            self._event(LASER_NOISE_START, "%.0f s" % s.noise_period)
+
+    def _finish(self, outcome):
+        self.outcome = outcome
+        self._event(TRIAL_END, outcome)
+        self.pub_status.publish(self._status_message(rospy.get_time()))
+        # Let the recorder write the end before this required node's exit ends the launch.
+        threading.Timer(1.0, rospy.signal_shutdown, args=("trial %s" % outcome,)).start()
+
+    def _status_message(self, now):
+        """trial/status now (called with the lock held)."""
+        next_waypoint = self.tracker.next_waypoint
+        msg = TrialStatus(elapsed=now - self.start, waypoints_visited=len(self.tracker.visited),
+                          waypoints_total=len(self.tracker.waypoints),
+                          next_waypoint=next_waypoint[0] if next_waypoint else "",
+                          level=self._level, done=bool(self.outcome), outcome=self.outcome)
+        msg.header.stamp = rospy.Time.from_sec(now)
+        return msg
+
+    def _status(self, _event):
+        with self._lock:
+            if self.start is None:
+                return
+            msg = self._status_message(rospy.get_time())
+        self.pub_status.publish(msg)
+
+    def _on_shutdown(self):
+        with self._lock:
+            if self.start is not None and not self.outcome:
+                self.outcome = INTERRUPTED
+                self._event(TRIAL_END, INTERRUPTED)
+
+
+def main():
+    """Run the director until the trial ends."""
+    exit_on_help(__doc__)
+    rospy.init_node("trial_director")
+    DirectorNode()
+    rospy.spin()

@@ -1,0 +1,243 @@
+"""The simulated operator node: a model of a person at the OCU (caa_mi_sim.operator_model).
+
+It acts only through a person's interfaces and sees only what the display shows.
+Subscribes: trial/info (caa_mi_msgs/TrialInfo: the waypoints to visit), trial/status
+(caa_mi_msgs/TrialStatus: it starts when the trial runs and stops when it is done), waypoints (geometry_msgs/PoseArray),
+tf (map -> base_link, the robot on the map), odom (nav_msgs/Odometry: the robot's speed),
+loa_state (caa_mi_msgs/LoaState), move_base/plan (nav_msgs/Path), move_base/status
+(actionlib_msgs/GoalStatusArray), scan (sensor_msgs/LaserScan: obstacles close ahead),
+secondary_task/question (caa_mi_msgs/SecondaryTaskQuestion), secondary_task/active
+(std_msgs/Bool).
+Publishes: joy (sensor_msgs/Joy at ~joy_rate, with the teleop node's mapping: the same
+~linear_axis, ~angular_axis, ~button_* parameters, loaded from caa_mi's teleop.yaml),
+move_base_simple/goal (geometry_msgs/PoseStamped: the goal a person clicks), head_pose
+(caa_mi_msgs/HeadPose at ~head_pose_rate: what the vision node would measure),
+secondary_task/answer (caa_mi_msgs/SecondaryTaskAnswer).
+Parameters: ~profile (participant.yaml written by run_trial; "" draws ~participant from
+~population with ~population_seed), ~seed, and config/simulated_operator.yaml.
+"""
+import math
+import threading
+from dataclasses import dataclass
+
+import rospy
+import tf2_ros
+from actionlib_msgs.msg import GoalStatusArray
+from caa_mi_msgs.msg import (HeadPose, LoaState, SecondaryTaskAnswer, SecondaryTaskQuestion,
+                             TrialInfo, TrialStatus)
+from geometry_msgs.msg import PoseArray, PoseStamped
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import Joy, LaserScan
+from std_msgs.msg import Bool
+
+from caa_mi.loa import Level
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.teleop import TeleopParameters
+from caa_mi.validation import require_positive
+from caa_mi_sim.paths import config_path
+from caa_mi_sim.operator_model import (Observation, PopulationError, Question,
+                                       SimulatedOperator, StickMapping, draw_profile,
+                                       load_population, profile_from_yaml)
+from caa_mi_sim.ros.convert import yaw_quaternion, yaw_of
+
+
+@dataclass
+class SimulatedOperatorParameters:
+    """The node's own parameters, defaults as in config/simulated_operator.yaml."""
+
+    profile: str = ""
+    population: str = ""          # "": the package's config/operator_population.yaml
+    participant: int = 1
+    population_seed: int = 0
+    seed: int = 1
+    joy_rate: float = 20.0        # Hz, as a joystick driver publishes
+    head_pose_rate: float = 30.0  # Hz, a webcam's frame rate
+    front_sector: float = 0.5     # rad either side of ahead in which obstacles count
+    map_frame: str = "map"
+    base_frame: str = "base_link"
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        require_positive(self, ("joy_rate", "head_pose_rate", "front_sector"))
+        return self
+
+
+def _load_profile(p):
+    if p.profile:
+        try:
+            with open(p.profile, encoding="utf-8") as stream:
+                return profile_from_yaml(stream.read(), p.profile)
+        except OSError as error:
+            raise ValueError("%s: cannot read: %s" % (p.profile, error.strerror)) from None
+    population = p.population or config_path("operator_population.yaml")
+    return draw_profile(load_population(population), p.participant, p.population_seed)
+
+
+class SimulatedOperatorNode:
+    """Feeds the operator model what the display shows and sends what it does."""
+
+    def __init__(self):
+        self.p = read_parameters(SimulatedOperatorParameters)
+        self.mapping = read_parameters(TeleopParameters)
+        try:
+            self.profile = _load_profile(self.p)
+        except (ValueError, PopulationError) as error:
+            fatal(str(error))
+        self.model = None
+        self._lock = threading.Lock()
+        self._obs = Observation(t=0.0, started=False)
+        self._info = None
+        self._waypoint_poses = None
+        self.tf = tf2_ros.Buffer()
+        self._tf_listener = tf2_ros.TransformListener(self.tf)
+        n_axes = max(self.mapping.linear_axis, self.mapping.angular_axis, 5) + 1
+        n_buttons = max(self.mapping.button_teleop, self.mapping.button_autonomy,
+                        self.mapping.button_stop, self.mapping.enable_button, 11) + 1
+        self._joy = Joy(axes=[0.0] * n_axes, buttons=[0] * n_buttons)
+        self._held = None  # (button index, release time)
+        self.pub_joy = rospy.Publisher("joy", Joy, queue_size=10)
+        self.pub_goal = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1)
+        self.pub_head = rospy.Publisher("head_pose", HeadPose, queue_size=30)
+        self.pub_answer = rospy.Publisher("secondary_task/answer", SecondaryTaskAnswer,
+                                          queue_size=5)
+        rospy.Subscriber("trial/info", TrialInfo, self._on_info)
+        rospy.Subscriber("trial/status", TrialStatus, self._on_status_of_trial)
+        rospy.Subscriber("waypoints", PoseArray, self._on_waypoints)
+        rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
+        rospy.Subscriber("loa_state", LoaState, self._on_loa)
+        rospy.Subscriber("move_base/plan", Path, self._on_plan, queue_size=1)
+        rospy.Subscriber("move_base/status", GoalStatusArray, self._on_status, queue_size=1)
+        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
+        rospy.Subscriber("secondary_task/question", SecondaryTaskQuestion, self._on_question)
+        rospy.Subscriber("secondary_task/active", Bool, self._on_secondary_active)
+        self._joy_timer = rospy.Timer(rospy.Duration(1.0 / self.p.joy_rate), self._tick)
+        self._head_timer = rospy.Timer(rospy.Duration(1.0 / self.p.head_pose_rate), self._head)
+        rospy.loginfo("%s: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f,"
+                      " secondary screen at %+.0f deg): waiting for the trial to start",
+                      rospy.get_name(), self.profile.participant, self.profile.drive_speed,
+                      self.profile.autonomy_preference, self.profile.accuracy,
+                      self.profile.secondary_side * self.profile.secondary_yaw)
+
+    # --- what the display shows ------------------------------------------------------------
+
+    def _on_info(self, msg):
+        with self._lock:
+            self._info = msg
+            self._make_model()
+
+    def _on_waypoints(self, msg):
+        with self._lock:
+            self._waypoint_poses = [(q.position.x, q.position.y) for q in msg.poses]
+            self._make_model()
+
+    def _make_model(self):
+        if self.model is not None or self._info is None or self._waypoint_poses is None:
+            return
+        names = list(self._info.waypoints)
+        if len(names) > len(self._waypoint_poses):
+            fatal("trial/info names %d waypoints but %s shows %d"
+                  % (len(names), rospy.resolve_name("waypoints"), len(self._waypoint_poses)))
+        stick = StickMapping(self.mapping.linear_scale, self.mapping.angular_scale,
+                             self.mapping.deadzone)
+        waypoints = [(n, x, y) for n, (x, y) in zip(names, self._waypoint_poses)]
+        self.model = SimulatedOperator(self.profile, waypoints, self._info.waypoint_radius,
+                                       stick, self.p.seed)
+
+    def _on_status_of_trial(self, msg):
+        running = not msg.done
+        if running != self._obs.started:
+            self._obs.started = running
+            rospy.loginfo("%s: trial %s", rospy.get_name(), "running" if running else "over")
+
+    def _on_odom(self, msg):
+        self._obs.speed = abs(msg.twist.twist.linear.x)
+
+    def _on_loa(self, msg):
+        self._obs.level = Level(msg.level) if msg.level in (0, 1, 2) else None
+
+    def _on_plan(self, msg):
+        self._obs.plan = [(q.pose.position.x, q.pose.position.y) for q in msg.poses]
+
+    def _on_status(self, msg):
+        newest = max(msg.status_list, key=lambda s: s.goal_id.stamp.to_sec(), default=None)
+        self._obs.goal_status = None if newest is None else newest.status
+
+    def _on_scan(self, msg):
+        nearest = math.inf
+        for i, r in enumerate(msg.ranges):
+            if math.isfinite(r) and msg.range_min <= r and \
+                    abs(msg.angle_min + i * msg.angle_increment) <= self.p.front_sector:
+                nearest = min(nearest, r)
+        self._obs.front_clearance = nearest
+
+    def _on_question(self, msg):
+        self._obs.question = Question(msg.id, msg.correct_answer) if msg.id else None
+
+    def _on_secondary_active(self, msg):
+        self._obs.secondary_active = bool(msg.data)
+
+    def _pose(self):
+        try:
+            t = self.tf.lookup_transform(self.p.map_frame, self.p.base_frame, rospy.Time(0))
+        except (tf2_ros.LookupException, tf2_ros.ExtrapolationException,
+                tf2_ros.ConnectivityException):
+            return None
+        tr = t.transform
+        return tr.translation.x, tr.translation.y, yaw_of(tr.rotation)
+
+    # --- what the operator does ------------------------------------------------------------
+
+    def _tick(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            if self.model is None:
+                return
+            self._obs.t = now
+            self._obs.pose = self._pose()
+            action = self.model.step(self._obs)
+        m = self.mapping
+        self._joy.axes[m.linear_axis] = action.linear_axis
+        self._joy.axes[m.angular_axis] = action.angular_axis
+        if self._held is not None and now >= self._held[1]:
+            self._joy.buttons[self._held[0]] = 0
+            self._held = None
+        if action.button is not None:
+            index = {Level.STOP: m.button_stop, Level.TELEOP: m.button_teleop,
+                     Level.AUTONOMY: m.button_autonomy}[action.button]
+            if index >= 0 and self._held is None:
+                self._joy.buttons[index] = 1
+                self._held = (index, now + 0.15)  # a press lasts a few Joy messages
+                rospy.loginfo("%s: presses %s", rospy.get_name(), action.button.name.lower())
+        self._joy.header.stamp = rospy.Time.from_sec(now)
+        self.pub_joy.publish(self._joy)
+        if action.goal is not None:
+            goal = PoseStamped()
+            goal.header.stamp = rospy.Time.from_sec(now)
+            goal.header.frame_id = self.p.map_frame
+            goal.pose.position.x, goal.pose.position.y = action.goal[0], action.goal[1]
+            goal.pose.orientation = yaw_quaternion(action.goal[2])
+            self.pub_goal.publish(goal)
+            rospy.loginfo("%s: clicks goal (%.2f, %.2f)", rospy.get_name(), *action.goal[:2])
+        if action.answer is not None:
+            answer = SecondaryTaskAnswer(question_id=action.answer[0], answer=action.answer[1])
+            answer.header.stamp = rospy.Time.from_sec(now)
+            self.pub_answer.publish(answer)
+
+    def _head(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            if self.model is None:
+                return
+            found, yaw = self.model.head_pose(now)
+        msg = HeadPose(face_found=found, yaw=yaw, pitch=0.0 if found else math.nan,
+                       roll=0.0 if found else math.nan, confidence=0.9 if found else 0.0)
+        msg.header.stamp = rospy.Time.from_sec(now)
+        self.pub_head.publish(msg)
+
+
+def main():
+    """Run the simulated operator until shutdown."""
+    exit_on_help(__doc__)
+    rospy.init_node("simulated_operator")
+    SimulatedOperatorNode()
+    rospy.spin()

@@ -1,0 +1,372 @@
+"""run_trial: one simulated trial of the experiment, headless, end to end.
+
+Starts its own ROS master on a free port (so several trials can run at once), runs
+launch/trial.launch with the simulated operator and the recorder, shows the trial's
+progress, ends it when every waypoint is visited or at the timeout (reported as timed out,
+not as a failure), stops everything it started, and leaves in --out:
+trial.bag, metrics.json (computed from the bag), timeline.png, participant.yaml (the drawn
+operator) and launch.log. Ctrl-C ends the trial cleanly: the bag is closed and readable,
+and the metrics of what was run are written, marked incomplete.
+
+Exit status: 0 completed or timed out, 1 the trial could not run (see launch.log),
+2 bad arguments, 130 interrupted.
+"""
+import argparse
+import json
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+
+from caa_mi_sim.paths import config_path
+from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
+                                       profile_to_yaml)
+
+# Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.
+START_TIMEOUT = 180.0
+# Wall seconds roslaunch gets to stop its nodes (and the recorder its bag) before SIGTERM.
+STOP_TIMEOUT = 30.0
+
+
+def launch_file(name):
+    """The path of the workspace's launch/NAME (beside the packages' source)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    candidates = [os.path.normpath(os.path.join(here, "..", "..", "..", "..", "launch", name))]
+    try:
+        import rospkg
+        package = rospkg.RosPack().get_path("caa_mi_sim")
+        candidates.append(os.path.normpath(os.path.join(package, "..", "..", "launch", name)))
+    except Exception:  # rospkg missing or the package not on ROS_PACKAGE_PATH
+        pass
+    for path in candidates:
+        if os.path.isfile(path):
+            return path
+    raise FileNotFoundError("cannot find launch/%s (looked in %s)" % (name, ", ".join(candidates)))
+
+
+def free_port():
+    """A TCP port that is free on this machine now."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+def parse_args(argv):
+    """The command line; see --help."""
+    parser = argparse.ArgumentParser(
+        prog="run_trial", description=__doc__.split("\n\n")[0],
+        epilog="Example: rosrun caa_mi_sim run_trial --controller mi --participant 3 "
+               "--seed 7 --out trials/p3_mi")
+    parser.add_argument("--controller", default="caa_mi",
+                        help="caa_mi, mi or the path of an FLL rule base (default caa_mi)")
+    parser.add_argument("--participant", type=int, default=1,
+                        help="simulated participant id (default 1)")
+    parser.add_argument("--seed", type=int, default=1,
+                        help="seed of the schedule and the operator's choices (default 1)")
+    parser.add_argument("--out", default="trials/latest", help="output directory")
+    parser.add_argument("--real-time-factor", type=float, default=None,
+                        help="sim s per wall s; 0 runs as fast as the machine allows "
+                             "(default: %(default)s, i.e. 3.0 headless, 1.0 with --gui)")
+    parser.add_argument("--gui", action="store_true",
+                        help="open the operator's rviz display on the running trial")
+    parser.add_argument("--camera", action="store_true",
+                        help="render the robot's camera and record it in the bag")
+    parser.add_argument("--timeout", type=float, default=600.0,
+                        help="s of sim time before the trial ends as timed out (default 600)")
+    parser.add_argument("--waypoints", type=int, default=0,
+                        help="visit only the first N waypoints (default 0: all)")
+    parser.add_argument("--secondary-duration", type=float, default=60.0,
+                        help="s of the secondary task (default 60)")
+    parser.add_argument("--noise-period", type=float, default=15.0,
+                        help="s of laser noise (default 15)")
+    parser.add_argument("--population", default=config_path("operator_population.yaml"),
+                        help="population ranges of the simulated operators")
+    parser.add_argument("--population-seed", type=int, default=0,
+                        help="which population participant N is drawn from (default 0)")
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress line and no metrics table (the files are written)")
+    args = parser.parse_args(argv)
+    checks = [(args.real_time_factor is None or args.real_time_factor >= 0,
+               "--real-time-factor must be >= 0"),
+              (args.timeout > 0, "--timeout must be > 0"),
+              (args.waypoints >= 0, "--waypoints must be >= 0"),
+              (args.secondary_duration > 0, "--secondary-duration must be > 0"),
+              (args.noise_period > 0, "--noise-period must be > 0"),
+              (args.participant >= 0, "--participant must be >= 0"),
+              (args.seed >= 0, "--seed must be >= 0")]
+    for ok, message in checks:
+        if not ok:
+            parser.error(message)
+    if args.real_time_factor is None:
+        args.real_time_factor = 1.0 if args.gui else 3.0
+    return args
+
+
+class Progress:
+    """The trial's progress from trial/status, for the progress line and the end."""
+
+    def __init__(self):
+        self.status = None
+        self.lock = threading.Lock()
+
+    def on_status(self, msg):
+        """trial/status callback."""
+        with self.lock:
+            self.status = msg
+
+
+LEVEL_NAMES = {0: "stop", 1: "teleop", 2: "autonomy"}
+
+
+class TrialRun:
+    """One trial's processes and files."""
+
+    def __init__(self, args):
+        self.args = args
+        self.out = os.path.abspath(args.out)
+        self.bag = os.path.join(self.out, "trial.bag")
+        self.port = free_port()
+        self.process = None
+        self.progress = Progress()
+        self.wall_start = None
+
+    def prepare(self):
+        """Write participant.yaml and clear what an earlier run left in --out."""
+        os.makedirs(self.out, exist_ok=True)
+        for name in ("trial.bag", "trial.bag.active", "metrics.json", "timeline.png"):
+            path = os.path.join(self.out, name)
+            if os.path.exists(path):
+                os.remove(path)
+        profile = draw_profile(load_population(self.args.population), self.args.participant,
+                               self.args.population_seed)
+        with open(os.path.join(self.out, "participant.yaml"), "w", encoding="utf-8") as stream:
+            stream.write(profile_to_yaml(profile))
+        return profile
+
+    def launch_arguments(self):
+        """trial.launch's arguments for this trial."""
+        a = self.args
+        values = {"operator": "simulated", "controller": a.controller,
+                  "participant": a.participant, "seed": a.seed,
+                  "participant_file": os.path.join(self.out, "participant.yaml"),
+                  "population_seed": a.population_seed, "waypoints": a.waypoints,
+                  "timeout": a.timeout, "secondary_duration": a.secondary_duration,
+                  "noise_period": a.noise_period, "record": "true", "bag": self.bag,
+                  "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
+                  "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),
+                  "initial_level": "teleop"}
+        return ["%s:=%s" % item for item in values.items()]
+
+    def environment(self):
+        """This trial's ROS environment: its own master, its own log directory."""
+        env = dict(os.environ)
+        env["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % self.port
+        env["ROS_HOME"] = os.path.join(self.out, "ros")
+        env["ROS_LOG_DIR"] = os.path.join(self.out, "ros", "log")
+        env.pop("ROS_IP", None)
+        env["ROS_HOSTNAME"] = "127.0.0.1"
+        return env
+
+    def start(self):
+        """Start roslaunch (which starts the master on this trial's port)."""
+        command = ["roslaunch", "-p", str(self.port), "--screen",
+                   launch_file("trial.launch")] + self.launch_arguments()
+        self.log = open(os.path.join(self.out, "launch.log"), "w", encoding="utf-8")
+        self.log.write("$ %s\n" % " ".join(command))
+        self.log.flush()
+        self.wall_start = time.monotonic()
+        # A session of its own: Ctrl-C on the terminal reaches this runner only, which then
+        # stops the launch in order (SIGINT to roslaunch, which stops its nodes).
+        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT,
+                                        env=self.environment(), start_new_session=True)
+
+    def connect(self):
+        """Listen to trial/status as a ROS client of this trial's master."""
+        env = self.environment()
+        os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME",
+                                               "ROS_LOG_DIR")})
+        import rosgraph
+        deadline = time.monotonic() + START_TIMEOUT
+        while not rosgraph.is_master_online():
+            if self.process.poll() is not None or time.monotonic() > deadline:
+                return False
+            time.sleep(0.2)
+        import rospy
+        from caa_mi_msgs.msg import TrialStatus
+        rospy.init_node("run_trial", anonymous=True, disable_signals=True)
+        rospy.Subscriber("trial/status", TrialStatus, self.progress.on_status)
+        return True
+
+    def wait(self):
+        """Wait for the trial to end; return "ended", "failed: ..." or "interrupted"."""
+        last_line = 0.0
+        tty = sys.stdout.isatty() and not self.args.quiet
+        try:
+            while self.process.poll() is None:
+                time.sleep(0.25)
+                status = self.progress.status
+                wall = time.monotonic() - self.wall_start
+                if status is None and wall > START_TIMEOUT:
+                    return "failed: the trial did not start within %.0f s" % START_TIMEOUT
+                if status is not None and not self.args.quiet and (tty or wall - last_line >= 15):
+                    last_line = wall
+                    line = ("sim %6.1f s | waypoints %d/%d%s | LOA %-8s | wall %5.1f s"
+                            % (status.elapsed, status.waypoints_visited, status.waypoints_total,
+                               " (next %s)" % status.next_waypoint if status.next_waypoint
+                               else "", LEVEL_NAMES.get(status.level, "?"), wall))
+                    print(("\r" + line) if tty else line, end="" if tty else "\n", flush=True)
+            if tty:
+                print()
+            return "ended" if self.progress.status is not None else \
+                "failed: the launch ended before the trial started"
+        except KeyboardInterrupt:
+            if tty:
+                print()
+            print("run_trial: interrupted: stopping the trial and closing the bag",
+                  file=sys.stderr)
+            return "interrupted"
+
+    def stop(self):
+        """Stop roslaunch and its nodes (SIGINT, then SIGTERM, then SIGKILL)."""
+        if self.process is None:
+            return
+        for sig, grace in ((signal.SIGINT, STOP_TIMEOUT), (signal.SIGTERM, 10.0),
+                           (signal.SIGKILL, 5.0)):
+            if self.process.poll() is not None:
+                break
+            try:
+                os.killpg(self.process.pid, sig)
+            except ProcessLookupError:
+                break
+            try:
+                self.process.wait(grace)
+            except subprocess.TimeoutExpired:
+                continue
+        try:  # whatever roslaunch left behind in its session
+            os.killpg(self.process.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+        try:
+            import rospy
+            rospy.signal_shutdown("trial over")
+        except ImportError:
+            pass
+        self.log.close()
+
+    def close_bag(self):
+        """Make sure the bag is a closed, indexed file (reindex one left .active)."""
+        active = self.bag + ".active"
+        if os.path.exists(active) and not os.path.exists(self.bag):
+            subprocess.run(["rosbag", "reindex", "--output-dir", self.out, active],
+                           stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=False)
+            os.replace(active, self.bag)
+        return os.path.exists(self.bag)
+
+
+def write_results(run, outcome, wall_time):
+    """metrics.json and timeline.png from the bag; return the metrics."""
+    from caa_mi_sim.metrics import compute_metrics, read_trial_bag
+    from caa_mi_sim.timeline import plot_timeline
+    record = read_trial_bag(run.bag)
+    metrics = compute_metrics(record)
+    sim_time = metrics.get("completion_time_s") or 0.0
+    metrics["run"] = {"wall_time_s": round(wall_time, 2),
+                      "real_time_factor_requested": run.args.real_time_factor,
+                      "real_time_factor_achieved": round(sim_time / wall_time, 2)
+                      if wall_time > 0 else None,
+                      "runner_outcome": outcome}
+    with open(os.path.join(run.out, "metrics.json"), "w", encoding="utf-8") as stream:
+        json.dump(metrics, stream, indent=2, sort_keys=False)
+        stream.write("\n")
+    plot_timeline(record, os.path.join(run.out, "timeline.png"), metrics)
+    return metrics
+
+
+SUMMARY = [("outcome", "outcome", "%s"), ("completion_time_s", "completion time", "%.1f s"),
+           ("waypoints_visited", "waypoints visited", "%d"),
+           ("loa_switches", "LOA switches", "%d"), ("operator_switches", "  by the operator", "%d"),
+           ("ai_switches", "  by the AI", "%d"),
+           ("ai_switches_to_teleop_unavailable", "AI switches to teleop, operator away", "%d"),
+           ("time_teleop_s", "time in teleop", "%.1f s"),
+           ("time_autonomy_s", "time in autonomy", "%.1f s"),
+           ("collisions", "collisions", "%d"), ("path_length_m", "path length", "%.1f m"),
+           ("secondary_answers", "secondary-task answers", "%d"),
+           ("secondary_correct", "  correct", "%d"),
+           ("secondary_accuracy", "  accuracy", "%.1f %%")]
+
+
+def print_summary(metrics, out):
+    """The metrics as a small table."""
+    print("trial: participant %s, controller %s, seed %s" % (
+        metrics.get("participant"), metrics.get("controller"), metrics.get("seed")))
+    for key, label, fmt in SUMMARY:
+        value = metrics.get(key)
+        if key == "secondary_accuracy" and value is not None:
+            value = 100.0 * value
+        print("  %-38s %s" % (label, "n/a" if value is None else fmt % value))
+    run = metrics["run"]
+    print("  %-38s %.1f s (real-time factor %s)" % ("wall time", run["wall_time_s"],
+                                                     run["real_time_factor_achieved"]))
+    print("files: %s/{trial.bag, metrics.json, timeline.png, participant.yaml, launch.log}"
+          % out)
+
+
+def _interrupt(_signum, _frame):
+    raise KeyboardInterrupt
+
+
+def main(argv=None):
+    """Run one trial; see --help."""
+    args = parse_args(sys.argv[1:] if argv is None else argv)
+    run = TrialRun(args)
+    try:
+        profile = run.prepare()
+    except (PopulationError, ValueError, OSError) as error:
+        print("run_trial: error: %s" % error, file=sys.stderr)
+        return 2
+    try:
+        launch_file("trial.launch")
+    except FileNotFoundError as error:
+        print("run_trial: error: %s: run scripts/setup.sh and source devel/setup.bash" % error,
+              file=sys.stderr)
+        return 1
+    if not args.quiet:
+        print("run_trial: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f), "
+              "controller %s, seed %d, real-time factor %s, master port %d"
+              % (profile.participant, profile.drive_speed, profile.autonomy_preference,
+                 profile.accuracy, args.controller, args.seed,
+                 args.real_time_factor or "unlimited", run.port), flush=True)
+    outcome = "failed: the master did not start"
+    interrupted = False
+    previous = signal.signal(signal.SIGTERM, _interrupt)  # kill PID ends a trial like Ctrl-C
+    try:
+        run.start()
+        if run.connect():
+            outcome = run.wait()
+    except KeyboardInterrupt:
+        outcome = "interrupted"
+    finally:
+        interrupted = outcome == "interrupted"
+        wall_time = time.monotonic() - run.wall_start if run.wall_start else 0.0
+        try:
+            run.stop()
+        except KeyboardInterrupt:  # a second Ctrl-C: stop harder, but still stop
+            os.killpg(run.process.pid, signal.SIGKILL)
+        signal.signal(signal.SIGTERM, previous)
+    if not run.close_bag() or outcome.startswith("failed"):
+        print("run_trial: error: %s; see %s" % (
+            outcome if outcome.startswith("failed") else "no bag was written",
+            os.path.join(run.out, "launch.log")), file=sys.stderr)
+        return 1
+    try:
+        metrics = write_results(run, outcome, wall_time)
+    except Exception as error:  # a bag too damaged to analyse: say so, keep the bag
+        print("run_trial: error: the trial ran but its bag could not be analysed: %s" % error,
+              file=sys.stderr)
+        return 1
+    if not args.quiet:
+        print_summary(metrics, run.out)
+    return 130 if interrupted else 0

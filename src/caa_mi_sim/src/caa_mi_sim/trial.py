@@ -1,0 +1,121 @@
+"""One trial of the experiment: its schedule of degradations and its primary task.
+
+The paper's trial: the operator visits waypoints in order (and counts the boxes at each);
+once per trial a laser-noise period degrades the robot's autonomy and a secondary-task
+period degrades the operator, at random times but overlapping. The schedule is drawn from
+the trial's seed, so a trial is repeatable; the director node fires each window when it is
+due and the robot is between waypoints (never while it stands at one counting boxes).
+"""
+import math
+import random
+from dataclasses import asdict, dataclass
+from typing import List, Optional, Tuple
+
+import yaml
+
+from caa_mi.validation import require_positive
+
+# TrialEvent names and trial outcomes, as in caa_mi_msgs/TrialEvent.
+TRIAL_START = "trial_start"
+WAYPOINT_VISITED = "waypoint_visited"
+LASER_NOISE_START = "laser_noise_start"
+SECONDARY_TASK_START = "secondary_task_start"
+TRIAL_END = "trial_end"
+COMPLETED = "completed"
+TIMED_OUT = "timed_out"
+INTERRUPTED = "interrupted"
+
+
+@dataclass
+class ScheduleParameters:
+    """Ranges the schedule is drawn from (seconds of sim time after the trial starts).
+
+    The secondary task starts uniformly in [secondary_earliest, secondary_latest]; the
+    noise period starts inside it, between noise_lead after its start and noise_lead before
+    the noise would outlast it, so the two always overlap by the whole noise period.
+    """
+
+    secondary_earliest: float = 35.0
+    secondary_latest: float = 110.0
+    secondary_duration: float = 60.0
+    noise_period: float = 15.0
+    noise_lead: float = 5.0
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        require_positive(self, ("secondary_duration", "noise_period"))
+        if not 0 <= self.secondary_earliest <= self.secondary_latest < math.inf:
+            raise ValueError("parameters must satisfy 0 <= secondary_earliest <= "
+                             "secondary_latest (finite)")
+        if not 0 <= self.noise_lead < math.inf:
+            raise ValueError("parameter noise_lead = %r is out of range: it must be >= 0"
+                             % self.noise_lead)
+        return self
+
+
+@dataclass
+class TrialSchedule:
+    """When each degradation window is due, in seconds of sim time after the trial start."""
+
+    seed: int
+    secondary_start: float
+    secondary_duration: float
+    noise_start: float
+    noise_period: float
+
+    def to_yaml(self):
+        """The schedule as YAML, as recorded in caa_mi_msgs/TrialInfo."""
+        return yaml.safe_dump(asdict(self), sort_keys=True)
+
+
+def draw_schedule(seed, parameters=None):
+    """Draw the trial's schedule from ``seed``; the same seed gives the same schedule."""
+    p = (parameters or ScheduleParameters()).validate()
+    rng = random.Random("schedule-%d" % int(seed))
+    secondary_start = rng.uniform(p.secondary_earliest, p.secondary_latest)
+    # Noise inside the secondary window when it fits, else as late in it as it can start.
+    room = p.secondary_duration - p.noise_period - 2 * p.noise_lead
+    offset = p.noise_lead + rng.uniform(0.0, room) if room > 0 else \
+        max(0.0, (p.secondary_duration - p.noise_period) / 2)
+    return TrialSchedule(seed=int(seed), secondary_start=round(secondary_start, 3),
+                         secondary_duration=p.secondary_duration,
+                         noise_start=round(secondary_start + offset, 3),
+                         noise_period=p.noise_period)
+
+
+class WaypointTracker:
+    """Counts the waypoints visited, in order: only the next one counts when reached.
+
+    waypoints: (name, x, y) in visiting order; radius: metres within which the robot's
+    centre counts as at the waypoint. The director and the bag's metrics both use this, so
+    a live trial and its analysis agree on what was visited.
+    """
+
+    def __init__(self, waypoints, radius):
+        if not radius > 0:
+            raise ValueError("waypoint radius must be > 0, not %r" % radius)
+        self.waypoints = [(str(n), float(x), float(y)) for n, x, y in waypoints]
+        self.radius = float(radius)
+        self.visited: List[Tuple[str, float]] = []
+
+    @property
+    def done(self):
+        """True once every waypoint has been visited."""
+        return len(self.visited) == len(self.waypoints)
+
+    @property
+    def next_waypoint(self) -> Optional[Tuple[str, float, float]]:
+        """The waypoint to visit next, or None when all are visited."""
+        return None if self.done else self.waypoints[len(self.visited)]
+
+    def near_any(self, x, y):
+        """True while (x, y) is within the radius of any waypoint."""
+        return any(math.hypot(x - wx, y - wy) <= self.radius for _, wx, wy in self.waypoints)
+
+    def update(self, x, y, t):
+        """Record the robot at (x, y) at time t; return the waypoint's name if it was reached."""
+        target = self.next_waypoint
+        if target is None or math.hypot(x - target[1], y - target[2]) > self.radius:
+            return None
+        self.visited.append((target[0], t))
+        return target[0]
