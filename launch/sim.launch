@@ -8,6 +8,8 @@
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
   <arg name="camera" default="true" doc="render and publish the robot's camera"/>
   <arg name="gui" default="false" doc="open pybullet's own window"/>
+  <arg name="clock_rate" default="100.0" doc="Hz of /clock in sim time"/>
+  <arg name="laser_rate" default="20.0" doc="Hz of the laser scan"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -28,5 +30,7 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="camera" value="$(arg camera)"/>
     <param name="gui" value="$(arg gui)"/>
+    <param name="clock_rate" value="$(arg clock_rate)"/>
+    <param name="laser_rate" value="$(arg laser_rate)"/>
   </node>
 </launch>

@@ -183,3 +183,22 @@ def test_corridor_plan_equals_the_full_search_on_the_arena():
         full = plan(costmap, start, goal, coarse_factor=1)
         assert fast.ok and full.ok
         assert fast.cost == pytest.approx(full.cost, rel=0.01)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_local_inflation_after_a_scan_equals_inflating_the_whole_grid(seed):
+    """The costmap re-inflates only around each scan; the oracle inflates the whole grid."""
+    rng = np.random.default_rng(seed)
+    static = np.zeros((200, 200))
+    static[rng.integers(0, 200, 40), rng.integers(0, 200, 40)] = 100
+    costmap = Costmap(static, 0.05, (0.0, 0.0))
+    for _ in range(6):
+        origin = rng.uniform(-1.0, 11.0, 2)  # sometimes beside or outside the grid
+        angles = np.linspace(-math.pi, math.pi, 360)
+        ranges = rng.uniform(0.05, 4.0, 360)
+        ranges[rng.integers(0, 360, 20)] = np.inf
+        costmap.update_from_scan(origin, angles, ranges, 0.1, 30.0)
+        windowed = costmap.costs.copy()
+        costmap.update_inflation()
+        assert np.array_equal(windowed, costmap.costs)
+        assert costmap.obstacles.any()

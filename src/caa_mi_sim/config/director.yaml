@@ -4,6 +4,7 @@
 participant: "1"
 controller: caa_mi
 operator: simulated          # simulated or human
+session: trial               # trial, or baseline: the secondary task only, no robot
 seed: 1                      # draws the schedule
 world: ""                    # "": the package's worlds/arena.yaml
 participant_file: ""         # participant.yaml of the simulated operator, recorded in trial/info
@@ -15,9 +16,11 @@ degradations: true           # false: no laser noise and no secondary task
 rate: 10.0                   # Hz of the director's checks
 status_rate: 1.0             # Hz of trial/status
 # The schedule, drawn from seed: the secondary task starts uniformly in
-# [secondary_earliest, secondary_latest] s after trial_start; the noise starts inside it.
+# [secondary_earliest, secondary_latest] s after trial_start; the noise starts
+# noise_offset_min to noise_offset_max s after it (ending inside it where it fits).
 secondary_earliest: 35.0
 secondary_latest: 110.0
 secondary_duration: 60.0     # s of the secondary task
 noise_period: 15.0           # s of laser noise (laser_noise's noise_period: the same value)
-noise_lead: 5.0              # s the noise keeps from either end of the secondary window
+noise_offset_min: 3.0        # s after the secondary task's start
+noise_offset_max: 12.0

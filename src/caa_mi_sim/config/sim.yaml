@@ -3,6 +3,7 @@
 real_time_factor: 1.0      # sim s per wall s; 0 runs as fast as the machine allows
 physics_timestep: 0.01     # s
 odometry_rate: 50.0        # Hz: odom, ground_truth, tf
+clock_rate: 100.0          # Hz of /clock in sim time (at most one per physics step)
 odometry_noise: 0.0        # std of the wheel velocity noise, as a fraction of the velocity
 camera: true
 gui: false                 # pybullet's own window

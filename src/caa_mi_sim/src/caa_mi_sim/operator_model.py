@@ -251,10 +251,10 @@ class SimulatedOperator:
     camera's rate, both with the simulation time."""
 
     def __init__(self, profile, waypoints, waypoint_radius, stick=None, seed=0):
+        """waypoints: (name, x, y) in visiting order; none for a secondary-task-only session."""
         self.profile = check_profile(profile)
+        # No waypoints: a secondary-task-only session (the paper's baseline), no robot.
         self.waypoints = [(str(n), float(x), float(y)) for n, x, y in waypoints]
-        if not self.waypoints:
-            raise ValueError("the simulated operator needs at least one waypoint")
         self.radius = float(waypoint_radius)
         self.stick = stick or StickMapping()
         self.rng = random.Random("operator-%d-%d" % (profile.participant, int(seed)))
@@ -433,14 +433,15 @@ class SimulatedOperator:
         dt = 0.0 if self.last_t is None else max(0.0, t - self.last_t)
         self.last_t = t
         action = Action()
-        if not obs.started or obs.pose is None:
+        primary = bool(self.waypoints)
+        if not obs.started or (primary and obs.pose is None):
             return action
         if obs.level != self.last_level:
             if self.last_level is not None:
                 self._on_level_change(t, obs)
             self.last_level = obs.level
         self._secondary(t, dt, obs, action)
-        if self.looking_at_main(t):
+        if primary and self.looking_at_main(t):
             self._primary(t, obs, action)
         due = [item for item in self.pending if item[0] <= t]
         self.pending = [item for item in self.pending if item[0] > t]

@@ -6,7 +6,9 @@ progress, ends it when every waypoint is visited or at the timeout (reported as 
 not as a failure), stops everything it started, and leaves in --out:
 trial.bag, metrics.json (computed from the bag), timeline.png, participant.yaml (the drawn
 operator) and launch.log. Ctrl-C ends the trial cleanly: the bag is closed and readable,
-and the metrics of what was run are written, marked incomplete.
+and the metrics of what was run are written, marked incomplete. With --baseline it runs
+the participant's secondary-task-only session instead (launch/baseline.launch, no robot),
+with the same outputs and controller "baseline".
 
 Exit status: 0 completed or timed out, 1 the trial could not run (see launch.log),
 2 bad arguments, 130 interrupted.
@@ -60,6 +62,8 @@ def parse_args(argv):
         prog="run_trial", description=__doc__.split("\n\n")[0],
         epilog="Example: rosrun caa_mi_sim run_trial --controller mi --participant 3 "
                "--seed 7 --out trials/p3_mi")
+    parser.add_argument("--baseline", action="store_true",
+                        help="the secondary-task-only baseline session (no robot, no controller)")
     parser.add_argument("--controller", default="caa_mi",
                         help="caa_mi, mi or the path of an FLL rule base (default caa_mi)")
     parser.add_argument("--participant", type=int, default=1,
@@ -69,7 +73,7 @@ def parse_args(argv):
     parser.add_argument("--out", default="trials/latest", help="output directory")
     parser.add_argument("--real-time-factor", type=float, default=None,
                         help="sim s per wall s; 0 runs as fast as the machine allows "
-                             "(default: %(default)s, i.e. 3.0 headless, 1.0 with --gui)")
+                             "(default: 3.0 headless, 1.0 with --gui, 6.0 for --baseline)")
     parser.add_argument("--gui", action="store_true",
                         help="open the operator's rviz display on the running trial")
     parser.add_argument("--camera", action="store_true",
@@ -100,8 +104,10 @@ def parse_args(argv):
     for ok, message in checks:
         if not ok:
             parser.error(message)
+    if args.baseline and args.gui:
+        parser.error("--gui shows the robot: a --baseline session has none")
     if args.real_time_factor is None:
-        args.real_time_factor = 1.0 if args.gui else 3.0
+        args.real_time_factor = 1.0 if args.gui else 6.0 if args.baseline else 3.0
     return args
 
 
@@ -146,9 +152,20 @@ class TrialRun:
             stream.write(profile_to_yaml(profile))
         return profile
 
+    def launch_file(self):
+        """The launch file this run starts."""
+        return launch_file("baseline.launch" if self.args.baseline else "trial.launch")
+
     def launch_arguments(self):
-        """trial.launch's arguments for this trial."""
+        """The launch file's arguments for this run."""
         a = self.args
+        if a.baseline:
+            values = {"operator": "simulated", "participant": a.participant, "seed": a.seed,
+                      "participant_file": os.path.join(self.out, "participant.yaml"),
+                      "population_seed": a.population_seed,
+                      "secondary_duration": a.secondary_duration, "record": "true",
+                      "bag": self.bag, "real_time_factor": a.real_time_factor}
+            return ["%s:=%s" % item for item in values.items()]
         values = {"operator": "simulated", "controller": a.controller,
                   "participant": a.participant, "seed": a.seed,
                   "participant_file": os.path.join(self.out, "participant.yaml"),
@@ -173,7 +190,7 @@ class TrialRun:
     def start(self):
         """Start roslaunch (which starts the master on this trial's port)."""
         command = ["roslaunch", "-p", str(self.port), "--screen",
-                   launch_file("trial.launch")] + self.launch_arguments()
+                   self.launch_file()] + self.launch_arguments()
         self.log = open(os.path.join(self.out, "launch.log"), "w", encoding="utf-8")
         self.log.write("$ %s\n" % " ".join(command))
         self.log.flush()
@@ -328,7 +345,7 @@ def main(argv=None):
         print("run_trial: error: %s" % error, file=sys.stderr)
         return 2
     try:
-        launch_file("trial.launch")
+        run.launch_file()
     except FileNotFoundError as error:
         print("run_trial: error: %s: run scripts/setup.sh and source devel/setup.bash" % error,
               file=sys.stderr)
@@ -337,7 +354,7 @@ def main(argv=None):
         print("run_trial: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f), "
               "controller %s, seed %d, real-time factor %s, master port %d"
               % (profile.participant, profile.drive_speed, profile.autonomy_preference,
-                 profile.accuracy, args.controller, args.seed,
+                 profile.accuracy, "baseline" if args.baseline else args.controller, args.seed,
                  args.real_time_factor or "unlimited", run.port), flush=True)
     outcome = "failed: the master did not start"
     interrupted = False

@@ -31,15 +31,17 @@ class ScheduleParameters:
     """Ranges the schedule is drawn from (seconds of sim time after the trial starts).
 
     The secondary task starts uniformly in [secondary_earliest, secondary_latest]; the
-    noise period starts inside it, between noise_lead after its start and noise_lead before
-    the noise would outlast it, so the two always overlap by the whole noise period.
+    noise period starts noise_offset_min to noise_offset_max after it (uniformly), early
+    enough that it ends inside the secondary window when that is long enough, so the two
+    overlap while the robot is still on the leg it was driving when the task began.
     """
 
     secondary_earliest: float = 35.0
     secondary_latest: float = 110.0
     secondary_duration: float = 60.0
     noise_period: float = 15.0
-    noise_lead: float = 5.0
+    noise_offset_min: float = 3.0
+    noise_offset_max: float = 12.0
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
@@ -47,9 +49,10 @@ class ScheduleParameters:
         if not 0 <= self.secondary_earliest <= self.secondary_latest < math.inf:
             raise ValueError("parameters must satisfy 0 <= secondary_earliest <= "
                              "secondary_latest (finite)")
-        if not 0 <= self.noise_lead < math.inf:
-            raise ValueError("parameter noise_lead = %r is out of range: it must be >= 0"
-                             % self.noise_lead)
+        if not 0 <= self.noise_offset_min <= self.noise_offset_max < self.secondary_duration:
+            raise ValueError("parameters must satisfy 0 <= noise_offset_min <= "
+                             "noise_offset_max < secondary_duration: the noise must start "
+                             "while the secondary task runs")
         return self
 
 
@@ -73,10 +76,10 @@ def draw_schedule(seed, parameters=None):
     p = (parameters or ScheduleParameters()).validate()
     rng = random.Random("schedule-%d" % int(seed))
     secondary_start = rng.uniform(p.secondary_earliest, p.secondary_latest)
-    # Noise inside the secondary window when it fits, else as late in it as it can start.
-    room = p.secondary_duration - p.noise_period - 2 * p.noise_lead
-    offset = p.noise_lead + rng.uniform(0.0, room) if room > 0 else \
-        max(0.0, (p.secondary_duration - p.noise_period) / 2)
+    # Ending inside the secondary window where it fits; always starting inside it.
+    latest = min(p.noise_offset_max, max(p.noise_offset_min,
+                                         p.secondary_duration - p.noise_period))
+    offset = rng.uniform(p.noise_offset_min, latest)
     return TrialSchedule(seed=int(seed), secondary_start=round(secondary_start, 3),
                          secondary_duration=p.secondary_duration,
                          noise_start=round(secondary_start + offset, 3),

@@ -92,7 +92,8 @@ class Costmap:
         mark = hit & (ranges <= self.p.obstacle_range)
         self._set(ox + np.cos(angles[mark]) * ranges[mark],
                   oy + np.sin(angles[mark]) * ranges[mark], True)
-        self.update_inflation()
+        reach = max(self.p.raytrace_range, self.p.obstacle_range)
+        self.update_inflation(self._cells_around(ox, oy, reach))
 
     def _set(self, xs, ys, value):
         cols = np.floor((xs - self.origin[0]) / self.resolution).astype(int)
@@ -100,19 +101,55 @@ class Costmap:
         ok = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
         self.obstacles[rows[ok], cols[ok]] = value
 
-    def update_inflation(self):
-        """Recompute ``costs`` from the layers (one Euclidean distance transform)."""
-        lethal = self.static_lethal | self.obstacles
-        distance = ndimage.distance_transform_edt(~lethal) * self.resolution
-        costs = np.zeros(self.shape, dtype=np.uint8)
+    def _cells_around(self, x, y, radius):
+        """(row slice, col slice) of the cells within ``radius`` of (x, y), clipped."""
+        row, col = self.world_to_cell(x, y)
+        n = int(math.ceil(radius / self.resolution)) + 1
+        return (slice(max(0, row - n), min(self.shape[0], row + n + 1)),
+                slice(max(0, col - n), min(self.shape[1], col + n + 1)))
+
+    def update_inflation(self, changed=None):
+        """Recompute ``costs`` from the layers (a Euclidean distance transform).
+
+        changed: (row slice, col slice) holding every cell whose lethal state changed, or
+        None for the whole grid. A cell's cost depends only on lethal cells within the
+        inflation radius, so costs are recomputed within one radius of ``changed``, from a
+        distance transform over two radii: exactly the whole-grid result, on a few percent
+        of the cells for one scan.
+        """
+        if changed is None:
+            self.costs = self._inflate(self.static_lethal | self.obstacles, self.unknown)
+            return
+        margin = int(math.ceil(self.p.inflation_radius / self.resolution)) + 1
+        rows, cols = changed
+
+        def grow(part, by, size):
+            return slice(max(0, part.start - by), min(size, part.stop + by))
+
+        inner = (grow(rows, margin, self.shape[0]), grow(cols, margin, self.shape[1]))
+        outer = (grow(rows, 2 * margin, self.shape[0]), grow(cols, 2 * margin, self.shape[1]))
+        costs = self._inflate(self.static_lethal[outer] | self.obstacles[outer],
+                              self.unknown[outer])
+        offset = (inner[0].start - outer[0].start, inner[1].start - outer[1].start)
+        self.costs[inner] = costs[offset[0]:offset[0] + inner[0].stop - inner[0].start,
+                                  offset[1]:offset[1] + inner[1].stop - inner[1].start]
+
+    def _inflate(self, lethal, unknown):
+        """Costs of a grid (or window) with these lethal and unknown cells."""
+        shape = lethal.shape
+        if not lethal.any():  # no obstacle within reach: the transform would be undefined
+            distance = np.full(shape, np.inf)
+        else:
+            distance = ndimage.distance_transform_edt(~lethal) * self.resolution
+        costs = np.zeros(shape, dtype=np.uint8)
         ring = (distance > self.p.inscribed_radius) & (distance <= self.p.inflation_radius)
         costs[ring] = (252 * np.exp(-self.p.cost_scaling_factor
                                     * (distance[ring] - self.p.inscribed_radius))).astype(np.uint8)
         costs[distance <= self.p.inscribed_radius] = INSCRIBED
         costs[lethal] = LETHAL
         if self.p.track_unknown_space:
-            costs[self.unknown & ~lethal] = NO_INFORMATION
-        self.costs = costs
+            costs[unknown & ~lethal] = NO_INFORMATION
+        return costs
 
     def cost_at(self, x, y):
         """Cost of the cell at a map-frame point; None outside the grid."""

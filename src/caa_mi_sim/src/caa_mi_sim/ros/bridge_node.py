@@ -1,7 +1,7 @@
 """The pybullet simulation bridge: the arena and a Husky-class robot, headless by default.
 
 Subscribes: cmd_vel (geometry_msgs/Twist).
-Publishes: /clock; scan (sensor_msgs/LaserScan, 20 Hz); odom (nav_msgs/Odometry, 50 Hz,
+Publishes: /clock (at ~clock_rate); scan (sensor_msgs/LaserScan, 20 Hz); odom (nav_msgs/Odometry, 50 Hz,
 odom -> base_link, twist in base_link); ground_truth (nav_msgs/Odometry, map -> base_link);
 camera/image_raw (sensor_msgs/Image rgb8) and camera/camera_info (10 Hz, off with
 ~camera:=false); tf map -> odom -> base_link and static base_link -> laser, camera_link,
@@ -48,6 +48,7 @@ class BridgeParameters:
     real_time_factor: float = 1.0   # sim s per wall s; 0: as fast as the machine allows
     physics_timestep: float = 0.01  # s
     odometry_rate: float = 50.0     # Hz, odom, ground truth and tf
+    clock_rate: float = 100.0       # Hz of /clock in sim time (at most one per physics step)
     odometry_noise: float = 0.0     # std of the velocity noise, as a fraction of it
     camera: bool = True
     gui: bool = False
@@ -62,7 +63,7 @@ class BridgeParameters:
         if not (self.real_time_factor >= 0 and math.isfinite(self.real_time_factor)):
             raise ValueError("parameter real_time_factor = %r is out of range: it must be >= 0"
                              % self.real_time_factor)
-        for name in ("physics_timestep", "odometry_rate"):
+        for name in ("physics_timestep", "odometry_rate", "clock_rate"):
             if not getattr(self, name) > 0:
                 raise ValueError("parameter %s must be > 0" % name)
         if not 0 <= self.odometry_noise < 1:
@@ -119,7 +120,8 @@ class BridgeNode:
         rospy.Service("~reset", Empty, self._on_reset)
         rospy.Service("~pause", SetBool, self._on_pause)
         rospy.Service("~set_pose", SetRobotPose, self._on_set_pose)
-        self.schedules = {"odom": _Schedule(p.odometry_rate), "scan": _Schedule(laser.rate)}
+        self.schedules = {"odom": _Schedule(p.odometry_rate), "scan": _Schedule(laser.rate),
+                          "clock": _Schedule(p.clock_rate)}
         if p.camera:
             self.schedules["camera"] = _Schedule(camera.rate)
         rospy.loginfo("%s: world %s (%d solids, %d waypoints), real-time factor %s, camera %s",
@@ -224,7 +226,10 @@ class BridgeNode:
             if paused:
                 time.sleep(0.05)
                 continue
-            self.pub_clock.publish(Clock(clock=self._stamp()))
+            # Every node subscribes to /clock: in Python each message costs every node a
+            # little, so a trial publishes it at a lower rate than the physics steps.
+            if self.schedules["clock"].due(self.sim.time):
+                self.pub_clock.publish(Clock(clock=self._stamp()))
             with self._lock:
                 self._publish_sensors()
             if rtf > 0:

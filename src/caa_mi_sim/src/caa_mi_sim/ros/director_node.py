@@ -6,7 +6,9 @@ trial/info (latched) and trial_start; it triggers the laser noise (laser_noise/t
 and starts the secondary task (secondary_task/start) when each is due and the robot is
 between waypoints; it tracks the waypoints visited on the ground truth; and it ends the
 trial when every waypoint is visited (completed) or at ~timeout s of sim time (timed_out).
-It then exits, which ends a launch that marks it required.
+It then exits, which ends a launch that marks it required. With ~session baseline (the
+paper's secondary-task-only session, no robot) it starts the secondary task at once and
+ends the session when the task ends.
 Subscribes: ground_truth (nav_msgs/Odometry), loa_state (caa_mi_msgs/LoaState),
 move_base/status and mi_controller/diagnostics (to know they are up).
 Publishes: trial/info (caa_mi_msgs/TrialInfo, latched), trial/events (caa_mi_msgs/TrialEvent),
@@ -21,7 +23,7 @@ import rospy
 from actionlib_msgs.msg import GoalStatusArray
 from caa_mi_msgs.msg import ControllerDiagnostics, LoaState, TrialEvent, TrialInfo, TrialStatus
 from nav_msgs.msg import Odometry
-from std_msgs.msg import Empty, Float32
+from std_msgs.msg import Bool, Empty, Float32
 
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.validation import require_positive
@@ -38,6 +40,7 @@ class DirectorParameters:
     participant: str = "1"
     controller: str = "caa_mi"
     operator: str = "simulated"
+    session: str = "trial"        # trial, or baseline: the secondary task only, no robot
     seed: int = 1
     world: str = ""
     participant_file: str = ""    # the simulated operator's participant.yaml, recorded in info
@@ -56,6 +59,8 @@ class DirectorParameters:
             if not getattr(self, name) >= 0:
                 raise ValueError("parameter %s = %r is out of range: it must be >= 0"
                                  % (name, getattr(self, name)))
+        if self.session not in ("trial", "baseline"):
+            raise ValueError("parameter session = %r: use trial or baseline" % self.session)
         if self.operator not in ("simulated", "human"):
             raise ValueError("parameter operator = %r: use simulated or human" % self.operator)
         return self
@@ -71,7 +76,7 @@ class DirectorNode:
             world = load_world(p.world or default_world_path())
         except WorldError as error:
             fatal(str(error))
-        waypoints = world.waypoints[:p.waypoint_count or None]
+        waypoints = world.waypoints[:p.waypoint_count or None] if p.session == "trial" else []
         if p.waypoint_count > len(world.waypoints):
             fatal("parameter ~waypoint_count = %d but the world has %d waypoints"
                   % (p.waypoint_count, len(world.waypoints)))
@@ -101,6 +106,7 @@ class DirectorNode:
         self.outcome = ""
         self._fired = set()
         self._secondary_started_at = None
+        self._secondary_active = False
         self.pub_info = rospy.Publisher("trial/info", TrialInfo, queue_size=1, latch=True)
         self.pub_event = rospy.Publisher("trial/events", TrialEvent, queue_size=10)
         self.pub_status = rospy.Publisher("trial/status", TrialStatus, queue_size=2)
@@ -112,6 +118,7 @@ class DirectorNode:
                          lambda _m: self._seen.add("navigation"), queue_size=1)
         rospy.Subscriber("mi_controller/diagnostics", ControllerDiagnostics,
                          lambda _m: self._seen.add("controller"), queue_size=1)
+        rospy.Subscriber("secondary_task/active", Bool, self._on_secondary_active)
         rospy.on_shutdown(self._on_shutdown)
         self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._tick)
         self._status_timer = rospy.Timer(rospy.Duration(1.0 / p.status_rate), self._status)
@@ -135,6 +142,14 @@ class DirectorNode:
                 if reached:
                     self._event(WAYPOINT_VISITED, reached)
 
+    def _on_secondary_active(self, msg):
+        with self._lock:
+            self._seen.add("secondary_task")
+            if self._secondary_active and not msg.data and self.p.session == "baseline" \
+                    and self.start is not None and not self.outcome:
+                self._finish(COMPLETED)  # the baseline session is the secondary task
+            self._secondary_active = bool(msg.data)
+
     def _on_loa(self, msg):
         self._seen.add("mixer")
         self._level = msg.level
@@ -157,13 +172,15 @@ class DirectorNode:
             elapsed = now - self.start
             if self._pose is not None and self.p.degradations:
                 self._degrade(elapsed)
-            if self.tracker.done:
+            if self.p.session == "trial" and self.tracker.done:
                 self._finish(COMPLETED)
             elif self.p.timeout and elapsed >= self.p.timeout:
                 self._finish(TIMED_OUT)
 
     def _wait_for_start(self, now):
-        missing = {"simulation", "mixer", "navigation", "controller"} - self._seen
+        needed = {"simulation", "mixer", "navigation", "controller", "secondary_task"} \
+            if self.p.session == "trial" else {"secondary_task"}
+        missing = needed - self._seen
         if missing:
             rospy.loginfo_throttle(10.0, "%s: waiting for %s" % (rospy.get_name(),
                                                                  ", ".join(sorted(missing))))
@@ -177,6 +194,11 @@ class DirectorNode:
             self.pub_info.publish(self.info)
             self._event(TRIAL_START, "participant %s, controller %s, seed %d"
                         % (self.p.participant, self.p.controller, self.p.seed))
+            if self.p.session == "baseline":
+                self._secondary_started_at = 0.0
+                self._fired.add(SECONDARY_TASK_START)
+                self.pub_secondary.publish(Float32(self.schedule.secondary_duration))
+                self._event(SECONDARY_TASK_START, "%.0f s" % self.schedule.secondary_duration)
 
     def _degrade(self, elapsed):
         """Fire each window when due, never while the robot stands at a waypoint."""

@@ -20,6 +20,7 @@ import math
 import threading
 from dataclasses import dataclass
 
+import numpy as np
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatusArray
@@ -131,15 +132,17 @@ class SimulatedOperatorNode:
             self._make_model()
 
     def _make_model(self):
-        if self.model is not None or self._info is None or self._waypoint_poses is None:
+        if self.model is not None or self._info is None:
             return
-        names = list(self._info.waypoints)
-        if len(names) > len(self._waypoint_poses):
+        names = list(self._info.waypoints)  # none in a secondary-task-only session
+        if names and self._waypoint_poses is None:
+            return
+        if names and len(names) > len(self._waypoint_poses):
             fatal("trial/info names %d waypoints but %s shows %d"
                   % (len(names), rospy.resolve_name("waypoints"), len(self._waypoint_poses)))
         stick = StickMapping(self.mapping.linear_scale, self.mapping.angular_scale,
                              self.mapping.deadzone)
-        waypoints = [(n, x, y) for n, (x, y) in zip(names, self._waypoint_poses)]
+        waypoints = [(n, x, y) for n, (x, y) in zip(names, self._waypoint_poses or [])]
         self.model = SimulatedOperator(self.profile, waypoints, self._info.waypoint_radius,
                                        stick, self.p.seed)
 
@@ -163,12 +166,11 @@ class SimulatedOperatorNode:
         self._obs.goal_status = None if newest is None else newest.status
 
     def _on_scan(self, msg):
-        nearest = math.inf
-        for i, r in enumerate(msg.ranges):
-            if math.isfinite(r) and msg.range_min <= r and \
-                    abs(msg.angle_min + i * msg.angle_increment) <= self.p.front_sector:
-                nearest = min(nearest, r)
-        self._obs.front_clearance = nearest
+        ranges = np.asarray(msg.ranges, dtype=float)
+        angles = msg.angle_min + np.arange(len(ranges)) * msg.angle_increment
+        ahead = ranges[(np.abs(angles) <= self.p.front_sector) & np.isfinite(ranges)
+                       & (ranges >= msg.range_min)]
+        self._obs.front_clearance = float(ahead.min()) if ahead.size else math.inf
 
     def _on_question(self, msg):
         self._obs.question = Question(msg.id, msg.correct_answer) if msg.id else None

@@ -1,0 +1,59 @@
+<!--
+  The paper's baseline: a secondary-task-only session, no robot. The secondary task runs
+  for secondary_duration; the operator (simulated, or a person at the presenter) answers.
+    roslaunch launch/baseline.launch operator:=human record:=true
+  run_trial with its baseline option does it with the simulated operator, bag and metrics.
+-->
+<launch>
+  <arg name="operator" default="human" doc="human or simulated"/>
+  <arg name="participant" default="1"/>
+  <arg name="seed" default="1"/>
+  <arg name="participant_file" default=""/>
+  <arg name="population_seed" default="0"/>
+  <arg name="secondary_duration" default="60"/>
+  <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
+  <arg name="record" default="false"/>
+  <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_baseline.bag"/>
+  <arg name="attention_calibration" default=""/>
+
+  <param name="/use_sim_time" value="true"/>
+  <node pkg="caa_mi_sim" type="sim_clock" name="sim_clock" required="true">
+    <param name="real_time_factor" value="$(arg real_time_factor)"/>
+  </node>
+
+  <group if="$(eval operator == 'simulated')">
+    <node pkg="caa_mi_sim" type="simulated_operator" name="simulated_operator" output="screen">
+      <rosparam command="load" file="$(find caa_mi)/config/teleop.yaml"/>
+      <rosparam command="load" file="$(find caa_mi_sim)/config/simulated_operator.yaml"/>
+      <param name="profile" value="$(arg participant_file)"/>
+      <param name="participant" value="$(arg participant)"/>
+      <param name="population_seed" value="$(arg population_seed)"/>
+      <param name="seed" value="$(arg seed)"/>
+    </node>
+    <node pkg="caa_mi" type="availability" name="availability" output="screen">
+      <rosparam command="load" file="$(find caa_mi)/config/availability.yaml"/>
+      <param name="attention_calibration" value="$(arg attention_calibration)"/>
+    </node>
+  </group>
+
+  <node pkg="caa_mi_sim" type="secondary_task" name="secondary_task" output="screen">
+    <rosparam command="load" file="$(find caa_mi_sim)/config/secondary_task.yaml"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="duration" value="$(arg secondary_duration)"/>
+    <param name="session" value="baseline"/>
+  </node>
+
+  <node pkg="caa_mi_sim" type="trial_director" name="trial_director" output="screen" required="true">
+    <rosparam command="load" file="$(find caa_mi_sim)/config/director.yaml"/>
+    <param name="session" value="baseline"/>
+    <param name="participant" value="$(arg participant)"/>
+    <param name="controller" value="baseline"/>
+    <param name="operator" value="$(arg operator)"/>
+    <param name="seed" value="$(arg seed)"/>
+    <param name="participant_file" value="$(arg participant_file)"/>
+    <param name="secondary_duration" value="$(arg secondary_duration)"/>
+  </node>
+
+  <node if="$(arg record)" pkg="caa_mi_sim" type="trial_recorder" name="trial_recorder"
+        args="--bag $(arg bag)" output="log"/>
+</launch>

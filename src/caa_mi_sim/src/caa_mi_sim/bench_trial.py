@@ -1,0 +1,108 @@
+"""``rosrun caa_mi_sim bench_trial``: one whole trial's wall time, and which node uses the CPU.
+
+Runs run_trial (every argument after ``--`` goes to it) and samples, once a second, the CPU
+time of every process under it from /proc: each ROS node by its name, roslaunch, the
+master, the recorder and the runner itself. Prints the trial's sim and wall time, the
+real-time factor achieved, and a table of CPU seconds and share of one core per process.
+"""
+import argparse
+import os
+import subprocess
+import sys
+import time
+
+CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
+
+
+def _processes():
+    """{pid: (ppid, cpu seconds, name)} for every process readable in /proc."""
+    table = {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open("/proc/%s/stat" % entry, "rb") as stream:
+                stat = stream.read().decode("utf-8", "replace")
+            with open("/proc/%s/cmdline" % entry, "rb") as stream:
+                argv = stream.read().decode("utf-8", "replace").split("\0")
+        except OSError:  # gone between listing and reading
+            continue
+        fields = stat[stat.rindex(")") + 2:].split()
+        cpu = (int(fields[11]) + int(fields[12])) / CLOCK_TICKS  # utime + stime
+        table[int(entry)] = (int(fields[1]), cpu, _name(argv))
+    return table
+
+
+def _name(argv):
+    for arg in argv:
+        if arg.startswith("__name:="):
+            return arg.split(":=", 1)[1]
+    text = " ".join(a for a in argv if a)
+    for known in ("rosmaster", "roslaunch", "run_trial", "record"):
+        if known in text:
+            return {"record": "trial_recorder (rosbag)"}.get(known, known)
+    return os.path.basename(argv[0]) if argv and argv[0] else "?"
+
+
+def _descendants(table, root):
+    children = {}
+    for pid, (ppid, _, _) in table.items():
+        children.setdefault(ppid, []).append(pid)
+    found, stack = set(), [root]
+    while stack:
+        pid = stack.pop()
+        if pid in found:
+            continue
+        found.add(pid)
+        stack.extend(children.get(pid, []))
+    return found
+
+
+def main(argv=None):
+    """Run the benchmark; see --help."""
+    argv = sys.argv[1:] if argv is None else argv
+    own, trial_args = (argv[:argv.index("--")], argv[argv.index("--") + 1:]) \
+        if "--" in argv else (argv, [])
+    parser = argparse.ArgumentParser(prog="bench_trial", description=__doc__.split("\n\n")[0],
+                                     epilog="Example: rosrun caa_mi_sim bench_trial -- "
+                                            "--controller mi --seed 2")
+    parser.add_argument("--out", default="/tmp/caa_mi_bench_trial",
+                        help="run_trial's output directory (default %(default)s)")
+    args = parser.parse_args(own)
+    command = ["rosrun", "caa_mi_sim", "run_trial", "--quiet", "--out", args.out] + trial_args
+    start = time.monotonic()
+    process = subprocess.Popen(command)
+    cpu = {}  # pid -> (name, last cpu seconds seen)
+    try:
+        while process.poll() is None:
+            table = _processes()
+            for pid in _descendants(table, process.pid):
+                _, seconds, name = table[pid]
+                # An exited process (a zombie) has no command line: keep the name it had.
+                cpu[pid] = (cpu[pid][0] if pid in cpu and name == "?" else name, seconds)
+            time.sleep(1.0)
+    except KeyboardInterrupt:
+        process.wait()
+    wall = time.monotonic() - start
+    if process.returncode != 0:
+        print("bench_trial: run_trial exited with %d; see %s/launch.log"
+              % (process.returncode, args.out), file=sys.stderr)
+        return 1
+    import json
+    with open(os.path.join(args.out, "metrics.json"), encoding="utf-8") as stream:
+        metrics = json.load(stream)
+    by_name = {}
+    for name, seconds in cpu.values():
+        by_name[name] = by_name.get(name, 0.0) + seconds
+    total = sum(by_name.values())
+    sim = metrics["completion_time_s"]
+    print("trial: %s, %.1f s of sim time, %d/%d waypoints" % (
+        metrics["outcome"], sim, metrics["waypoints_visited"] or 0, metrics["waypoints_total"]))
+    print("wall: %.1f s for the whole command (trial itself %.1f s: real-time factor %.2f)"
+          % (wall, metrics["run"]["wall_time_s"], metrics["run"]["real_time_factor_achieved"]))
+    print("CPU: %.1f s in all = %.2f cores on average over the command (%d cores here)"
+          % (total, total / wall, os.cpu_count()))
+    print("%-28s %10s %8s" % ("process", "CPU s", "% core"))
+    for name, seconds in sorted(by_name.items(), key=lambda item: -item[1]):
+        print("%-28s %10.1f %8.1f" % (name, seconds, 100.0 * seconds / wall))
+    return 0

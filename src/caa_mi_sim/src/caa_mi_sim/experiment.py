@@ -1,0 +1,319 @@
+"""The experiment's design: which trials, in what order, with which seed, and where.
+
+Pure (no rospy, no Dask): :mod:`caa_mi_sim.run_experiment` runs what this module plans.
+
+The design, as the paper's within-subjects experiment:
+
+* Every participant i = 1..N runs one trial per controller, MI and CAA-MI.
+* Counterbalancing: odd participants run MI first, even participants CAA-MI first, so with
+  an even N each order is run by half of the participants. The order (1 or 2) is each
+  trial's position among the participant's two trials and goes into trials.csv, where an
+  order effect can be checked. (A simulated operator has no learning or fatigue, so here
+  the order cannot change a result; the design keeps it so that simulated and human
+  experiments are analysed alike.)
+* One secondary-task-only baseline session per participant (no robot), before the two
+  trials as in the paper; it has no order among the conditions (None).
+* Seeds: seed = base_seed * 1000 + i, the same for a participant's baseline and both
+  trials, so both controllers face the same schedule (laser-noise periods, secondary-task
+  questions) and the same operator's choices: a paired comparison, where the controller
+  is the only difference. Participants are therefore at most 999 per base seed.
+* Output: OUT/trials/p{i:02d}_{controller} (the baseline: p{i:02d}_baseline). A sweep
+  (``--vary NAME=V1,V2``) runs the whole design once per value, into
+  OUT/vary_{NAME}_{VALUE}/trials/...
+
+Resumption: a planned trial whose directory holds a metrics.json with ``complete`` true
+(it ran to its end, completed or timed out) is done and is skipped; a missing,
+unreadable or incomplete (interrupted) one is run again. A metrics.json of another
+participant, controller or seed than planned is an error, never overwritten: the
+directory belongs to another design.
+"""
+import json
+import math
+import os
+from collections import OrderedDict
+from dataclasses import dataclass, field
+from typing import Optional, Tuple
+
+MI, CAA_MI, BASELINE = "mi", "caa_mi", "baseline"
+#: The two conditions compared within subjects.
+CONTROLLERS = (MI, CAA_MI)
+
+#: Parameters a sweep may vary: name -> run_trial's option. Both are seconds, > 0.
+VARIABLES = OrderedDict([
+    ("secondary_duration", "--secondary-duration"),
+    ("noise_period", "--noise-period"),
+])
+
+#: Participants per base seed: the seed is base_seed * 1000 + participant.
+MAX_PARTICIPANTS = 999
+
+#: The file in OUT recording the settings that change a trial's result (see
+#: :func:`check_settings`).
+SETTINGS_FILE = "experiment.json"
+
+
+class ExperimentError(ValueError):
+    """A bad design, sweep or output directory; the message is one line for the user."""
+
+
+def participant_seed(base_seed, participant):
+    """The seed of every session of ``participant``: base_seed * 1000 + participant."""
+    return base_seed * 1000 + participant
+
+
+def controller_order(participant):
+    """The participant's two controllers in the order run: odd MI first, even CAA-MI."""
+    return (MI, CAA_MI) if participant % 2 == 1 else (CAA_MI, MI)
+
+
+def format_value(value):
+    """A sweep value as written in directory names and tables: 30.0 -> "30", 7.5 -> "7.5"."""
+    return "%g" % value
+
+
+@dataclass(frozen=True)
+class Sweep:
+    """One varied parameter (a key of :data:`VARIABLES`) and its values, in the given order."""
+    name: str
+    values: Tuple[float, ...]
+
+    @property
+    def option(self):
+        """run_trial's option for this parameter."""
+        return VARIABLES[self.name]
+
+    def directory(self, value):
+        """The sub-directory of OUT that holds the design run with ``value``."""
+        return "vary_%s_%s" % (self.name, format_value(value))
+
+
+def parse_vary(text):
+    """Parse ``NAME=V1,V2,...`` into a :class:`Sweep`; raise ExperimentError saying why not.
+
+    NAME is one of :data:`VARIABLES`; each value a number > 0 (seconds), no value twice.
+    """
+    accepted = ", ".join(VARIABLES)
+    name, sep, values = text.partition("=")
+    name = name.strip()
+    if not sep:
+        raise ExperimentError("--vary %r: expected NAME=V1,V2,... with NAME one of %s"
+                              % (text, accepted))
+    if name not in VARIABLES:
+        raise ExperimentError("--vary: unknown parameter %r; accepted: %s" % (name, accepted))
+    parsed = []
+    for item in values.split(","):
+        item = item.strip()
+        try:
+            value = float(item)
+        except ValueError:
+            raise ExperimentError("--vary %s: %r is not a number (values are seconds > 0, "
+                                  "comma-separated)" % (name, item)) from None
+        if not math.isfinite(value) or value <= 0:
+            raise ExperimentError("--vary %s: %s is not > 0 (values are seconds)"
+                                  % (name, item))
+        if any(format_value(value) == format_value(v) for v in parsed):
+            raise ExperimentError("--vary %s: %s is given twice" % (name, item))
+        parsed.append(value)
+    return Sweep(name, tuple(parsed))
+
+
+def trial_name(participant, controller):
+    """A session's directory name: p01_mi, p01_caa_mi, p01_baseline."""
+    return "p%02d_%s" % (participant, controller)
+
+
+@dataclass(frozen=True)
+class PlannedTrial:
+    """One session of the design: a run_trial invocation with its own output directory.
+
+    controller: mi, caa_mi or baseline. order: 1 or 2 among the participant's two
+    controller trials, None for the baseline. out: the trial's directory (absolute when
+    the design was given an absolute root). options: run_trial's options besides --out
+    and --quiet, as (option, value) pairs. value: the sweep's value, None without a sweep.
+    """
+    participant: int
+    controller: str
+    order: Optional[int]
+    seed: int
+    out: str
+    options: Tuple[Tuple[str, str], ...] = field(default=())
+    value: Optional[float] = None
+    group: str = ""
+
+    @property
+    def name(self):
+        """p01_mi, p01_caa_mi, p01_baseline."""
+        return trial_name(self.participant, self.controller)
+
+    @property
+    def key(self):
+        """Unique within the design: the name, under the sweep's directory if any."""
+        return "%s/%s" % (self.group, self.name) if self.group else self.name
+
+    def run_trial_args(self):
+        """run_trial's arguments for this session, without --out and --quiet."""
+        if self.controller == BASELINE:
+            args = ["--baseline"]
+        else:
+            args = ["--controller", self.controller]
+        args += ["--participant", str(self.participant), "--seed", str(self.seed)]
+        for option, value in self.options:
+            args += [option, value]
+        return args
+
+
+# The options that do not apply to a secondary-task-only session (there is no robot).
+_ROBOT_ONLY = ("--timeout", "--waypoints")
+
+
+def design(participants, base_seed=1, out=".", baseline=True, trial_options=(), sweep=None):
+    """The planned sessions, in the order to start them (see the module docstring).
+
+    participants: N (1..999); base_seed >= 0; out: the experiment's directory;
+    trial_options: (option, value) pairs for every run_trial (e.g. ("--timeout", "120"));
+    sweep: a :class:`Sweep` or None. Per value of the sweep, participant by participant:
+    the baseline (unless baseline is false), then the two trials in the counterbalanced
+    order.
+    """
+    if not isinstance(participants, int) or not 1 <= participants <= MAX_PARTICIPANTS:
+        raise ExperimentError("--participants must be 1 to %d (the seed is base_seed*1000 + "
+                              "participant), not %r" % (MAX_PARTICIPANTS, participants))
+    if not isinstance(base_seed, int) or base_seed < 0:
+        raise ExperimentError("--seed must be an integer >= 0, not %r" % (base_seed,))
+    trial_options = tuple((str(o), str(v)) for o, v in trial_options)
+    groups = [(None, "", ())] if sweep is None else [
+        (value, sweep.directory(value), ((sweep.option, format_value(value)),))
+        for value in sweep.values]
+    plan = []
+    for value, group, varied in groups:
+        root = os.path.join(out, group, "trials") if group else os.path.join(out, "trials")
+        for participant in range(1, participants + 1):
+            seed = participant_seed(base_seed, participant)
+            sessions = [(BASELINE, None)] if baseline else []
+            sessions += [(c, position) for position, c in
+                         enumerate(controller_order(participant), start=1)]
+            for controller, order in sessions:
+                options = trial_options + varied
+                if controller == BASELINE:
+                    options = tuple(o for o in options if o[0] not in _ROBOT_ONLY)
+                out_dir = os.path.join(root, trial_name(participant, controller))
+                plan.append(PlannedTrial(participant, controller, order, seed, out_dir,
+                                         options, value, group))
+    return plan
+
+
+def read_metrics(out):
+    """The metrics.json of a trial directory as a dict, or None (absent or unreadable)."""
+    try:
+        with open(os.path.join(out, "metrics.json"), encoding="utf-8") as stream:
+            metrics = json.load(stream)
+    except (OSError, ValueError):
+        return None
+    return metrics if isinstance(metrics, dict) else None
+
+
+def is_finished(metrics):
+    """Whether a trial's metrics say it ran to its end (completed, or timed out)."""
+    return bool(metrics) and (metrics.get("complete") is True or metrics.get("timed_out") is True)
+
+
+def _check_same_trial(trial, metrics):
+    found = (str(metrics.get("participant")), str(metrics.get("controller")),
+             str(metrics.get("seed")))
+    planned = (str(trial.participant), trial.controller, str(trial.seed))
+    if found != planned:
+        raise ExperimentError(
+            "%s holds a trial of participant %s, controller %s, seed %s, not the planned "
+            "participant %s, controller %s, seed %s: use another --out (or the --seed it was "
+            "run with)" % ((trial.out,) + found + planned))
+
+
+def split_finished(plan):
+    """Split the plan into (to run, finished): finished trials are skipped on a rerun.
+
+    A trial is finished when its metrics.json says complete (or timed out); a missing,
+    unreadable or incomplete one is to run (again). Raises ExperimentError when a
+    directory holds another trial than planned.
+    """
+    todo, finished = [], []
+    for trial in plan:
+        metrics = read_metrics(trial.out)
+        if metrics is not None:
+            _check_same_trial(trial, metrics)
+        (finished if is_finished(metrics) else todo).append(trial)
+    return todo, finished
+
+
+def check_settings(out, settings):
+    """Refuse to resume OUT with other trial settings than it was started with.
+
+    settings: a JSON-serialisable dict of what changes a trial's result (timeout,
+    waypoints, base seed). When OUT/experiment.json exists and records other values, a
+    finished trial there would be mixed with new ones run differently: ExperimentError.
+    Settings that do not change a result (participants, jobs, the real-time factor, the
+    sweep's values: each has its own directories) are not compared.
+    """
+    path = os.path.join(out, SETTINGS_FILE)
+    try:
+        with open(path, encoding="utf-8") as stream:
+            recorded = json.load(stream).get("trial_settings", {})
+    except FileNotFoundError:
+        return
+    except (OSError, ValueError, AttributeError) as error:
+        raise ExperimentError("%s is unreadable (%s): delete it or use another --out"
+                              % (path, error)) from None
+    for key, value in settings.items():
+        if key in recorded and recorded[key] != value:
+            raise ExperimentError("%s was run with %s = %s, now %s: rerun with the same "
+                                  "settings to resume, or use another --out"
+                                  % (out, key, json.dumps(recorded[key]), json.dumps(value)))
+
+
+def write_settings(out, settings, extra=None):
+    """Write OUT/experiment.json: the trial settings (checked on resume) and ``extra``."""
+    record = OrderedDict([("trial_settings", settings)])
+    record.update(extra or {})
+    os.makedirs(out, exist_ok=True)
+    path = os.path.join(out, SETTINGS_FILE)
+    with open(path + ".tmp", "w", encoding="utf-8") as stream:
+        json.dump(record, stream, indent=2)
+        stream.write("\n")
+    os.replace(path + ".tmp", path)
+
+
+# run_trial's exit statuses (its docstring): 0 completed or timed out, 1 the trial could not
+# run, 2 bad arguments, 130 interrupted.
+EXIT_OK, EXIT_FAILED, EXIT_BAD_ARGS, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+COMPLETED, TIMED_OUT, INTERRUPTED, FAILED, NOT_RUN = (
+    "completed", "timed_out", "interrupted", "failed", "not_run")
+
+
+def classify(returncode, metrics, stop_requested=False, error=""):
+    """A run_trial's outcome: (status, retry, reason).
+
+    status: completed, timed_out, interrupted (stopped by the experiment: stop_requested)
+    or failed;
+    retry: whether another attempt could succeed (bad arguments cannot); reason: why it
+    failed, in words ("" otherwise). error: the runner's own error line, if any.
+    """
+    if returncode == EXIT_OK and is_finished(metrics):
+        return (TIMED_OUT if metrics.get("timed_out") else COMPLETED), False, ""
+    if stop_requested:
+        # Whatever its exit status (a SIGTERM before run_trial set up its handler is -15),
+        # a trial the experiment stopped is interrupted, to be rerun on resuming.
+        return INTERRUPTED, False, ""
+    if returncode == EXIT_BAD_ARGS:
+        return FAILED, False, "run_trial refused its arguments: %s" % (error or "exit 2")
+    if returncode == EXIT_OK:
+        reason = "run_trial exited 0 but metrics.json %s" % (
+            "is missing" if metrics is None else "is not complete")
+    elif returncode == EXIT_INTERRUPTED:
+        reason = "run_trial was interrupted by a signal the experiment did not send"
+    elif returncode is not None and returncode < 0:
+        reason = "run_trial was killed by signal %d" % -returncode
+    else:
+        reason = "run_trial exited %s" % returncode
+    if error:
+        reason += ": " + error
+    return FAILED, True, reason

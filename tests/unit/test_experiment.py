@@ -1,0 +1,559 @@
+"""The experiment's design (caa_mi_sim.experiment) and its Dask engine (run_experiment).
+
+No ROS: the engine runs on a real LocalCluster with fake task functions, and the real
+task (run_trial_task) against a fake `rosrun` that behaves as run_trial's exit statuses and
+files say.
+"""
+import _thread
+import json
+import os
+import stat
+import sys
+import threading
+import time
+
+import cloudpickle
+import pytest
+
+from caa_mi_sim import experiment as ex
+from caa_mi_sim import run_experiment as rx
+
+# The fake tasks below travel to the workers by value: the workers need not import this
+# test module.
+cloudpickle.register_pickle_by_value(sys.modules[__name__])
+
+
+# --------------------------------------------------------------------------- the design
+
+def test_counterbalanced_design_every_participant_has_both_controllers_and_a_baseline():
+    plan = ex.design(8, base_seed=3, out="/data/e")
+    assert len(plan) == 8 * 3
+    for participant in range(1, 9):
+        sessions = [t for t in plan if t.participant == participant]
+        assert [t.controller for t in sessions].count(ex.BASELINE) == 1
+        assert sorted(t.controller for t in sessions) == ["baseline", "caa_mi", "mi"]
+        # The baseline comes first (before the trials, as the paper's), without an order.
+        assert sessions[0].controller == ex.BASELINE and sessions[0].order is None
+        first = "mi" if participant % 2 else "caa_mi"
+        assert [(t.controller, t.order) for t in sessions[1:]] == [
+            (first, 1), ({"mi": "caa_mi", "caa_mi": "mi"}[first], 2)]
+        # Paired: the same seed for every session of a participant.
+        assert {t.seed for t in sessions} == {3000 + participant}
+        assert {t.out for t in sessions} == {
+            "/data/e/trials/p%02d_%s" % (participant, c) for c in ("baseline", "mi", "caa_mi")}
+    # Orders alternate, so each order is run by half of an even number of participants.
+    mi_first = [t.participant for t in plan if t.controller == ex.MI and t.order == 1]
+    assert mi_first == [1, 3, 5, 7]
+    assert len({t.seed for t in plan}) == 8
+
+
+def test_design_without_baseline_and_the_run_trial_arguments():
+    plan = ex.design(2, out="o", baseline=False,
+                     trial_options=[("--timeout", "120"), ("--waypoints", "1")])
+    assert [(t.participant, t.controller) for t in plan] == [
+        (1, "mi"), (1, "caa_mi"), (2, "caa_mi"), (2, "mi")]
+    assert plan[0].run_trial_args() == ["--controller", "mi", "--participant", "1", "--seed",
+                                        "1001", "--timeout", "120", "--waypoints", "1"]
+    baseline = ex.design(1, out="o", trial_options=[("--timeout", "120"),
+                                                    ("--real-time-factor", "3")])[0]
+    # No robot in a baseline session: the robot's options are not passed.
+    assert baseline.run_trial_args() == ["--baseline", "--participant", "1", "--seed", "1001",
+                                         "--real-time-factor", "3"]
+
+
+def test_sweep_runs_the_whole_design_per_value_in_its_own_directory():
+    sweep = ex.parse_vary("noise_period=5, 7.5,30")
+    assert sweep == ex.Sweep("noise_period", (5.0, 7.5, 30.0))
+    plan = ex.design(2, out="/e", sweep=sweep)
+    assert len(plan) == 3 * 2 * 3
+    for value, name in ((5.0, "5"), (7.5, "7.5"), (30.0, "30")):
+        group = [t for t in plan if t.value == value]
+        assert len(group) == 6
+        assert all(t.out.startswith("/e/vary_noise_period_%s/trials/p0" % name) for t in group)
+        assert all(t.run_trial_args()[-2:] == ["--noise-period", name] for t in group)
+        assert len({t.key for t in group}) == 6
+    assert len({t.key for t in plan}) == len(plan)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("noise_period", "expected NAME=V1,V2,... with NAME one of secondary_duration, "
+                     "noise_period"),
+    ("laser_noise=1,2", "unknown parameter 'laser_noise'; accepted: secondary_duration, "
+                        "noise_period"),
+    ("secondary_duration=30,abc", "'abc' is not a number"),
+    ("secondary_duration=", "'' is not a number"),
+    ("noise_period=0", "0 is not > 0"),
+    ("noise_period=-5", "-5 is not > 0"),
+    ("noise_period=nan", "nan is not > 0"),
+    ("noise_period=5,5.0", "5.0 is given twice"),
+])
+def test_vary_errors_say_why(text, message):
+    with pytest.raises(ex.ExperimentError) as error:
+        ex.parse_vary(text)
+    assert message in str(error.value)
+    assert "\n" not in str(error.value)
+
+
+def test_command_line_vary_error_lists_the_accepted_names(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        rx.parse_args(["--vary", "speed=1,2"])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "unknown parameter 'speed'; accepted: secondary_duration, noise_period" in err
+
+
+@pytest.mark.parametrize("argv", [["--jobs", "0"], ["--retries", "-1"], ["--timeout", "0"],
+                                  ["--participants", "x"]])
+def test_command_line_rejects_bad_values(argv, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        rx.parse_args(argv)
+    assert exit_.value.code == 2
+
+
+def test_design_rejects_participants_the_seed_cannot_tell_apart():
+    with pytest.raises(ex.ExperimentError, match="1 to 999"):
+        ex.design(1000)
+    with pytest.raises(ex.ExperimentError, match="1 to 999"):
+        ex.design(0)
+
+
+def test_files_default_to_shared_locally_and_return_with_a_scheduler():
+    assert rx.parse_args([]).files == "shared"
+    assert rx.parse_args(["--scheduler", "tcp://h:8786"]).files == "return"
+    assert rx.parse_args(["--scheduler", "tcp://h:8786", "--files", "shared"]).files == "shared"
+
+
+# --------------------------------------------------------------------------- resumption
+
+def _metrics(trial, complete=True, timed_out=False, **extra):
+    metrics = {"participant": str(trial.participant), "controller": trial.controller,
+               "seed": trial.seed, "operator": "simulated",
+               "outcome": "timed_out" if timed_out else ("completed" if complete
+                                                        else "interrupted"),
+               "complete": complete, "timed_out": timed_out, "completion_time_s": 100.0,
+               "waypoints_visited": 3, "loa_switches": 2 + trial.participant % 3,
+               "operator_switches": 1, "ai_switches": 1 + trial.participant % 2,
+               "ai_switches_to_teleop_unavailable": 0, "time_teleop_s": 40.0,
+               "time_autonomy_s": 60.0, "collisions": 0,
+               "path_length_m": 30.0 + trial.participant,
+               "secondary_answers": 10, "secondary_correct": 8 + trial.participant % 2,
+               "secondary_accuracy": (8 + trial.participant % 2) / 10.0}
+    metrics.update(extra)
+    return metrics
+
+
+def _write_metrics(trial, metrics):
+    os.makedirs(trial.out, exist_ok=True)
+    with open(os.path.join(trial.out, "metrics.json"), "w") as stream:
+        if isinstance(metrics, str):
+            stream.write(metrics)
+        else:
+            json.dump(metrics, stream)
+
+
+def test_resumption_skips_finished_trials_and_redoes_the_rest(tmp_path):
+    plan = ex.design(3, out=str(tmp_path))
+    by_name = {t.name: t for t in plan}
+    _write_metrics(by_name["p01_mi"], _metrics(by_name["p01_mi"]))               # completed
+    _write_metrics(by_name["p01_caa_mi"], _metrics(by_name["p01_caa_mi"], complete=False))
+    _write_metrics(by_name["p02_mi"], _metrics(by_name["p02_mi"], timed_out=True))  # ran out
+    _write_metrics(by_name["p02_caa_mi"], "{not json")                         # unreadable
+    os.makedirs(by_name["p03_mi"].out)                                         # no metrics
+    _write_metrics(by_name["p03_baseline"], _metrics(by_name["p03_baseline"]))
+    todo, finished = ex.split_finished(plan)
+    assert sorted(t.name for t in finished) == ["p01_mi", "p02_mi", "p03_baseline"]
+    assert sorted(t.name for t in todo) == sorted(set(by_name) - {"p01_mi", "p02_mi",
+                                                                  "p03_baseline"})
+    # The plan's order is kept for what is left.
+    assert [t.name for t in todo] == [t.name for t in plan if t in todo]
+
+
+def test_resumption_refuses_a_directory_of_another_design(tmp_path):
+    trial = ex.design(1, base_seed=1, out=str(tmp_path))[1]
+    _write_metrics(trial, _metrics(trial, seed=2001))
+    with pytest.raises(ex.ExperimentError, match="seed 2001, not the planned participant 1, "
+                                                 "controller mi, seed 1001"):
+        ex.split_finished([trial])
+
+
+def test_settings_must_match_to_resume(tmp_path):
+    settings = {"seed": 1, "timeout": 600.0, "waypoints": 0}
+    ex.check_settings(str(tmp_path), settings)  # nothing recorded yet
+    ex.write_settings(str(tmp_path), settings, {"participants": 8})
+    ex.check_settings(str(tmp_path), dict(settings))
+    with pytest.raises(ex.ExperimentError, match="timeout = 600.0, now 120.0"):
+        ex.check_settings(str(tmp_path), dict(settings, timeout=120.0))
+
+
+@pytest.mark.parametrize("returncode, metrics, stop, expected", [
+    (0, {"complete": True, "timed_out": False}, False, ("completed", False)),
+    (0, {"complete": True, "timed_out": True}, False, ("timed_out", False)),
+    (0, {"complete": False}, False, ("failed", True)),
+    (0, None, False, ("failed", True)),
+    (1, None, False, ("failed", True)),
+    (2, None, False, ("failed", False)),
+    (130, {"complete": False}, True, ("interrupted", False)),
+    (-15, None, True, ("interrupted", False)),
+    (130, {"complete": False}, False, ("failed", True)),
+    (-9, None, False, ("failed", True)),
+])
+def test_classify_run_trial_outcomes(returncode, metrics, stop, expected):
+    status, retry, reason = ex.classify(returncode, metrics, stop, "run_trial: error: boom")
+    assert (status, retry) == expected
+    assert (reason == "") == (status != "failed")
+    if status == "failed":
+        assert "boom" in reason
+
+
+# --------------------------------------------------------------------------- the engine
+
+def _args_value(args, option):
+    return args[args.index(option) + 1] if option in args else None
+
+
+def _fake_metrics(spec, complete=True):
+    args = spec["args"]
+    controller = "baseline" if "--baseline" in args else _args_value(args, "--controller")
+    trial = ex.PlannedTrial(int(_args_value(args, "--participant")), controller, None,
+                            int(_args_value(args, "--seed")), spec["out"])
+    return _metrics(trial, complete=complete)
+
+
+def _done(spec, metrics=None):
+    metrics = metrics or _fake_metrics(spec)
+    return rx.task_result("completed", metrics=metrics, wall_s=0.01,
+                          files={"metrics.json": json.dumps(metrics).encode(),
+                                 "logs/runner.log": b"attempt %d\n" % spec["attempt"]})
+
+
+def _first_attempt(spec):
+    """True the first time a trial is tried (a marker file beside its directory)."""
+    marker = spec["out"] + ".tried"
+    os.makedirs(os.path.dirname(marker), exist_ok=True)
+    if os.path.exists(marker):
+        return False
+    with open(marker, "w"):
+        return True
+
+
+def fake_task_ok(spec):
+    """A trial that completes."""
+    return _done(spec)
+
+
+def fake_task_fails_once(spec):
+    """A trial whose first attempt fails as run_trial's exit 1 does."""
+    if _first_attempt(spec):
+        return rx.task_result("failed", retry=True, reason="run_trial exited 1: boom")
+    return _done(spec)
+
+
+def fake_task_dies_once(spec):
+    """A trial whose first attempt kills its worker process mid-task."""
+    if _first_attempt(spec):
+        time.sleep(0.2)
+        os._exit(3)
+    return _done(spec)
+
+
+def fake_task_raises_once(spec):
+    """A trial whose first attempt raises in the task."""
+    if _first_attempt(spec):
+        raise RuntimeError("the worker's disk is full")
+    return _done(spec)
+
+
+def fake_task_always_fails(spec):
+    """A trial that never runs."""
+    return rx.task_result("failed", retry=True, reason="run_trial exited 1: always")
+
+
+def fake_task_bad_arguments(spec):
+    """A trial whose arguments run_trial refuses: no retry can help."""
+    return rx.task_result("failed", retry=False, reason="run_trial refused its arguments")
+
+
+def fake_task_shared(spec):
+    """A trial writing into the shared staging directory, as run_trial_task does."""
+    import tempfile
+    os.makedirs(spec["work_root"], exist_ok=True)
+    work = tempfile.mkdtemp(prefix=spec["name"] + ".", dir=spec["work_root"])
+    metrics = _fake_metrics(spec)
+    with open(os.path.join(work, "metrics.json"), "w") as stream:
+        json.dump(metrics, stream)
+    return rx.task_result("completed", metrics=metrics, staging=work)
+
+
+@pytest.fixture(scope="module")
+def client():
+    import distributed
+    cluster = rx.make_local_cluster(2)
+    client = distributed.Client(cluster)
+    client.register_plugin(rx.IgnoreTerminalInterrupt(), name=rx.IgnoreTerminalInterrupt.name)
+    yield client
+    client.close()
+    cluster.close()
+
+
+def _run(client, tmp_path, task, participants=1, retries=1, return_files=True):
+    plan = ex.design(participants, out=str(tmp_path), baseline=False)
+    experiment = rx.Experiment(client, str(tmp_path), task=task, retries=retries,
+                               return_files=return_files, progress=False,
+                               log=lambda text: None)
+    return plan, experiment.run(plan)
+
+
+def test_a_trial_that_fails_once_is_retried_and_its_files_installed(client, tmp_path):
+    plan, outcomes = _run(client, tmp_path, fake_task_fails_once)
+    for trial in plan:
+        outcome = outcomes[trial.key]
+        assert [a["status"] for a in outcome.attempts] == ["failed", "completed"]
+        assert ex.read_metrics(trial.out)["controller"] == trial.controller
+        with open(os.path.join(trial.out, "logs", "runner.log")) as stream:
+            assert stream.read() == "attempt 2\n"
+    assert ex.split_finished(plan) == ([], plan)
+
+
+def test_a_worker_that_dies_mid_trial_is_retried(client, tmp_path):
+    plan, outcomes = _run(client, tmp_path, fake_task_dies_once)
+    for trial in plan:
+        attempts = outcomes[trial.key].attempts
+        assert [a["status"] for a in attempts] == ["failed", "completed"], attempts
+        assert attempts[0]["reason"].startswith("KilledWorker")
+        assert ex.read_metrics(trial.out)["complete"] is True
+
+
+def test_a_task_that_raises_is_retried(client, tmp_path):
+    plan, outcomes = _run(client, tmp_path, fake_task_raises_once)
+    attempts = outcomes[plan[0].key].attempts
+    assert attempts[0]["reason"] == "RuntimeError: the worker's disk is full"
+    assert attempts[1]["status"] == "completed"
+
+
+def test_failures_are_reported_after_the_retries(client, tmp_path):
+    plan, outcomes = _run(client, tmp_path, fake_task_always_fails, retries=2)
+    assert all(len(outcomes[t.key].attempts) == 3 for t in plan)
+    assert all(outcomes[t.key].status == "failed" for t in plan)
+    plan, outcomes = _run(client, tmp_path / "bad", fake_task_bad_arguments, retries=2)
+    assert all(len(outcomes[t.key].attempts) == 1 for t in plan)
+
+
+def test_shared_files_are_moved_into_place_over_an_unfinished_run(client, tmp_path):
+    plan = ex.design(1, out=str(tmp_path), baseline=False)
+    _write_metrics(plan[0], _metrics(plan[0], complete=False))
+    with open(os.path.join(plan[0].out, "stale.txt"), "w") as stream:
+        stream.write("from the interrupted run")
+    _, outcomes = _run(client, tmp_path, fake_task_shared, return_files=False)
+    assert all(o.status == "completed" for o in outcomes.values())
+    assert ex.read_metrics(plan[0].out)["complete"] is True
+    assert not os.path.exists(os.path.join(plan[0].out, "stale.txt"))
+    assert os.listdir(os.path.join(str(tmp_path), rx.STAGING)) == []
+
+
+def test_install_refuses_a_file_outside_the_trial_directory(tmp_path):
+    trial = ex.design(1, out=str(tmp_path))[0]
+    with pytest.raises(ValueError, match="outside the trial directory"):
+        rx.install(trial, {"files": {"../../evil": b"x"}}, str(tmp_path / rx.STAGING))
+
+
+# --------------------------------------------------------------------------- the real task
+
+FAKE_ROSRUN = r'''#!{python}
+"""A stand-in for `rosrun caa_mi_sim run_trial` (FAKE_RUN_TRIAL selects what it does)."""
+import json, os, signal, sys, time
+args = sys.argv[3:]
+out = args[args.index("--out") + 1]
+mode = os.environ.get("FAKE_RUN_TRIAL", "complete")
+def value(option):
+    return args[args.index(option) + 1]
+def metrics(complete):
+    with open(os.path.join(out, "metrics.json"), "w") as stream:
+        json.dump({{"participant": value("--participant"), "seed": int(value("--seed")),
+                   "controller": value("--controller"), "complete": complete,
+                   "timed_out": False}}, stream)
+if mode == "badargs":
+    print("run_trial: error: --timeout must be > 0", file=sys.stderr)
+    sys.exit(2)
+if mode == "fail":
+    print("starting", flush=True)
+    print("run_trial: error: the trial did not start within 180 s", file=sys.stderr)
+    sys.exit(1)
+stop = []
+signal.signal(signal.SIGTERM, lambda *_: stop.append(1))
+with open(os.path.join(out, "trial.bag"), "wb") as stream:
+    stream.write(b"bag")
+if mode == "hang":
+    open(out + ".started", "w").close()
+    while not stop:
+        time.sleep(0.05)
+    metrics(False)
+    sys.exit(130)
+metrics(True)
+'''
+
+
+@pytest.fixture
+def fake_rosrun(tmp_path, monkeypatch):
+    directory = tmp_path / "bin"
+    directory.mkdir()
+    script = directory / "rosrun"
+    script.write_text(FAKE_ROSRUN.format(python=sys.executable))
+    script.chmod(script.stat().st_mode | stat.S_IXUSR)
+    monkeypatch.setenv("PATH", "%s:%s" % (directory, os.environ["PATH"]))
+    return directory
+
+
+def _spec(tmp_path, work_root=None, **extra):
+    trial = ex.design(1, out=str(tmp_path / "e"), baseline=False)[0]
+    spec = {"key": trial.key, "name": trial.name, "attempt": 1,
+            "args": trial.run_trial_args(), "out": trial.out, "work_root": work_root,
+            "stop_event": None}
+    spec.update(extra)
+    return spec
+
+
+def test_run_trial_task_returns_the_files_and_metrics(fake_rosrun, tmp_path):
+    result = rx.run_trial_task(_spec(tmp_path))
+    assert result["status"] == "completed" and result["returncode"] == 0
+    assert result["metrics"]["complete"] is True
+    assert set(result["files"]) == {"metrics.json", "trial.bag", "runner.log"}
+    assert result["files"]["trial.bag"] == b"bag"
+
+
+def test_run_trial_task_in_a_shared_directory(fake_rosrun, tmp_path):
+    result = rx.run_trial_task(_spec(tmp_path, work_root=str(tmp_path / "staging")))
+    assert result["files"] is None
+    assert os.path.dirname(result["staging"]) == str(tmp_path / "staging")
+    assert os.path.isfile(os.path.join(result["staging"], "trial.bag"))
+
+
+@pytest.mark.parametrize("mode, retry, reason", [
+    ("fail", True, "run_trial exited 1: run_trial: error: the trial did not start within "
+                   "180 s"),
+    ("badargs", False, "run_trial refused its arguments: run_trial: error: --timeout must "
+                       "be > 0"),
+])
+def test_run_trial_task_failures(fake_rosrun, tmp_path, monkeypatch, mode, retry, reason):
+    monkeypatch.setenv("FAKE_RUN_TRIAL", mode)
+    result = rx.run_trial_task(_spec(tmp_path))
+    assert (result["status"], result["retry"], result["reason"]) == ("failed", retry, reason)
+
+
+def test_run_trial_task_stops_a_hung_trial_at_the_wall_limit(fake_rosrun, tmp_path,
+                                                             monkeypatch):
+    monkeypatch.setenv("FAKE_RUN_TRIAL", "hang")
+    started = time.monotonic()
+    result = rx.run_trial_task(_spec(tmp_path, wall_limit_s=1.5))
+    assert time.monotonic() - started < 10
+    assert (result["status"], result["retry"]) == ("failed", True)
+    assert "wall-clock limit of 2 s" in result["reason"]
+    assert json.loads(result["files"]["metrics.json"])["complete"] is False
+
+
+def test_run_trial_task_without_rosrun_says_what_to_source(tmp_path, monkeypatch):
+    monkeypatch.setenv("PATH", str(tmp_path))
+    result = rx.run_trial_task(_spec(tmp_path))
+    assert (result["status"], result["retry"]) == ("failed", False)
+    assert "source" in result["reason"] and "devel/setup.bash" in result["reason"]
+
+
+def _set_worker_env(name, value):
+    os.environ[name] = value
+
+
+def test_ctrl_c_cancels_pending_trials_and_stops_running_ones_cleanly(fake_rosrun, client,
+                                                                      tmp_path):
+    client.run(_set_worker_env, "PATH", os.environ["PATH"])
+    client.run(_set_worker_env, "FAKE_RUN_TRIAL", "hang")
+    try:
+        plan = ex.design(2, out=str(tmp_path), baseline=False)[:3]
+        experiment = rx.Experiment(client, str(tmp_path), retries=1, progress=False,
+                                   log=lambda text: None)
+
+        def interrupt_when_started():
+            # Ctrl-C once both workers' trials are running.
+            deadline = time.monotonic() + 60
+            while time.monotonic() < deadline:
+                if sum(os.path.exists(p) for p in _started(tmp_path)) >= 2:
+                    break
+                time.sleep(0.1)
+            _thread.interrupt_main()
+
+        threading.Thread(target=interrupt_when_started, daemon=True).start()
+        outcomes = experiment.run(plan)
+    finally:
+        client.run(_set_worker_env, "FAKE_RUN_TRIAL", "complete")
+    assert experiment.interrupted
+    statuses = sorted(outcomes[t.key].status for t in plan)
+    assert statuses == ["interrupted", "interrupted", "not_run"]
+    for trial in plan:
+        if outcomes[trial.key].status == "interrupted":
+            # The stopped trial's files are in place, marked incomplete: a rerun redoes it.
+            assert ex.read_metrics(trial.out)["complete"] is False
+            assert os.path.isfile(os.path.join(trial.out, "trial.bag"))
+    todo, finished = ex.split_finished(plan)
+    assert (len(todo), finished) == (3, [])
+
+
+def _started(tmp_path):
+    staging = os.path.join(str(tmp_path), rx.STAGING)
+    if not os.path.isdir(staging):
+        return []
+    return [os.path.join(staging, n) for n in os.listdir(staging) if n.endswith(".started")]
+
+
+# --------------------------------------------------------------------------- the command
+
+def test_main_writes_the_summary_and_reports_failures(tmp_path, capsys):
+    out = tmp_path / "e"
+    status = rx.main(["--participants", "2", "--jobs", "2", "--out", str(out)],
+                     task=fake_task_ok)
+    printed = capsys.readouterr()
+    assert status == 0, printed.err
+    for name in ("trials.csv", "summary.md", "summary.json", "experiment.json",
+                 "box_completion_time_s.png"):
+        assert (out / name).is_file(), name
+    from caa_mi_sim.analysis import read_trials_csv
+    rows = read_trials_csv(str(out / "trials.csv"))
+    assert sorted((r["participant"], r["controller"], r["order"]) for r in rows) == [
+        ("1", "baseline", None), ("1", "caa_mi", 2), ("1", "mi", 1),
+        ("2", "baseline", None), ("2", "caa_mi", 1), ("2", "mi", 2)]
+    assert all(r["bag"].startswith("trials/p0") for r in rows)
+    assert "| metric |" in printed.out and "wall time" in printed.out
+    assert json.loads((out / "summary.json").read_text())["failed"] == []
+    # Run again: everything is finished, nothing is run, the summary is written again.
+    assert rx.main(["--participants", "2", "--out", str(out)], task=fake_task_always_fails) == 0
+    assert "6 finished already (skipped), 0 to run" in capsys.readouterr().out
+
+
+def test_main_lists_failed_trials_and_exits_1(tmp_path, capsys):
+    out = tmp_path / "e"
+    status = rx.main(["--participants", "1", "--jobs", "1", "--no-baseline", "--retries", "0",
+                      "--out", str(out)], task=fake_task_always_fails)
+    err = capsys.readouterr().err
+    assert status == 1
+    assert "2 trials failed" in err and "p01_mi: run_trial exited 1: always" in err
+    failed = json.loads((out / "summary.json").read_text())["failed"]
+    assert sorted(f["trial"] for f in failed) == ["p01_caa_mi", "p01_mi"]
+    assert "## Failed trials" in (out / "summary.md").read_text()
+
+
+def test_main_sweep_writes_per_value_summaries_and_the_sweep(tmp_path, capsys):
+    out = tmp_path / "s"
+    status = rx.main(["--participants", "2", "--jobs", "2", "--no-baseline", "--out", str(out),
+                      "--vary", "secondary_duration=30,60"], task=fake_task_ok)
+    assert status == 0, capsys.readouterr().err
+    for name in ("sweep.md", "sweep.png", "trials.csv", "summary.md", "summary.json"):
+        assert (out / name).is_file(), name
+    for value in ("30", "60"):
+        group = out / ("vary_secondary_duration_%s" % value)
+        assert (group / "trials.csv").is_file() and (group / "summary.md").is_file()
+        assert len(list((group / "trials").iterdir())) == 4
+    assert "secondary_duration" in (out / "sweep.md").read_text()
+
+
+def test_main_refuses_to_resume_with_other_settings(tmp_path, capsys):
+    out = tmp_path / "e"
+    ex.write_settings(str(out), {"seed": 1, "timeout": 600.0, "waypoints": 0})
+    assert rx.main(["--out", str(out), "--timeout", "60"], task=fake_task_ok) == 2
+    assert "timeout = 600.0, now 60.0" in capsys.readouterr().err
