@@ -20,6 +20,8 @@
   <arg name="waypoints" default="0" doc="visit the first N waypoints; 0: all"/>
   <arg name="timeout" default="600" doc="s of sim time before the trial ends as timed out"/>
   <arg name="secondary_duration" default="60" doc="s of the secondary task"/>
+  <arg name="secondary_earliest" default="35" doc="s after the start: earliest start of the secondary task"/>
+  <arg name="secondary_latest" default="110" doc="s after the start: latest start of the secondary task"/>
   <arg name="noise_period" default="15" doc="s of laser noise"/>
   <arg name="degradations" default="true" doc="false: no noise and no secondary task"/>
   <arg name="record" default="false" doc="record the trial's bag"/>
@@ -96,6 +98,8 @@
     <param name="timeout" value="$(arg timeout)"/>
     <param name="degradations" value="$(arg degradations)"/>
     <param name="secondary_duration" value="$(arg secondary_duration)"/>
+    <param name="secondary_earliest" value="$(arg secondary_earliest)"/>
+    <param name="secondary_latest" value="$(arg secondary_latest)"/>
     <param name="noise_period" value="$(arg noise_period)"/>
   </node>
 

@@ -70,7 +70,11 @@ def test_sweep_runs_the_whole_design_per_value_in_its_own_directory():
         group = [t for t in plan if t.value == value]
         assert len(group) == 6
         assert all(t.out.startswith("/e/vary_noise_period_%s/trials/p0" % name) for t in group)
-        assert all(t.run_trial_args()[-2:] == ["--noise-period", name] for t in group)
+        trials = [t for t in group if t.controller != ex.BASELINE]
+        assert all(t.run_trial_args()[-2:] == ["--noise-period", name] for t in trials)
+        # Laser noise needs a robot: the baseline sessions run without the option.
+        assert all("--noise-period" not in t.run_trial_args() for t in group
+                   if t.controller == ex.BASELINE)
         assert len({t.key for t in group}) == 6
     assert len({t.key for t in plan}) == len(plan)
 

@@ -162,8 +162,9 @@ class PlannedTrial:
         return args
 
 
-# The options that do not apply to a secondary-task-only session (there is no robot).
-_ROBOT_ONLY = ("--timeout", "--waypoints")
+# The options that do not apply to a secondary-task-only session (there is no robot, so
+# no waypoints, trial timeout or laser noise; run_trial ignores them with --baseline).
+_ROBOT_ONLY = ("--timeout", "--waypoints", "--noise-period")
 
 
 def design(participants, base_seed=1, out=".", baseline=True, trial_options=(), sweep=None):

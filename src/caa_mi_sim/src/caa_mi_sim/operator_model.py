@@ -214,6 +214,8 @@ class Observation:
     plan: Optional[List[Tuple[float, float]]] = None
     goal_status: Optional[int] = None      # actionlib status of the newest goal
     front_clearance: float = math.inf      # m to the nearest obstacle ahead
+    left_clearance: float = math.inf       # m to the nearest obstacle ahead on the left
+    right_clearance: float = math.inf      # ... and on the right
     question: Optional[Question] = None
     secondary_active: bool = False
 
@@ -305,6 +307,7 @@ class SimulatedOperator:
     def _start_leg(self, t, obs):
         self.phase = "leg"
         self.stall_since, self.stall_decided = None, False
+        self.last_goal_click = t  # an old goal shown aborted must not add a second click
         self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
         self.leg_level = Level.AUTONOMY if self.rng.random() < self.profile.autonomy_preference \
             else Level.TELEOP
@@ -368,6 +371,9 @@ class SimulatedOperator:
         forward *= min(1.0, max(0.3, distance / 1.5))
         if obs.front_clearance < 0.9:  # a person eases off when the camera shows it close
             forward *= max(0.0, (obs.front_clearance - 0.45) / 0.45)
+            if obs.front_clearance < 0.6:  # blocked: turn toward the more open side
+                side = 1.0 if obs.left_clearance >= obs.right_clearance else -1.0
+                turn = side * max(abs(turn), 0.6)
         return self._stick(forward, 0), self._stick(turn, 1)
 
     def _stick(self, fraction, axis):
@@ -413,8 +419,7 @@ class SimulatedOperator:
             answer = question.correct_answer if right else (
                 MIRRORED if question.correct_answer == SAME else SAME)
             action.answer = (question.id, answer)
-            self.question_id = None
-            self.question_needed = math.inf
+            self.question_needed = math.inf  # answered: not again while it is still shown
             if self.rng.random() < p.glance_probability:
                 self.glance_until = t + p.glance_duration * self.rng.uniform(0.6, 1.4)
 

@@ -644,9 +644,9 @@ def main(argv=None, task=run_trial_task):
         if todo:
             try:
                 client, cluster = _connect(args)
-            except (OSError, TimeoutError, ValueError) as error:
-                print("run_experiment: error: cannot use the cluster %s: %s"
-                      % (where, error), file=sys.stderr)
+            except Exception as error:  # any failure to connect or start: one line, exit 1
+                print("run_experiment: error: cannot use the cluster (%s): %s: %s"
+                      % (where, type(error).__name__, error), file=sys.stderr)
                 return 1
             if args.scheduler and not client.nthreads():
                 print("run_experiment: the scheduler has no workers yet; the trials wait "

@@ -56,6 +56,31 @@ def free_port():
         return sock.getsockname()[1]
 
 
+def _die_with_parent():
+    """In the child before exec: SIGTERM when the runner dies, however it dies (Linux)."""
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except OSError:  # not Linux: the runner's own clean-up still applies
+        pass
+
+
+def processes_of_master(uri):
+    """PIDs of the processes whose environment names this ROS master (one trial's nodes)."""
+    wanted = ("ROS_MASTER_URI=%s" % uri).encode()
+    found = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit() or int(entry) == os.getpid():
+            continue
+        try:
+            with open("/proc/%s/environ" % entry, "rb") as stream:
+                if wanted in stream.read().split(b"\0"):
+                    found.append(int(entry))
+        except OSError:  # gone, or not ours to read
+            continue
+    return found
+
+
 def parse_args(argv):
     """The command line; see --help."""
     parser = argparse.ArgumentParser(
@@ -84,6 +109,10 @@ def parse_args(argv):
                         help="visit only the first N waypoints (default 0: all)")
     parser.add_argument("--secondary-duration", type=float, default=60.0,
                         help="s of the secondary task (default 60)")
+    parser.add_argument("--secondary-start", type=float, nargs=2, default=(35.0, 110.0),
+                        metavar=("EARLIEST", "LATEST"),
+                        help="s after the start between which the secondary task begins "
+                             "(default 35 110)")
     parser.add_argument("--noise-period", type=float, default=15.0,
                         help="s of laser noise (default 15)")
     parser.add_argument("--population", default=config_path("operator_population.yaml"),
@@ -99,6 +128,8 @@ def parse_args(argv):
               (args.waypoints >= 0, "--waypoints must be >= 0"),
               (args.secondary_duration > 0, "--secondary-duration must be > 0"),
               (args.noise_period > 0, "--noise-period must be > 0"),
+              (0 <= args.secondary_start[0] <= args.secondary_start[1],
+               "--secondary-start needs 0 <= EARLIEST <= LATEST"),
               (args.participant >= 0, "--participant must be >= 0"),
               (args.seed >= 0, "--seed must be >= 0")]
     for ok, message in checks:
@@ -171,6 +202,8 @@ class TrialRun:
                   "participant_file": os.path.join(self.out, "participant.yaml"),
                   "population_seed": a.population_seed, "waypoints": a.waypoints,
                   "timeout": a.timeout, "secondary_duration": a.secondary_duration,
+                  "secondary_earliest": a.secondary_start[0],
+                  "secondary_latest": a.secondary_start[1],
                   "noise_period": a.noise_period, "record": "true", "bag": self.bag,
                   "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
                   "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),
@@ -198,7 +231,8 @@ class TrialRun:
         # A session of its own: Ctrl-C on the terminal reaches this runner only, which then
         # stops the launch in order (SIGINT to roslaunch, which stops its nodes).
         self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT,
-                                        env=self.environment(), start_new_session=True)
+                                        env=self.environment(), start_new_session=True,
+                                        preexec_fn=_die_with_parent)
 
     def connect(self):
         """Listen to trial/status as a ROS client of this trial's master."""
@@ -266,6 +300,13 @@ class TrialRun:
             os.killpg(self.process.pid, signal.SIGKILL)
         except (ProcessLookupError, PermissionError):
             pass
+        # roslaunch starts every node in a session of its own: a node it could not stop
+        # (or every node, if roslaunch itself was killed) is found by this trial's master.
+        for pid in processes_of_master(self.environment()["ROS_MASTER_URI"]):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except (ProcessLookupError, PermissionError):
+                pass
         try:
             import rospy
             rospy.signal_shutdown("trial over")

@@ -49,10 +49,11 @@ class ScheduleParameters:
         if not 0 <= self.secondary_earliest <= self.secondary_latest < math.inf:
             raise ValueError("parameters must satisfy 0 <= secondary_earliest <= "
                              "secondary_latest (finite)")
-        if not 0 <= self.noise_offset_min <= self.noise_offset_max < self.secondary_duration:
+        if not (0 <= self.noise_offset_min <= self.noise_offset_max < math.inf
+                and self.noise_offset_min < self.secondary_duration):
             raise ValueError("parameters must satisfy 0 <= noise_offset_min <= "
-                             "noise_offset_max < secondary_duration: the noise must start "
-                             "while the secondary task runs")
+                             "noise_offset_max and noise_offset_min < secondary_duration: "
+                             "the noise must start while the secondary task runs")
         return self
 
 

@@ -162,15 +162,25 @@ class SimulatedOperatorNode:
         self._obs.plan = [(q.pose.position.x, q.pose.position.y) for q in msg.poses]
 
     def _on_status(self, msg):
+        # actionlib drops a finished goal from the list after a few seconds; the display
+        # keeps showing how it ended until the next goal, and so does what the model sees.
         newest = max(msg.status_list, key=lambda s: s.goal_id.stamp.to_sec(), default=None)
-        self._obs.goal_status = None if newest is None else newest.status
+        if newest is not None:
+            self._obs.goal_status = newest.status
 
     def _on_scan(self, msg):
         ranges = np.asarray(msg.ranges, dtype=float)
         angles = msg.angle_min + np.arange(len(ranges)) * msg.angle_increment
-        ahead = ranges[(np.abs(angles) <= self.p.front_sector) & np.isfinite(ranges)
-                       & (ranges >= msg.range_min)]
-        self._obs.front_clearance = float(ahead.min()) if ahead.size else math.inf
+        seen = np.isfinite(ranges) & (ranges >= msg.range_min)
+
+        def nearest(mask):
+            values = ranges[mask & seen]
+            return float(values.min()) if values.size else math.inf
+
+        sector = self.p.front_sector
+        self._obs.front_clearance = nearest(np.abs(angles) <= sector)
+        self._obs.left_clearance = nearest((angles > sector) & (angles <= 3 * sector))
+        self._obs.right_clearance = nearest((angles < -sector) & (angles >= -3 * sector))
 
     def _on_question(self, msg):
         self._obs.question = Question(msg.id, msg.correct_answer) if msg.id else None

@@ -1,0 +1,136 @@
+"""run_trial end to end: a short real trial (two waypoints, short windows) on its own master.
+
+Checks what a user gets: the files, a closed bag holding every recorded topic, and
+metrics.json agreeing with what the bag itself says; and that Ctrl-C (SIGINT) closes the
+bag and writes metrics marked incomplete.
+"""
+import json
+import os
+import signal
+import subprocess
+import time
+
+import pytest
+
+from caa_mi_sim.recorder import recorded_topics
+
+SHORT = ["--waypoints", "2", "--timeout", "240", "--secondary-start", "8", "12",
+         "--secondary-duration", "25", "--noise-period", "8", "--quiet"]
+# Published only when something happens that a short trial need not contain: a stop, a
+# switch, a goal that ends before the trial does.
+EVENT_DRIVEN = {"move_base/cancel", "loa_request", "move_base/result", "expert_move_base/result"}
+
+
+def _workspace_ready():
+    from shutil import which
+    if which("rosrun") is None or which("roslaunch") is None:
+        return "ROS is not installed: run scripts/setup.sh"
+    out = subprocess.run(["rospack", "find", "caa_mi_sim"], capture_output=True, text=True)
+    return None if out.returncode == 0 else "the workspace is not sourced: source devel/setup.bash"
+
+
+@pytest.fixture(scope="module")
+def short_trial(tmp_path_factory):
+    reason = _workspace_ready()
+    if reason:
+        pytest.skip(reason)
+    out = tmp_path_factory.mktemp("trial")
+    proc = subprocess.run(["rosrun", "caa_mi_sim", "run_trial", "--controller", "mi",
+                           "--participant", "2", "--seed", "3", "--out", str(out)] + SHORT,
+                          capture_output=True, text=True, timeout=900)
+    assert proc.returncode == 0, proc.stderr[-3000:] + _tail(out / "launch.log")
+    return out
+
+
+def _tail(path, size=4000):
+    try:
+        return "\n--- launch.log ---\n" + path.read_text(errors="replace")[-size:]
+    except OSError:
+        return ""
+
+
+def _read_bag(path):
+    import rosbag
+    with rosbag.Bag(str(path)) as bag:
+        topics = set(bag.get_type_and_topic_info().topics)
+        messages = {}
+        for topic, msg, _ in bag.read_messages(topics=["trial/events", "loa_state",
+                                                       "collisions", "secondary_task/events"]):
+            messages.setdefault(topic, []).append(msg)
+    return topics, messages
+
+
+def test_the_trial_leaves_its_files_and_a_closed_bag(short_trial):
+    for name in ("trial.bag", "metrics.json", "timeline.png", "participant.yaml",
+                 "launch.log"):
+        assert (short_trial / name).stat().st_size > 0, name
+    assert not (short_trial / "trial.bag.active").exists()
+
+
+def test_the_bag_holds_every_recorded_topic_and_no_camera(short_trial):
+    topics, _ = _read_bag(short_trial / "trial.bag")
+    wanted, _ = recorded_topics()
+    missing = {t.lstrip("/") for t in wanted} - {t.lstrip("/") for t in topics} - EVENT_DRIVEN
+    assert not missing, "recorded topics absent from the bag: %s" % sorted(missing)
+    camera, _ = recorded_topics(camera=True)
+    assert not [t for t in topics if "image" in t or "camera" in t]
+    assert set(camera) - set(wanted)  # the camera is recordable, just not by default
+
+
+def test_metrics_agree_with_the_bag(short_trial):
+    from caa_mi_sim.metrics import compute_metrics, read_trial_bag
+    metrics = json.loads((short_trial / "metrics.json").read_text())
+    recomputed = compute_metrics(read_trial_bag(str(short_trial / "trial.bag")))
+    assert {k: v for k, v in metrics.items() if k != "run"} == json.loads(json.dumps(recomputed))
+    _, messages = _read_bag(short_trial / "trial.bag")
+    events = messages["trial/events"]
+    names = [e.name for e in events]
+    start = next(e.header.stamp.to_sec() for e in events if e.name == "trial_start")
+    end = next(e for e in events if e.name == "trial_end")
+    assert metrics["outcome"] == end.detail == "completed"
+    assert metrics["complete"] is True
+    assert metrics["completion_time_s"] == pytest.approx(end.header.stamp.to_sec() - start,
+                                                         abs=1e-3)
+    assert metrics["waypoints_visited"] == names.count("waypoint_visited") == 2
+    assert "laser_noise_start" in names and "secondary_task_start" in names
+    switches = [m for m in messages["loa_state"] if m.level != m.previous_level]
+    assert metrics["loa_switches"] == len(switches)
+    assert metrics["operator_switches"] == sum(m.initiator == 1 for m in switches)
+    assert metrics["ai_switches"] == sum(m.initiator == 2 for m in switches)
+    assert metrics["collisions"] == messages["collisions"][-1].data
+    answers = [e for e in messages["secondary_task/events"] if e.type == 3]
+    assert metrics["secondary_answers"] == len(answers) > 0
+    assert metrics["secondary_correct"] == sum(e.correct for e in answers)
+    assert len(metrics["noise_windows"]) == 1 and len(metrics["secondary_windows"]) == 1
+    assert metrics["controller_tick_rate_hz"] == pytest.approx(5.0, rel=0.1)
+    assert metrics["participant"] == "2" and metrics["controller"] == "mi"
+
+
+def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
+    reason = _workspace_ready()
+    if reason:
+        pytest.skip(reason)
+    proc = subprocess.Popen(["rosrun", "caa_mi_sim", "run_trial", "--out", str(tmp_path)]
+                            + SHORT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)
+    log = tmp_path / "launch.log"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and proc.poll() is None:
+        if log.exists() and "waypoint_visited A" in log.read_text(errors="replace"):
+            break
+        time.sleep(0.5)
+    assert proc.poll() is None, "the trial ended before it could be interrupted"
+    os.kill(proc.pid, signal.SIGINT)  # as Ctrl-C on the terminal delivers it to run_trial
+    try:
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130, stderr[-2000:] + _tail(log)
+    assert (tmp_path / "trial.bag").exists() and not (tmp_path / "trial.bag.active").exists()
+    metrics = json.loads((tmp_path / "metrics.json").read_text())
+    assert metrics["complete"] is False and metrics["outcome"] == "interrupted"
+    from caa_mi_sim.run_trial import processes_of_master
+    port = log.read_text().split()[3]  # "$ roslaunch -p PORT ..."
+    assert processes_of_master("http://127.0.0.1:%s" % port) == [], "nodes left running"
+    assert metrics["waypoints_visited"] >= 1
