@@ -561,3 +561,109 @@ def test_main_refuses_to_resume_with_other_settings(tmp_path, capsys):
     ex.write_settings(str(out), {"seed": 1, "timeout": 600.0, "waypoints": 0})
     assert rx.main(["--out", str(out), "--timeout", "60"], task=fake_task_ok) == 2
     assert "timeout = 600.0, now 60.0" in capsys.readouterr().err
+
+
+# --------------------------------------------------------------------------- the guard
+
+COUNT_SIGTERM = r'''
+import os, signal, sys, time
+count = []
+signal.signal(signal.SIGTERM, lambda *_: count.append(1))
+open(sys.argv[1] + ".ready", "w").close()
+deadline = time.monotonic() + 20
+while not count and time.monotonic() < deadline:
+    time.sleep(0.05)
+time.sleep(1.5)  # more SIGTERMs would arrive here
+with open(sys.argv[1] + ".tmp", "w") as stream:
+    stream.write(str(len(count)))
+os.replace(sys.argv[1] + ".tmp", sys.argv[1])
+sys.exit(130 if count else 0)
+'''
+
+
+def _guard_command(tmp_path):
+    script = tmp_path / "child.py"
+    script.write_text(COUNT_SIGTERM)
+    return rx._command([], "unused")[:3] + [sys.executable, str(script), str(tmp_path / "n")]
+
+
+def _wait_for(path, timeout=20):
+    deadline = time.monotonic() + timeout
+    while not os.path.exists(path):
+        assert time.monotonic() < deadline, "%s never appeared" % path
+        time.sleep(0.05)
+
+
+def test_the_guard_forwards_exactly_one_sigterm(tmp_path):
+    import signal
+    import subprocess
+    guard = subprocess.Popen(_guard_command(tmp_path))
+    _wait_for(str(tmp_path / "n.ready"))
+    for _ in range(3):  # run_trial would kill its launch hard on a second one
+        guard.send_signal(signal.SIGTERM)
+        time.sleep(0.1)
+    assert guard.wait(20) == 130
+    assert (tmp_path / "n").read_text() == "1"
+
+
+def test_the_guard_stops_its_trial_when_the_worker_dies(tmp_path):
+    import subprocess
+    # A stand-in worker that starts the guard and dies without a word.
+    worker = subprocess.Popen([sys.executable, "-c", "import os, subprocess, sys, time; "
+                               "subprocess.Popen(sys.argv[1:]); time.sleep(1.5); os._exit(9)"]
+                              + _guard_command(tmp_path))
+    assert worker.wait(20) == 9
+    _wait_for(str(tmp_path / "n"))
+    time.sleep(0.2)
+    assert (tmp_path / "n").read_text() == "1"
+
+
+# --------------------------------------------------------------------------- a running cluster
+
+def test_main_on_a_running_scheduler_gets_the_files_back(tmp_path, capsys):
+    import subprocess
+    here = os.path.dirname(os.path.abspath(rx.__file__))
+    # The workers import caa_mi_sim as a sourced workspace would let them.
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [os.path.dirname(here), os.environ.get("PYTHONPATH", "")]))
+    scheduler_file = tmp_path / "scheduler.json"
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "dask", "scheduler", "--port", "0", "--no-dashboard",
+         "--scheduler-file", str(scheduler_file)], env=env, stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL, cwd=str(tmp_path))
+    worker = None
+    try:
+        _wait_for(str(scheduler_file))
+        time.sleep(0.5)  # the file is written as the scheduler starts listening
+        worker = subprocess.Popen(
+            [sys.executable, "-m", "dask", "worker", "--scheduler-file", str(scheduler_file),
+             "--nthreads", "1", "--no-dashboard"], env=env, stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL, cwd=str(tmp_path))
+        address = json.loads(scheduler_file.read_text())["address"]
+        out = tmp_path / "e"
+        status = rx.main(["--participants", "1", "--scheduler", address, "--out", str(out)],
+                         task=fake_task_ok)
+        assert status == 0, capsys.readouterr().err
+    finally:
+        for process in (worker, scheduler):
+            if process is not None:
+                process.terminate()
+                process.wait(30)
+    # The files came back as bytes (--files return is the default with --scheduler).
+    for name in ("p01_baseline", "p01_mi", "p01_caa_mi"):
+        assert ex.read_metrics(str(out / "trials" / name))["complete"] is True
+        assert (out / "trials" / name / "logs" / "runner.log").read_bytes() == b"attempt 1\n"
+    assert len(json.loads((out / "summary.json").read_text())["participants"]) == 1
+
+
+def test_main_says_when_the_scheduler_cannot_be_reached(tmp_path, capsys):
+    import socket
+    with socket.socket() as sock:  # a port nothing listens on
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    status = rx.main(["--participants", "1", "--scheduler", "tcp://127.0.0.1:%d" % port,
+                      "--out", str(tmp_path / "e")], task=fake_task_ok)
+    err = capsys.readouterr().err
+    assert status == 1
+    assert err.startswith("run_experiment: error: cannot use the cluster (tcp://127.0.0.1:")
+    assert len(err.strip().splitlines()) == 1

@@ -358,6 +358,8 @@ def test_in_teleop_with_a_straight_plan_it_pushes_forward():
     linear, angular = teleop_axes(straight_plan())
     assert linear > DEADZONE + 0.3
     assert linear <= 1.0
+    # Past the deadzone, the teleop node reads the profile's drive speed.
+    assert apply_deadzone(linear, DEADZONE) == pytest.approx(OperatorProfile().drive_speed)
     assert abs(angular) < 1e-9
 
 
@@ -394,6 +396,19 @@ def test_an_obstacle_close_ahead_stops_the_push_forward():
     middle_linear, _ = teleop_axes(straight_plan(), front_clearance=0.7)
     assert apply_deadzone(near_linear, DEADZONE) < apply_deadzone(middle_linear, DEADZONE) \
         < open_speed
+
+
+@pytest.mark.parametrize("left,right,sign", [(3.0, 0.8, 1.0), (0.8, 3.0, -1.0)])
+def test_blocked_ahead_it_turns_toward_the_more_open_side(left, right, sign):
+    op = operator(autonomy_preference=0.0)
+    h = Harness(op, level=Level.TELEOP, plan=straight_plan(), front_clearance=0.5,
+                left_clearance=left, right_clearance=right)
+    _, action, _ = h.run(2.0)[-1]
+    assert sign * action.angular_axis > DEADZONE
+    # Not blocked (clear ahead), the same sides do not make it turn off its straight plan.
+    h.shown["front_clearance"] = math.inf
+    _, action, _ = h.run(1.0)[-1]
+    assert action.angular_axis == 0.0
 
 
 def test_arriving_it_stops_counts_then_clicks_the_next_waypoint():

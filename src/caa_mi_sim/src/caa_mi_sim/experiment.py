@@ -308,7 +308,8 @@ def classify(returncode, metrics, stop_requested=False, error=""):
         return FAILED, False, "run_trial refused its arguments: %s" % (error or "exit 2")
     if returncode == EXIT_OK:
         reason = "run_trial exited 0 but metrics.json %s" % (
-            "is missing" if metrics is None else "is not complete")
+            "is missing" if metrics is None else
+            "is not complete (outcome %s)" % metrics.get("outcome"))
     elif returncode == EXIT_INTERRUPTED:
         reason = "run_trial was interrupted by a signal the experiment did not send"
     elif returncode is not None and returncode < 0:

@@ -380,7 +380,9 @@ class SimulatedOperator:
         """The stick deflection that gives ``fraction`` of full speed past the deadzone."""
         self._noise[axis] = 0.9 * self._noise[axis] + self.rng.gauss(
             0.0, self.profile.stick_noise * math.sqrt(1 - 0.9 ** 2))
-        fraction = _clip(fraction + (self._noise[axis] if fraction else 0.0))
+        # Noise shakes the hand, it does not reverse it: a crawl forward stays forward.
+        noisy = fraction + (self._noise[axis] if fraction else 0.0)
+        fraction = _clip(noisy if noisy * fraction > 0 else 0.0)
         if abs(fraction) < 1e-3:
             return 0.0
         return _clip(math.copysign(self.stick.deadzone + (1 - self.stick.deadzone)

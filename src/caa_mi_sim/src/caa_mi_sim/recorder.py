@@ -14,6 +14,9 @@ import yaml
 from caa_mi_sim.paths import config_path
 
 
+COMPRESSIONS = ("lz4", "bz2", "none")  # what rosbag record offers
+
+
 def recorded_topics(path=None, camera=False):
     """The topics of the record file (config/record.yaml); the camera's only if asked."""
     path = path or config_path("record.yaml")
@@ -22,11 +25,24 @@ def recorded_topics(path=None, camera=False):
             data = yaml.safe_load(stream)
     except (OSError, yaml.YAMLError) as error:
         raise ValueError("%s: cannot read the topic list: %s" % (path, error)) from None
-    topics = data.get("topics") if isinstance(data, dict) else None
-    if not isinstance(topics, list) or not all(isinstance(t, str) and t for t in topics):
-        raise ValueError("%s: 'topics' must be a list of topic names" % path)
-    extra = data.get("camera_topics", []) if camera else []
-    return list(topics) + list(extra), data.get("compression", "lz4")
+    if not isinstance(data, dict):
+        raise ValueError("%s: expected a mapping with 'topics'" % path)
+
+    def names(key, default):
+        value = data.get(key, default)
+        if not isinstance(value, list) or not all(isinstance(t, str) and t for t in value):
+            raise ValueError("%s: '%s' must be a list of topic names" % (path, key))
+        return value
+
+    topics = names("topics", None)
+    if not topics:
+        raise ValueError("%s: 'topics' is empty: rosbag would record nothing" % path)
+    extra = names("camera_topics", [])
+    compression = data.get("compression", "lz4")
+    if compression not in COMPRESSIONS:
+        raise ValueError("%s: compression %r: use one of %s"
+                         % (path, compression, ", ".join(COMPRESSIONS)))
+    return list(topics) + (list(extra) if camera else []), compression
 
 
 def record_command(bag, topics, compression="lz4", ros_args=()):

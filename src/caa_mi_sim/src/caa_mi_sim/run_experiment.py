@@ -71,7 +71,7 @@ def stop_requested(event_name):
     wants this task's result (the client went away, or cancelled it).
 
     A failed check reads as "go on": a scheduler that is briefly unreachable must not stop
-    a trial of many minutes; a worker that dies stops its trial anyway (PR_SET_PDEATHSIG).
+    a trial of many minutes; a worker that dies stops its trial anyway (see guard_main).
     """
     try:
         worker = distributed.get_worker()
@@ -112,13 +112,44 @@ def _collect_files(root):
     return files
 
 
+def guard_main(argv):
+    """Run the command argv and forward exactly one SIGTERM to it; exit as it exits.
+
+    Stands between a worker and run_trial, which stops cleanly on its first SIGTERM but
+    kills its launch hard on a second one (a second Ctrl-C). The guard turns any number of
+    SIGTERM or SIGINT, and the death of its parent (the worker: checked every second),
+    into that one SIGTERM. (The kernel's parent-death signal cannot do this: it comes once
+    per exiting thread of a multi-threaded parent, as a dying Dask worker is.)
+    """
+    parent = os.getppid()
+    child = subprocess.Popen(argv)
+    forwarded = []
+
+    def forward(*_):
+        if not forwarded and child.poll() is None:
+            forwarded.append(True)
+            child.send_signal(signal.SIGTERM)
+
+    signal.signal(signal.SIGTERM, forward)
+    signal.signal(signal.SIGINT, forward)
+    signal.signal(signal.SIGHUP, forward)
+    while True:
+        try:
+            returncode = child.wait(1.0)
+            break
+        except subprocess.TimeoutExpired:
+            if os.getppid() != parent:  # the worker died: no one waits for this trial
+                forward()
+    if returncode < 0:  # end by the same signal, so the task sees run_trial's own status
+        signal.signal(-returncode, signal.SIG_DFL)
+        os.kill(os.getpid(), -returncode)
+    return returncode
+
+
 def _command(args, out):
-    command = ["rosrun", "caa_mi_sim", "run_trial"] + list(args) + ["--out", out, "--quiet"]
-    # If this worker dies (killed, or the cluster closed), the kernel sends run_trial SIGTERM,
-    # which it handles as Ctrl-C: the bag is closed and no simulation runs on for nobody.
-    if shutil.which("setpriv"):
-        command = ["setpriv", "--pdeathsig", "TERM", "--"] + command
-    return command
+    run_trial = ["rosrun", "caa_mi_sim", "run_trial"] + list(args) + ["--out", out, "--quiet"]
+    return [sys.executable, "-c", "import sys; from caa_mi_sim.run_experiment import "
+            "guard_main; sys.exit(guard_main(sys.argv[1:]))"] + run_trial
 
 
 def run_trial_task(spec):
@@ -143,12 +174,13 @@ def run_trial_task(spec):
     else:
         os.makedirs(spec["work_root"], exist_ok=True)
         work = tempfile.mkdtemp(prefix=spec["name"] + ".", dir=spec["work_root"])
+    os.chmod(work, 0o755)  # it becomes the trial's directory: mkdtemp's 0700 is too private
     log_path = os.path.join(work, "runner.log")
     stopping_since, limit_hit, stopped = None, False, False
     with open(log_path, "w", encoding="utf-8") as log:
         # A session of its own: the terminal's Ctrl-C reaches the client only, which stops
-        # the trials through the stop event; run_trial gets exactly one SIGTERM, since a
-        # second signal makes it kill its launch hard.
+        # the trials through the stop event. The guard (guard_main) gives run_trial exactly
+        # one SIGTERM, from this task or when this worker dies.
         process = subprocess.Popen(_command(spec["args"], work), stdout=log,
                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
                                    start_new_session=True)
@@ -166,7 +198,10 @@ def run_trial_task(spec):
                     process.send_signal(signal.SIGTERM)
                     stopping_since = now
             elif now - stopping_since > STOP_GRACE_S:
-                process.kill()
+                try:
+                    os.killpg(process.pid, signal.SIGKILL)  # the guard and run_trial
+                except ProcessLookupError:
+                    pass
     metrics = read_metrics(work)
     if limit_hit:
         status, retry, reason = FAILED, True, (
@@ -246,8 +281,13 @@ def _exception_result(error):
     # Worker deaths and lost connections arrive as exceptions (KilledWorker, CommClosedError,
     # ...); a task may raise too. All of them may pass on another attempt.
     name = type(error).__name__
+    if isinstance(error, distributed.KilledWorker):  # its own text is a paragraph
+        return task_result(FAILED, retry=True,
+                           reason="KilledWorker: the worker process died while running it")
     text = str(error).strip().splitlines()
-    return task_result(FAILED, retry=True, reason="%s: %s" % (name, text[0] if text else name))
+    text = text[0] if text else name
+    return task_result(FAILED, retry=True, reason="%s: %s" % (
+        name, text if len(text) <= 200 else text[:197] + "..."))
 
 
 def _safe_join(root, relative):
@@ -270,6 +310,7 @@ def install(trial, result, staging_root):
     if files is not None:
         os.makedirs(staging_root, exist_ok=True)
         staging = tempfile.mkdtemp(prefix=trial.name + ".", dir=staging_root)
+        os.chmod(staging, 0o755)
         for relative, data in files.items():
             path = _safe_join(staging, relative)
             os.makedirs(os.path.dirname(path), exist_ok=True)
