@@ -1,8 +1,8 @@
-"""The operator's display as a person sees it: rviz with rviz/operator.rviz on a running sim.
+"""The operator's display as a person sees it: rviz with rviz/operator.rviz on a running trial.
 
 Starts Xvfb (its own display number, from -displayfd) and one roslaunch with its own master on
-a free port: launch/navigation.launch (real time, camera on), launch/display.launch and the
-mixer (so that the LOA is known, as in a trial). It then reads rviz's window from
+a free port: launch/trial.launch for a person (real time, camera on, rviz:=true, so
+display.launch with it; no joystick, no degradations). It then reads rviz's window from
 screenshots: the map in rviz's "map" colours, the robot's footprint where the world file
 puts the robot, the LOA text above it in teleoperation's colour, and, after a goal is sent,
 the current goal and the plan. The last screenshot is kept as operator_display.png in the
@@ -302,19 +302,9 @@ def test_operator_display_draws_map_robot_and_status(tmp_path):
     assert fixed_frame == "map", "rviz's fixed frame must be the map frame (REP 105)"
     goal = world.waypoints[0].position
 
-    launch = tmp_path / "operator_display_test.launch"
-    launch.write_text(
-        '<launch>\n'
-        '  <include file="%s/launch/navigation.launch">\n'
-        '    <arg name="real_time_factor" value="1"/>\n'
-        '    <arg name="camera" value="true"/>\n'
-        '  </include>\n'
-        '  <include file="%s/launch/display.launch"/>\n'
-        # The mixer publishes loa_state, as in a trial; without it the LOA is unknown.
-        '  <node pkg="caa_mi" type="mixer" name="mixer">\n'
-        '    <rosparam command="load" file="$(find caa_mi)/config/mixer.yaml"/>\n'
-        '  </node>\n'
-        '</launch>\n' % (ROOT, ROOT))
+    # A running trial, as a lab starts it for a person (no joystick here: nobody drives).
+    launch = ["%s/launch/trial.launch" % ROOT, "operator:=human", "joystick:=false",
+              "rviz:=true", "real_time_factor:=1", "camera:=true", "degradations:=false"]
     port = _free_port()
     log_path = tmp_path / "roslaunch.log"
     shot = str(tmp_path / "operator_display.png")
@@ -328,7 +318,7 @@ def test_operator_display_draws_map_robot_and_status(tmp_path):
                        LIBGL_ALWAYS_SOFTWARE="1", QT_X11_NO_MITSHM="1")
             env.pop("ROS_IP", None)
             env.pop("ROS_HOSTNAME", None)
-            roslaunch = subprocess.Popen(["roslaunch", "-p", str(port), str(launch)], env=env,
+            roslaunch = subprocess.Popen(["roslaunch", "-p", str(port)] + launch, env=env,
                                          stdout=log, stderr=subprocess.STDOUT,
                                          start_new_session=True)
 

@@ -12,15 +12,13 @@ import sys
 import threading
 import time
 
-import cloudpickle
 import pytest
 
 from caa_mi_sim import experiment as ex
 from caa_mi_sim import run_experiment as rx
 
-# The fake tasks below travel to the workers by value: the workers need not import this
-# test module.
-cloudpickle.register_pickle_by_value(sys.modules[__name__])
+# The fake tasks below travel to the workers by reference: LocalCluster's workers inherit
+# this process's sys.path (multiprocessing's spawn), so they import this module.
 
 
 # --------------------------------------------------------------------------- the design
@@ -623,9 +621,11 @@ def test_the_guard_stops_its_trial_when_the_worker_dies(tmp_path):
 def test_main_on_a_running_scheduler_gets_the_files_back(tmp_path, capsys):
     import subprocess
     here = os.path.dirname(os.path.abspath(rx.__file__))
-    # The workers import caa_mi_sim as a sourced workspace would let them.
+    # The scheduler and worker import caa_mi_sim as a sourced workspace lets them, and this
+    # module for the fake task.
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [os.path.dirname(here), os.environ.get("PYTHONPATH", "")]))
+        [os.path.dirname(here), os.path.dirname(os.path.abspath(__file__)),
+         os.environ.get("PYTHONPATH", "")]))
     scheduler_file = tmp_path / "scheduler.json"
     scheduler = subprocess.Popen(
         [sys.executable, "-m", "dask", "scheduler", "--port", "0", "--no-dashboard",

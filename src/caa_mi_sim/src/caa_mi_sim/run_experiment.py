@@ -284,10 +284,9 @@ def _exception_result(error):
     if isinstance(error, distributed.KilledWorker):  # its own text is a paragraph
         return task_result(FAILED, retry=True,
                            reason="KilledWorker: the worker process died while running it")
-    text = str(error).strip().splitlines()
-    text = text[0] if text else name
+    text = " ".join(str(error).split()) or name  # one line, however many it had
     return task_result(FAILED, retry=True, reason="%s: %s" % (
-        name, text if len(text) <= 200 else text[:197] + "..."))
+        name, text if len(text) <= 300 else text[:297] + "..."))
 
 
 def _safe_join(root, relative):
