@@ -656,8 +656,9 @@ def test_main_on_a_running_scheduler_gets_the_files_back(tmp_path, capsys):
     assert len(json.loads((out / "summary.json").read_text())["participants"]) == 1
 
 
-def test_main_says_when_the_scheduler_cannot_be_reached(tmp_path, capsys):
+def test_main_says_when_the_scheduler_cannot_be_reached(tmp_path, capsys, monkeypatch):
     import socket
+    monkeypatch.setattr(rx, "CONNECT_TIMEOUT", "2s")
     with socket.socket() as sock:  # a port nothing listens on
         sock.bind(("127.0.0.1", 0))
         port = sock.getsockname()[1]

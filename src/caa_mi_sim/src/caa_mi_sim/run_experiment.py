@@ -43,11 +43,10 @@ CLIENT_STOP_WAIT_S = STOP_GRACE_S + 60.0
 #: generous enough for a heavily loaded machine (real-time factor 0.05).
 WALL_LIMIT_BASE_S = 900.0
 WALL_LIMIT_PER_SIM_S = 20.0
+#: How long to try to reach --scheduler before giving up.
+CONNECT_TIMEOUT = "20s"
 #: Where the attempts run before the client moves them into their trial directory.
 STAGING = ".staging"
-#: Files that stay on the worker in --files return mode: none (the node logs under ros/
-#: are small); listed here so that the choice is in one place.
-RETURN_EXCLUDE = ()
 
 
 # --------------------------------------------------------------------------- the task
@@ -105,7 +104,7 @@ def _collect_files(root):
         for name in names:
             path = os.path.join(directory, name)
             relative = os.path.relpath(path, root)
-            if relative in RETURN_EXCLUDE or not os.path.isfile(path):
+            if not os.path.isfile(path):  # a socket or a dangling link
                 continue
             with open(path, "rb") as stream:
                 files[relative] = stream.read()
@@ -385,10 +384,10 @@ class Experiment:
             pending[future] = (trial, attempt)
             completed.add(future)
 
-        for trial in trials:
-            submit(trial, 1)
         finished = 0
         try:
+            for trial in trials:
+                submit(trial, 1)
             for future in completed:
                 trial, attempt = pending.pop(future)
                 result = self._collect(trial, future)
@@ -454,8 +453,8 @@ class Experiment:
         for future in waiting:
             future.cancel()
         self._say("run_experiment: interrupted: %d trials cancelled before they started; "
-                 "stopping the %d running (their bags are closed; up to %.0f s; Ctrl-C again "
-                 "to stop waiting)" % (len(waiting), len(running), CLIENT_STOP_WAIT_S))
+                  "stopping the %d running (their bags are closed; up to %.0f s; Ctrl-C again "
+                  "to stop waiting)" % (len(waiting), len(running), CLIENT_STOP_WAIT_S))
         try:
             for future in distributed.as_completed(list(running), timeout=CLIENT_STOP_WAIT_S):
                 trial, _ = running[future]
@@ -464,7 +463,7 @@ class Experiment:
                 self._say("run_experiment: %s %s" % (trial.key, result["status"]))
         except (KeyboardInterrupt, distributed.TimeoutError, TimeoutError):
             self._say("run_experiment: no longer waiting; the workers' trials get SIGTERM "
-                     "when the cluster closes")
+                      "when the cluster closes")
 
 
 def _clock(seconds):
@@ -528,7 +527,8 @@ def write_sweep_outputs(out, sweep, plan, failures):
         rows, summary, markdown = write_outputs(
             os.path.join(out, group), trials, group_failures,
             {"vary": {sweep.name: value}})
-        results[value] = rows
+        # 30 rather than 30.0 in the sweep's tables, as in the directory names.
+        results[int(value) if float(value).is_integer() else value] = rows
         summaries[format_value(value)] = summary
         # Each value's summary under a heading of its own: its headings go two levels down.
         sections.append("## %s = %s (%s/)\n\n%s" % (
@@ -591,7 +591,8 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
     parser.add_argument("--seed", type=int, default=1, metavar="SEED",
                         help="base seed: participant i gets SEED*1000 + i (default 1)")
     parser.add_argument("--real-time-factor", type=float, default=None, metavar="X",
-                        help="passed to run_trial (default: run_trial's, 3.0)")
+                        help="sim s per wall s, passed to every run_trial (default: "
+                             "run_trial's: 3.0, 6.0 for a baseline)")
     parser.add_argument("--timeout", type=float, default=600.0, metavar="SIM_S",
                         help="sim s before a trial ends as timed out (default 600)")
     parser.add_argument("--waypoints", type=int, default=0, metavar="N",
@@ -629,7 +630,7 @@ def _interrupt(_signum, _frame):
 def _connect(args):
     """(client, cluster or None) for --jobs or --scheduler."""
     if args.scheduler:
-        client = distributed.Client(args.scheduler, timeout="20s")
+        client = distributed.Client(args.scheduler, timeout=CONNECT_TIMEOUT)
         return client, None
     cluster = make_local_cluster(args.jobs)
     client = distributed.Client(cluster)
@@ -711,6 +712,9 @@ def main(argv=None, task=run_trial_task):
     wall = time.monotonic() - wall_start
     if interrupted:
         stopped = sum(o.status in (INTERRUPTED, NOT_RUN) for o in outcomes.values())
+        for line in _failure_lines([f for f in failures
+                                    if outcomes[f["trial"]].status == FAILED]):
+            print("run_experiment: failed before the interrupt: " + line[2:], file=sys.stderr)
         print("run_experiment: interrupted after %s: %d trials not finished; run the same "
               "command again to resume" % (_clock(wall), stopped), file=sys.stderr)
         return 130
