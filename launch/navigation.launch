@@ -9,8 +9,7 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="camera" default="true"/>
   <arg name="gui" default="false"/>
-  <arg name="clock_rate" default="100.0" doc="Hz of /clock in sim time"/>
-  <arg name="laser_rate" default="20.0" doc="Hz of the laser scan"/>
+  <arg name="sim_overrides" default="" doc="a YAML of bridge parameters loaded over config/sim.yaml"/>
   <arg name="nav_cmd_vel" default="cmd_vel_nav" doc="where the robot's navigation sends velocity"/>
   <arg name="noise_period" default="15.0" doc="s of laser noise per trigger"/>
   <arg name="noise_seed" default="-1" doc="seed of the laser noise; -1: a different noise each run"/>
@@ -20,8 +19,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="gui" value="$(arg gui)"/>
-    <arg name="clock_rate" value="$(arg clock_rate)"/>
-    <arg name="laser_rate" value="$(arg laser_rate)"/>
+    <arg name="overrides" value="$(arg sim_overrides)"/>
   </include>
 
   <node pkg="caa_mi_sim" type="laser_noise" name="laser_noise" output="screen">

@@ -8,8 +8,7 @@
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
   <arg name="camera" default="true" doc="render and publish the robot's camera"/>
   <arg name="gui" default="false" doc="open pybullet's own window"/>
-  <arg name="clock_rate" default="100.0" doc="Hz of /clock in sim time"/>
-  <arg name="laser_rate" default="20.0" doc="Hz of the laser scan"/>
+  <arg name="overrides" default="" doc="a YAML of bridge parameters loaded over config/sim.yaml"/>
 
   <param name="/use_sim_time" value="true"/>
 
@@ -30,7 +29,6 @@
     <param name="real_time_factor" value="$(arg real_time_factor)"/>
     <param name="camera" value="$(arg camera)"/>
     <param name="gui" value="$(arg gui)"/>
-    <param name="clock_rate" value="$(arg clock_rate)"/>
-    <param name="laser_rate" value="$(arg laser_rate)"/>
+    <rosparam if="$(eval overrides != '')" command="load" file="$(arg overrides)"/>
   </node>
 </launch>

@@ -30,8 +30,7 @@
   <arg name="world" default="$(find caa_mi_sim)/worlds/arena.yaml"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
   <arg name="camera" default="true" doc="the robot's camera"/>
-  <arg name="clock_rate" default="50.0" doc="Hz of /clock in sim time (each Python node pays for each message)"/>
-  <arg name="laser_rate" default="10.0" doc="Hz of the laser (the navigation integrates scans at 5 Hz)"/>
+  <arg name="sim_overrides" default="$(find caa_mi_sim)/config/trial_sim.yaml" doc="bridge parameters over sim.yaml; empty: none"/>
   <arg name="initial_level" default="teleop"/>
   <arg name="joystick" default="$(eval operator == 'human')" doc="the Linux joystick driver"/>
   <arg name="joy_dev" default="/dev/input/js0"/>
@@ -45,8 +44,7 @@
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="camera" value="$(arg camera)"/>
     <arg name="nav_cmd_vel" value="cmd_vel_nav"/>
-    <arg name="clock_rate" value="$(arg clock_rate)"/>
-    <arg name="laser_rate" value="$(arg laser_rate)"/>
+    <arg name="sim_overrides" value="$(arg sim_overrides)"/>
     <arg name="noise_period" value="$(arg noise_period)"/>
     <arg name="noise_seed" value="$(arg seed)"/>
   </include>

@@ -98,7 +98,7 @@ def main(argv=None):
     sim = metrics["completion_time_s"]
     print("trial: %s, %.1f s of sim time, %d/%d waypoints" % (
         metrics["outcome"], sim, metrics["waypoints_visited"] or 0, metrics["waypoints_total"]))
-    print("wall: %.1f s for the whole command (trial itself %.1f s: real-time factor %.2f)"
+    print("wall: %.1f s for the whole command (run_trial %.1f s; real-time factor %s over the trial)"
           % (wall, metrics["run"]["wall_time_s"], metrics["run"]["real_time_factor_achieved"]))
     print("CPU: %.1f s in all = %.2f cores on average over the command (%d cores here)"
           % (total, total / wall, os.cpu_count()))

@@ -148,11 +148,27 @@ class Progress:
     def __init__(self):
         self.status = None
         self.lock = threading.Lock()
+        self.first_wall = self.done_wall = None  # wall clock of the first and final status
 
     def on_status(self, msg):
         """trial/status callback."""
         with self.lock:
             self.status = msg
+            now = time.monotonic()
+            if self.first_wall is None:
+                self.first_wall = now
+                self.first_elapsed = msg.elapsed
+            if msg.done and self.done_wall is None:
+                self.done_wall = now
+                self.done_elapsed = msg.elapsed
+
+    def real_time_factor(self):
+        """Sim s per wall s between the first status and the final one; None if unknown."""
+        with self.lock:
+            if self.first_wall is None or self.done_wall is None \
+                    or self.done_wall <= self.first_wall:
+                return None
+            return (self.done_elapsed - self.first_elapsed) / (self.done_wall - self.first_wall)
 
 
 LEVEL_NAMES = {0: "stop", 1: "teleop", 2: "autonomy"}
@@ -330,11 +346,12 @@ def write_results(run, outcome, wall_time):
     from caa_mi_sim.timeline import plot_timeline
     record = read_trial_bag(run.bag)
     metrics = compute_metrics(record)
-    sim_time = metrics.get("completion_time_s") or 0.0
+    achieved = run.progress.real_time_factor()
     metrics["run"] = {"wall_time_s": round(wall_time, 2),
                       "real_time_factor_requested": run.args.real_time_factor,
-                      "real_time_factor_achieved": round(sim_time / wall_time, 2)
-                      if wall_time > 0 else None,
+                      # over the trial itself, not the start-up and shut-down around it
+                      "real_time_factor_achieved": None if achieved is None
+                      else round(achieved, 2),
                       "runner_outcome": outcome}
     with open(os.path.join(run.out, "metrics.json"), "w", encoding="utf-8") as stream:
         json.dump(metrics, stream, indent=2, sort_keys=False)
@@ -427,4 +444,11 @@ def main(argv=None):
         return 1
     if not args.quiet:
         print_summary(metrics, run.out)
-    return 130 if interrupted else 0
+    if interrupted:
+        return 130
+    if not metrics["complete"]:  # the launch ended (a node died) before the trial did
+        print("run_trial: error: the trial ended early without reaching its end; its metrics "
+              "are marked incomplete; see %s" % os.path.join(run.out, "launch.log"),
+              file=sys.stderr)
+        return 1
+    return 0

@@ -222,8 +222,9 @@ class DirectorNode:
         self.outcome = outcome
         self._event(TRIAL_END, outcome)
         self.pub_status.publish(self._status_message(rospy.get_time()))
-        # Let the recorder write the end before this required node's exit ends the launch.
-        threading.Timer(1.0, rospy.signal_shutdown, args=("trial %s" % outcome,)).start()
+        # Let the recorder write the end before this required node's exit ends the launch
+        # (wall seconds: a loaded machine delays the recorder, not the sim clock alone).
+        threading.Timer(3.0, rospy.signal_shutdown, args=("trial %s" % outcome,)).start()
 
     def _status_message(self, now):
         """trial/status now (called with the lock held)."""
