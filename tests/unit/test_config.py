@@ -4,6 +4,7 @@ import os
 
 import pytest
 import yaml
+from yaml_defaults import check_documented
 
 from caa_mi.availability import AvailabilityParameters
 from caa_mi.camera import CameraParameters
@@ -35,16 +36,7 @@ def test_yaml_equals_code_defaults(name, classes):
     for cls in classes:
         defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
         cls().validate()
-    _check(documented, defaults)
-
-
-def _check(documented, defaults):
-    assert set(documented) == set(defaults)
-    for key, value in defaults.items():
-        if isinstance(value, float):
-            assert documented[key] == pytest.approx(value, rel=1e-6), key
-        else:
-            assert documented[key] == value, key
+    check_documented(documented, defaults)
 
 
 def _sim_config(name):
@@ -62,7 +54,7 @@ def test_move_base_yaml_equals_code_defaults():
                 "subscribe_simple_goal": True, "follow": "", "window_from_command": False}
     for cls in (NavigatorParameters, LocalPlannerParameters, CostmapParameters):
         defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
-    _check(_sim_config("move_base.yaml"), defaults)
+    check_documented(_sim_config("move_base.yaml"), defaults)
 
 
 def test_sim_yaml_equals_code_defaults():
@@ -76,4 +68,4 @@ def test_sim_yaml_equals_code_defaults():
     defaults.update({f.name: f.default for f in dataclasses.fields(DriveParameters)})
     defaults.update({"laser_" + f.name: f.default for f in dataclasses.fields(LaserParameters)})
     defaults.update({"camera_" + f.name: f.default for f in dataclasses.fields(SimCamera)})
-    _check(_sim_config("sim.yaml"), defaults)
+    check_documented(_sim_config("sim.yaml"), defaults)

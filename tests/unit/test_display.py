@@ -4,6 +4,7 @@ import os
 
 import pytest
 import yaml
+from yaml_defaults import check_documented
 
 from caa_mi import display
 from caa_mi.display import OperatorDisplayParameters, footprint_corners, status_text
@@ -16,13 +17,8 @@ ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__)
 def test_yaml_equals_code_defaults():
     with open(os.path.join(config_dir(), "operator_display.yaml")) as stream:
         documented = yaml.safe_load(stream)
-    defaults = {f.name: f.default for f in dataclasses.fields(OperatorDisplayParameters)}
-    assert set(documented) == set(defaults)
-    for key, value in defaults.items():
-        if isinstance(value, float):
-            assert documented[key] == pytest.approx(value, rel=1e-6), key
-        else:
-            assert documented[key] == value, key
+    check_documented(documented,
+                     {f.name: f.default for f in dataclasses.fields(OperatorDisplayParameters)})
     OperatorDisplayParameters().validate()
 
 

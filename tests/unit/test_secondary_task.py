@@ -5,6 +5,7 @@ import os
 
 import pytest
 import yaml
+from yaml_defaults import check_documented
 
 from caa_mi_sim.secondary_task import (MIRRORED, SAME, EventType, SecondaryTask,
                                        SecondaryTaskParameters, parse_stimulus_id, stimulus_id)
@@ -50,10 +51,8 @@ def drawn_questions(seed, count, answer_every=1):
 def test_yaml_equals_code_defaults():
     with open(os.path.join(SIM, "config", "secondary_task.yaml")) as stream:
         documented = yaml.safe_load(stream)
-    defaults = {f.name: f.default for f in dataclasses.fields(SecondaryTaskParameters)}
-    assert set(documented) == set(defaults)
-    for key, value in defaults.items():
-        assert documented[key] == value and type(documented[key]) is type(value), key
+    check_documented(documented,
+                     {f.name: f.default for f in dataclasses.fields(SecondaryTaskParameters)})
     SecondaryTaskParameters(**documented).validate()
 
 

@@ -6,6 +6,7 @@ import os
 
 import pytest
 import yaml
+from yaml_defaults import check_documented
 
 from caa_mi_sim.recorder import main as recorder_main, record_command, recorded_topics
 from caa_mi_sim.trial import ScheduleParameters, TrialSchedule, WaypointTracker, draw_schedule
@@ -170,16 +171,6 @@ def test_the_radius_must_be_positive(radius):
 
 # --- the config files --------------------------------------------------------------------------
 
-def _check(documented, defaults):
-    assert set(documented) == set(defaults)
-    for key, value in defaults.items():
-        if isinstance(value, float):
-            assert documented[key] == pytest.approx(value, rel=1e-6), key
-        else:
-            assert documented[key] == value, key
-        assert type(documented[key]) is type(value) or isinstance(value, float), key
-
-
 def _node_module(name):
     pytest.importorskip("caa_mi_msgs.msg", reason="caa_mi_msgs is not built: run "
                         "scripts/setup.sh and source devel/setup.bash")
@@ -192,14 +183,14 @@ def test_director_yaml_equals_code_defaults():
     for cls in (director.DirectorParameters, ScheduleParameters):
         defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
         cls().validate()
-    _check(config("director.yaml"), defaults)
+    check_documented(config("director.yaml"), defaults)
 
 
 def test_simulated_operator_yaml_equals_code_defaults():
     node = _node_module("caa_mi_sim.ros.simulated_operator_node")
     cls = node.SimulatedOperatorParameters
     cls().validate()
-    _check(config("simulated_operator.yaml"),
+    check_documented(config("simulated_operator.yaml"),
            {f.name: f.default for f in dataclasses.fields(cls)})
 
 
