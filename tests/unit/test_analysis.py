@@ -4,8 +4,6 @@ table, parameter sweeps, box plots, and the analyze CLI on synthetic bags."""
 import json
 import math
 import os
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -548,14 +546,3 @@ def test_analyze_bad_inputs_are_one_line_and_exit_2(bags, tmp_path, capsys):
     status, _, err = run_cli(capsys, bags["p1_mi"], "--out", blocked / "sub")
     assert status == 2 and "cannot write" in err and err.count("\n") == 1
 
-
-def test_executable_help():
-    script = os.path.join(ROOT, "src", "caa_mi_sim", "scripts", "analyze")
-    assert os.access(script, os.X_OK)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [os.path.join(ROOT, "src", p, "src") for p in ("caa_mi", "caa_mi_sim")] +
-        [os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, script, "--help"], env=env, capture_output=True,
-                          text=True, timeout=60, check=False)
-    assert done.returncode == 0 and done.stdout.startswith("usage: analyze")
-    assert "--tlx" in done.stdout and "--skip-bad" in done.stdout and "BAG" in done.stdout

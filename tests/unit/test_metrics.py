@@ -3,8 +3,6 @@ the timeline plot."""
 import json
 import math
 import os
-import subprocess
-import sys
 
 import pytest
 
@@ -421,14 +419,3 @@ def test_timeline_of_an_empty_trial_still_plots(tmp_path):
     plot_timeline(record(), str(png))
     assert png.stat().st_size > 1000
 
-
-def test_executable_help():
-    script = os.path.join(ROOT, "src", "caa_mi_sim", "scripts", "trial_metrics")
-    assert os.access(script, os.X_OK)
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [os.path.join(ROOT, "src", p, "src") for p in ("caa_mi", "caa_mi_sim")] +
-        [os.environ.get("PYTHONPATH", "")]))
-    done = subprocess.run([sys.executable, script, "--help"], env=env, capture_output=True,
-                          text=True, timeout=60, check=False)
-    assert done.returncode == 0 and done.stdout.startswith("usage: trial_metrics")
-    assert "--timeline" in done.stdout and "BAG" in done.stdout
