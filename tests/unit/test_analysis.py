@@ -14,8 +14,6 @@ from caa_mi_sim import analysis as a
 from caa_mi_sim import analyze_cli
 from caa_mi_sim import metrics as m
 
-ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
 
 def row(participant, controller, complete=True, **values):
     """A trial row with every metric 0 except ``values``."""
