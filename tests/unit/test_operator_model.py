@@ -387,12 +387,13 @@ def test_an_obstacle_close_ahead_stops_the_push_forward():
     open_linear, _ = teleop_axes(straight_plan())
     open_speed = apply_deadzone(open_linear, DEADZONE)
     near_linear, _ = teleop_axes(straight_plan(), front_clearance=0.5)
-    # At 0.5 m the model only creeps (a ninth of its speed); from 0.45 m it pushes nothing.
+    # At 0.5 m the model only creeps (a ninth of its speed); at 0.45 m it pushes nothing;
+    # closer, it backs off.
     assert apply_deadzone(near_linear, DEADZONE) < 0.15 * open_speed
-    for clearance in (0.45, 0.3):
-        linear, _ = teleop_axes(straight_plan(), front_clearance=clearance)
-        assert linear == 0.0
-        assert apply_deadzone(linear, DEADZONE) == 0.0
+    linear, _ = teleop_axes(straight_plan(), front_clearance=0.45)
+    assert linear == 0.0
+    linear, _ = teleop_axes(straight_plan(), front_clearance=0.3)
+    assert apply_deadzone(linear, DEADZONE) < 0.0
     middle_linear, _ = teleop_axes(straight_plan(), front_clearance=0.7)
     assert apply_deadzone(near_linear, DEADZONE) < apply_deadzone(middle_linear, DEADZONE) \
         < open_speed
@@ -469,7 +470,8 @@ def test_a_stalled_robot_in_autonomy_is_taken_over(seed):
                   reaction_time=0.5, seed=seed)
     h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_ACTIVE)
     presses = buttons(h.run(10.0))
-    assert [b for _, b in presses] == [Level.TELEOP]
+    # The harness does not switch: a press that changes nothing is pressed again later.
+    assert {b for _, b in presses} == {Level.TELEOP}
     assert 3.0 + 0.5 <= presses[0][0] <= 3.0 + 0.5 + 4 * DT
 
 
@@ -479,6 +481,26 @@ def test_with_takeover_probability_zero_it_never_takes_over(seed):
                   seed=seed)
     h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_ACTIVE)
     assert buttons(h.run(40.0)) == []
+
+
+def test_a_long_stall_makes_it_decide_again_until_it_takes_over():
+    # Half a chance at each decision: over a minute's stall (12 decisions) it takes over.
+    op = operator(autonomy_preference=1.0, takeover_probability=0.5, stall_patience=5.0,
+                  seed=4)
+    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_ACTIVE)
+    presses = buttons(h.run(60.0))
+    assert presses and {b for _, b in presses} == {Level.TELEOP}
+    assert presses[0][0] > 10.0  # seed 4 declines at the first decision, takes over later
+
+
+@pytest.mark.parametrize("side", ["left", "right"])
+def test_it_does_not_turn_into_a_side_that_is_right_there(side):
+    op = operator(autonomy_preference=0.0)
+    pose = (0.0, 3.0, 0.0) if side == "right" else (0.0, -3.0, 0.0)  # A at (3, 0)
+    h = Harness(op, level=Level.TELEOP, pose=pose, plan=None,
+                **{side + "_clearance": 0.3})
+    _, action, _ = h.run(2.0)[-1]
+    assert action.angular_axis == 0.0
 
 
 def test_a_moving_robot_is_not_taken_over():

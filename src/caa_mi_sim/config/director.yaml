@@ -10,6 +10,7 @@ world: ""                    # "": the package's worlds/arena.yaml
 participant_file: ""         # participant.yaml of the simulated operator, recorded in trial/info
 waypoint_count: 0            # visit the first N waypoints; 0: all
 waypoint_radius: 1.0         # m: the robot's centre within this of a waypoint visits it
+secondary_min_leg: 5.0       # m of the leg ahead of the robot for the secondary task to start
 timeout: 600.0               # s of sim time before the trial ends as timed out; 0: none
 start_delay: 2.0             # s of sim time after everything is up before trial_start
 degradations: true           # false: no laser noise and no secondary task

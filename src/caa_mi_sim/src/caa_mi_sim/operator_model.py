@@ -14,8 +14,9 @@ Behaviour, as the paper instructed its participants:
   autonomy with probability ``autonomy_preference``, else in teleop (the operator presses
   the button for the leg's level if the robot is not in it). In teleop it follows the plan
   the display draws (pure pursuit with noise on the stick, slowing for turns, the goal
-  and obstacles close ahead). In autonomy it watches; when the robot visibly stalls for
-  ``stall_patience`` it takes over in teleop with probability ``takeover_probability``.
+  and obstacles close ahead, backing off when one is too close, never turning into a side
+  that is right there). In autonomy it watches; each ``stall_patience`` of a visible stall
+  it takes over in teleop with probability ``takeover_probability``.
   A goal the display shows as aborted is clicked again.
 * Secondary task, which has priority: when it starts, the operator hands the robot over
   to autonomy first with probability ``handover_probability`` (if it is in teleop), then
@@ -31,7 +32,8 @@ Behaviour, as the paper instructed its participants:
   a first-order lag, the measurement has noise, and the face is lost to the camera beyond
   ``dropout_yaw`` and in occasional short dropouts.
 
-Every parameter is drawn per participant from population ranges (config/operator.yaml);
+Every parameter is drawn per participant from population ranges
+(config/operator_population.yaml);
 reaction times delay every decision. Times are the simulation's.
 """
 import math
@@ -46,6 +48,7 @@ from caa_mi.loa import Level
 GOAL_ACTIVE = 1     # actionlib_msgs/GoalStatus
 GOAL_ABORTED = 4
 SAME, MIRRORED = 0, 1  # caa_mi_msgs/SecondaryTaskQuestion
+BACK_OFF = 0.25        # fraction of full stick backwards when an obstacle is too close ahead
 
 
 class PopulationError(ValueError):
@@ -268,8 +271,7 @@ class SimulatedOperator:
         self.last_t = None
         self.last_level = None
         self.last_goal_click = -math.inf
-        self.stall_since = None
-        self.stall_decided = False
+        self.stall_decision = None     # when a stall next makes it decide to take over
         self.secondary_seen = False
         self.on_secondary = False      # attention on the secondary screen
         self.glance_until = -math.inf
@@ -306,7 +308,7 @@ class SimulatedOperator:
 
     def _start_leg(self, t, obs):
         self.phase = "leg"
-        self.stall_since, self.stall_decided = None, False
+        self.stall_decision = None
         self.last_goal_click = t  # an old goal shown aborted must not add a second click
         self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
         self.leg_level = Level.AUTONOMY if self.rng.random() < self.profile.autonomy_preference \
@@ -338,15 +340,16 @@ class SimulatedOperator:
             self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
         if obs.level == Level.AUTONOMY:
             if obs.speed < 0.05 and obs.goal_status == GOAL_ACTIVE:
-                if self.stall_since is None:
-                    self.stall_since = t
-                elif not self.stall_decided and t - self.stall_since > p.stall_patience:
-                    self.stall_decided = True
+                # Each stall_patience of a stall it decides again: patience runs out.
+                if self.stall_decision is None:
+                    self.stall_decision = t + p.stall_patience
+                elif t > self.stall_decision:
+                    self.stall_decision = t + p.stall_patience
                     if self.rng.random() < p.takeover_probability:
                         self.leg_level = Level.TELEOP
                         self._schedule(t, "button", Level.TELEOP)
             elif obs.speed > 0.1:
-                self.stall_since, self.stall_decided = None, False
+                self.stall_decision = None
         elif obs.level == Level.TELEOP:
             action.linear_axis, action.angular_axis = self._drive(obs, (wx, wy), distance)
 
@@ -374,6 +377,11 @@ class SimulatedOperator:
             if obs.front_clearance < 0.6:  # blocked: turn toward the more open side
                 side = 1.0 if obs.left_clearance >= obs.right_clearance else -1.0
                 turn = side * max(abs(turn), 0.6)
+            if obs.front_clearance < 0.45:  # too close to turn freely: back off a little
+                forward = -BACK_OFF
+        # A turn swings the robot's corners out: not toward a side that is right there.
+        if (turn > 0 and obs.left_clearance < 0.4) or (turn < 0 and obs.right_clearance < 0.4):
+            turn = 0.0
         return self._stick(forward, 0), self._stick(turn, 1)
 
     def _stick(self, fraction, axis):

@@ -98,7 +98,7 @@ def parse_args(argv):
     parser.add_argument("--out", default="trials/latest", help="output directory")
     parser.add_argument("--real-time-factor", type=float, default=None,
                         help="sim s per wall s; 0 runs as fast as the machine allows "
-                             "(default: 3.0 headless, 1.0 with --gui, 6.0 for --baseline)")
+                             "(default: 3.0 headless, 1.0 with --gui, 12.0 for --baseline)")
     parser.add_argument("--gui", action="store_true",
                         help="open the operator's rviz display on the running trial")
     parser.add_argument("--camera", action="store_true",
@@ -138,7 +138,7 @@ def parse_args(argv):
     if args.baseline and args.gui:
         parser.error("--gui shows the robot: a --baseline session has none")
     if args.real_time_factor is None:
-        args.real_time_factor = 1.0 if args.gui else 6.0 if args.baseline else 3.0
+        args.real_time_factor = 1.0 if args.gui else 12.0 if args.baseline else 3.0
     return args
 
 

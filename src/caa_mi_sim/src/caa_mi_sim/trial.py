@@ -3,8 +3,9 @@
 The paper's trial: the operator visits waypoints in order (and counts the boxes at each);
 once per trial a laser-noise period degrades the robot's autonomy and a secondary-task
 period degrades the operator, at random times but overlapping. The schedule is drawn from
-the trial's seed, so a trial is repeatable; the director node fires each window when it is
-due and the robot is between waypoints (never while it stands at one counting boxes).
+the trial's seed, so a trial is repeatable; the director node starts the secondary task
+when it is due and the robot is on a leg (never while it stands at a waypoint counting
+boxes), and the noise at its drawn offset after that.
 """
 import math
 import random

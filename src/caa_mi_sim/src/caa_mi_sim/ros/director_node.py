@@ -2,9 +2,10 @@
 
 What an experimenter does in the paper's trials, by the schedule drawn from ~seed
 (caa_mi_sim.trial): once the robot, its navigation and the controller are up, it publishes
-trial/info (latched) and trial_start; it triggers the laser noise (laser_noise/trigger)
-and starts the secondary task (secondary_task/start) when each is due and the robot is
-between waypoints; it tracks the waypoints visited on the ground truth; and it ends the
+trial/info (latched) and trial_start; it starts the secondary task (secondary_task/start)
+when it is due and the robot is on a leg (away from every waypoint, ~secondary_min_leg of
+the leg ahead), and triggers the laser noise (laser_noise/trigger) at its drawn offset
+after that, so the two overlap while the robot drives; it tracks the waypoints visited on the ground truth; and it ends the
 trial when every waypoint is visited (completed) or at ~timeout s of sim time (timed_out).
 It then exits, which ends a launch that marks it required. With ~session baseline (the
 paper's secondary-task-only session, no robot) it starts the secondary task at once and
@@ -16,6 +17,7 @@ trial/status (caa_mi_msgs/TrialStatus, at ~status_rate), laser_noise/trigger
 (std_msgs/Empty), secondary_task/start (std_msgs/Float32: the duration).
 Parameters: see config/director.yaml (and the schedule's ranges there).
 """
+import math
 import threading
 from dataclasses import dataclass
 
@@ -46,6 +48,7 @@ class DirectorParameters:
     participant_file: str = ""    # the simulated operator's participant.yaml, recorded in info
     waypoint_count: int = 0       # visit the first N waypoints; 0: all of them
     waypoint_radius: float = 1.0  # m
+    secondary_min_leg: float = 5.0  # m of the leg ahead of the robot for the secondary task to start
     timeout: float = 600.0        # s of sim time; 0: none
     start_delay: float = 2.0      # s of sim time between everything up and trial_start
     degradations: bool = True     # false: no laser noise and no secondary task
@@ -55,6 +58,9 @@ class DirectorParameters:
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         require_positive(self, ("waypoint_radius", "rate", "status_rate"))
+        if not 0 <= self.secondary_min_leg < math.inf:
+            raise ValueError("parameter secondary_min_leg = %r is out of range: it must be >= 0"
+                             % self.secondary_min_leg)
         for name in ("waypoint_count", "timeout", "start_delay"):
             if not getattr(self, name) >= 0:
                 raise ValueError("parameter %s = %r is out of range: it must be >= 0"
@@ -200,20 +206,26 @@ class DirectorNode:
                 self.pub_secondary.publish(Float32(self.schedule.secondary_duration))
                 self._event(SECONDARY_TASK_START, "%.0f s" % self.schedule.secondary_duration)
 
+    def _on_a_leg(self):
+        """True while the robot is away from every waypoint with a leg ahead of it."""
+        target = self.tracker.next_waypoint
+        x, y = self._pose
+        return (target is not None and not self.tracker.near_any(x, y)
+                and math.hypot(target[1] - x, target[2] - y) >= self.p.secondary_min_leg)
+
     def _degrade(self, elapsed):
-        """Fire each window when due, never while the robot stands at a waypoint."""
+        """Start the secondary task when due and the robot is on a leg; the noise follows."""
         s = self.schedule
-        between = not self.tracker.near_any(*self._pose)
-        if SECONDARY_TASK_START not in self._fired and elapsed >= s.secondary_start and between:
+        if SECONDARY_TASK_START not in self._fired and elapsed >= s.secondary_start \
+                and self._on_a_leg():
             self._fired.add(SECONDARY_TASK_START)
             self._secondary_started_at = elapsed
             self.pub_secondary.publish(Float32(s.secondary_duration))
             self._event(SECONDARY_TASK_START, "%.0f s" % s.secondary_duration)
         # The noise keeps its drawn offset from the secondary task's actual start, so the
-        # two windows overlap even when the start waited for the robot to leave a waypoint.
+        # two windows overlap even when the start waited for the robot to be on a leg.
         if (LASER_NOISE_START not in self._fired and self._secondary_started_at is not None
-                and elapsed >= self._secondary_started_at + s.noise_start - s.secondary_start
-                and between):
+                and elapsed >= self._secondary_started_at + s.noise_start - s.secondary_start):
             self._fired.add(LASER_NOISE_START)
             self.pub_noise.publish(Empty())
             self._event(LASER_NOISE_START, "%.0f s" % s.noise_period)

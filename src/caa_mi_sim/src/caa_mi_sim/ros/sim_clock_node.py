@@ -18,7 +18,7 @@ from caa_mi.validation import require_positive
 class SimClockParameters:
     """The clock's parameters."""
 
-    rate: float = 50.0              # Hz of /clock in sim time
+    rate: float = 30.0              # Hz of /clock in sim time (a trial's, see trial_sim.yaml)
     real_time_factor: float = 1.0   # sim s per wall s; 0: as fast as possible
 
     def validate(self):
