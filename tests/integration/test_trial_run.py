@@ -134,3 +134,16 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
     port = log.read_text().split()[3]  # "$ roslaunch -p PORT ..."
     assert processes_of_master("http://127.0.0.1:%s" % port) == [], "nodes left running"
     assert metrics["waypoints_visited"] >= 1
+
+
+def test_analyze_reads_the_real_bag_as_run_trial_did(short_trial, tmp_path):
+    from caa_mi_sim.analysis import read_trials_csv
+    from caa_mi_sim.analyze_cli import main as analyze
+    assert analyze([str(short_trial / "trial.bag"), "--out", str(tmp_path)]) == 0
+    metrics = json.loads((short_trial / "metrics.json").read_text())
+    rows = read_trials_csv(str(tmp_path / "trials.csv"))
+    assert len(rows) == 1
+    for key in ("participant", "controller", "completion_time_s", "loa_switches",
+                "ai_switches_to_teleop_unavailable", "secondary_correct", "complete"):
+        assert rows[0][key] == metrics[key], key
+    assert "CAA-MI against MI" in (tmp_path / "summary.md").read_text()
