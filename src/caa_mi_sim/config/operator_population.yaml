@@ -8,7 +8,7 @@ steering_gain: [1.2, 2.0]          # rad/s of turn per rad of heading error
 lookahead: [0.9, 1.6]              # m along the displayed plan
 stick_noise: [0.02, 0.08]          # std of the stick noise (fraction of full)
 reaction_time: [0.4, 1.0]          # s from seeing to acting
-count_time: [2.5, 6.0]             # s counting boxes at each waypoint
+count_time: [2.0, 4.5]             # s counting boxes at each waypoint
 autonomy_preference: [0.3, 0.8]    # probability a leg is driven in autonomy
 handover_probability: [0.6, 1.0]   # hands over to autonomy for the secondary task
 takeover_probability: [0.3, 0.9]   # takes over in teleop when autonomy stalls

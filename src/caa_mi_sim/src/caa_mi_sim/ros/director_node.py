@@ -236,7 +236,7 @@ class DirectorNode:
         self.pub_status.publish(self._status_message(rospy.get_time()))
         # Let the recorder write the end before this required node's exit ends the launch
         # (wall seconds: a loaded machine delays the recorder, not the sim clock alone).
-        threading.Timer(3.0, rospy.signal_shutdown, args=("trial %s" % outcome,)).start()
+        threading.Timer(2.0, rospy.signal_shutdown, args=("trial %s" % outcome,)).start()
 
     def _status_message(self, now):
         """trial/status now (called with the lock held)."""
