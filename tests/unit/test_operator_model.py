@@ -503,6 +503,16 @@ def test_it_does_not_turn_into_a_side_that_is_right_there(side):
     assert action.angular_axis == 0.0
 
 
+def test_teleop_without_progress_hands_the_robot_to_autonomy():
+    op = operator(autonomy_preference=0.0, stall_patience=3.0, reaction_time=0.5)
+    h = Harness(op, level=Level.TELEOP, plan=straight_plan())  # the robot never gets closer
+    presses = buttons(h.run(11.0))
+    assert presses == []
+    presses = buttons(h.run(3.0))
+    assert [b for _, b in presses] == [Level.AUTONOMY]
+    assert 12.0 + 0.5 <= presses[0][0] <= 12.0 + 0.5 + 8 * DT + 1.0
+
+
 def test_a_moving_robot_is_not_taken_over():
     op = operator(autonomy_preference=1.0, takeover_probability=1.0, stall_patience=3.0)
     h = Harness(op, level=Level.AUTONOMY, speed=0.5, goal_status=GOAL_ACTIVE)

@@ -15,8 +15,9 @@ Behaviour, as the paper instructed its participants:
   the button for the leg's level if the robot is not in it). In teleop it follows the plan
   the display draws (pure pursuit with noise on the stick, slowing for turns, the goal
   and obstacles close ahead, backing off when one is too close, never turning into a side
-  that is right there). In autonomy it watches; each ``stall_patience`` of a visible stall
-  it takes over in teleop with probability ``takeover_probability``.
+  that is right there); driving for 4 ``stall_patience`` without getting a metre closer, it
+  lets the robot try in autonomy. In autonomy it watches; each ``stall_patience`` of a
+  visible stall it takes over in teleop with probability ``takeover_probability``.
   A goal the display shows as aborted is clicked again.
 * Secondary task, which has priority: when it starts, the operator hands the robot over
   to autonomy first with probability ``handover_probability`` (if it is in teleop), then
@@ -49,6 +50,7 @@ GOAL_ACTIVE = 1     # actionlib_msgs/GoalStatus
 GOAL_ABORTED = 4
 SAME, MIRRORED = 0, 1  # caa_mi_msgs/SecondaryTaskQuestion
 BACK_OFF = 0.25        # fraction of full stick backwards when an obstacle is too close ahead
+DRIVE_PATIENCE_FACTOR = 4  # teleop without a metre of progress for this x stall_patience: autonomy
 
 
 class PopulationError(ValueError):
@@ -272,6 +274,7 @@ class SimulatedOperator:
         self.last_level = None
         self.last_goal_click = -math.inf
         self.stall_decision = None     # when a stall next makes it decide to take over
+        self.drive_mark = None         # (t, distance) of the last metre of teleop progress
         self.secondary_seen = False
         self.on_secondary = False      # attention on the secondary screen
         self.glance_until = -math.inf
@@ -308,6 +311,7 @@ class SimulatedOperator:
 
     def _start_leg(self, t, obs):
         self.phase = "leg"
+        self.drive_mark = None
         self.stall_decision = None
         self.last_goal_click = t  # an old goal shown aborted must not add a second click
         self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
@@ -352,6 +356,13 @@ class SimulatedOperator:
                 self.stall_decision = None
         elif obs.level == Level.TELEOP:
             action.linear_axis, action.angular_axis = self._drive(obs, (wx, wy), distance)
+            # Driving without getting closer for a long while, a person lets the robot try.
+            if self.drive_mark is None or distance < self.drive_mark[1] - 1.0:
+                self.drive_mark = (t, distance)
+            elif t - self.drive_mark[0] > DRIVE_PATIENCE_FACTOR * p.stall_patience:
+                self.drive_mark = (t, distance)
+                self.leg_level = Level.AUTONOMY
+                self._schedule(t, "button", Level.AUTONOMY)
 
     def _drive(self, obs, waypoint, distance):
         """Pure pursuit along the displayed plan (or straight at the waypoint without one)."""
