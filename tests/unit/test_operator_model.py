@@ -513,6 +513,21 @@ def test_teleop_without_progress_hands_the_robot_to_autonomy():
     assert 12.0 + 0.5 <= presses[0][0] <= 12.0 + 0.5 + 8 * DT + 1.0
 
 
+def test_handing_over_for_lack_of_progress_gives_autonomy_its_patience():
+    op = operator(autonomy_preference=1.0, takeover_probability=1.0, stall_patience=3.0,
+                  reaction_time=0.5)
+    # A stall in autonomy first: it takes over...
+    h = Harness(op, level=Level.AUTONOMY, plan=straight_plan(), goal_status=GOAL_ACTIVE)
+    assert [b for _, b in buttons(h.run(5.0))][:1] == [Level.TELEOP]
+    h.shown["level"] = Level.TELEOP  # ...drives without getting closer, and hands back
+    handed = buttons(h.run(14.0))
+    assert [b for _, b in handed] == [Level.AUTONOMY]
+    h.shown["level"] = Level.AUTONOMY  # the mixer switched; the robot still does not move
+    back = buttons(h.run(10.0))
+    assert back and back[0][1] == Level.TELEOP
+    assert back[0][0] - handed[0][0] >= 3.0  # not at once: autonomy had stall_patience
+
+
 def test_a_moving_robot_is_not_taken_over():
     op = operator(autonomy_preference=1.0, takeover_probability=1.0, stall_patience=3.0)
     h = Harness(op, level=Level.AUTONOMY, speed=0.5, goal_status=GOAL_ACTIVE)

@@ -351,6 +351,7 @@ class SimulatedOperator:
                     self.stall_decision = t + p.stall_patience
                     if self.rng.random() < p.takeover_probability:
                         self.leg_level = Level.TELEOP
+                        self.drive_mark = None  # its own driving gets its full patience
                         self._schedule(t, "button", Level.TELEOP)
             elif obs.speed > 0.1:
                 self.stall_decision = None
@@ -362,6 +363,7 @@ class SimulatedOperator:
             elif t - self.drive_mark[0] > DRIVE_PATIENCE_FACTOR * p.stall_patience:
                 self.drive_mark = (t, distance)
                 self.leg_level = Level.AUTONOMY
+                self.stall_decision = t + p.reaction_time + p.stall_patience  # let it try
                 self._schedule(t, "button", Level.AUTONOMY)
 
     def _drive(self, obs, waypoint, distance):
