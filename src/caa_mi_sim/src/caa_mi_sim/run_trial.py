@@ -23,6 +23,7 @@ import sys
 import threading
 import time
 
+from caa_mi.loa import Level
 from caa_mi_sim.paths import config_path
 from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
                                        profile_to_yaml)
@@ -142,36 +143,38 @@ def parse_args(argv):
     return args
 
 
+def _level_name(level):
+    """caa_mi.loa's name of an LOA number, "?" for one it does not know."""
+    try:
+        return Level(level).name.lower()
+    except ValueError:
+        return "?"
+
+
 class Progress:
     """The trial's progress from trial/status, for the progress line and the end."""
 
     def __init__(self):
         self.status = None
         self.lock = threading.Lock()
-        self.first_wall = self.done_wall = None  # wall clock of the first and final status
+        self.first = self.done = None  # (wall clock, sim elapsed) of the first, final status
 
     def on_status(self, msg):
         """trial/status callback."""
         with self.lock:
             self.status = msg
-            now = time.monotonic()
-            if self.first_wall is None:
-                self.first_wall = now
-                self.first_elapsed = msg.elapsed
-            if msg.done and self.done_wall is None:
-                self.done_wall = now
-                self.done_elapsed = msg.elapsed
+            mark = (time.monotonic(), msg.elapsed)
+            if self.first is None:
+                self.first = mark
+            if msg.done and self.done is None:
+                self.done = mark
 
     def real_time_factor(self):
         """Sim s per wall s between the first status and the final one; None if unknown."""
         with self.lock:
-            if self.first_wall is None or self.done_wall is None \
-                    or self.done_wall <= self.first_wall:
+            if self.first is None or self.done is None or self.done[0] <= self.first[0]:
                 return None
-            return (self.done_elapsed - self.first_elapsed) / (self.done_wall - self.first_wall)
-
-
-LEVEL_NAMES = {0: "stop", 1: "teleop", 2: "autonomy"}
+            return (self.done[1] - self.first[1]) / (self.done[0] - self.first[0])
 
 
 class TrialRun:
@@ -283,7 +286,7 @@ class TrialRun:
                     line = ("sim %6.1f s | waypoints %d/%d%s | LOA %-8s | wall %5.1f s"
                             % (status.elapsed, status.waypoints_visited, status.waypoints_total,
                                " (next %s)" % status.next_waypoint if status.next_waypoint
-                               else "", LEVEL_NAMES.get(status.level, "?"), wall))
+                               else "", _level_name(status.level), wall))
                     print(("\r" + line) if tty else line, end="" if tty else "\n", flush=True)
             if tty:
                 print()
