@@ -26,10 +26,12 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, LaserScan
 from std_msgs.msg import UInt32
 from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
+from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from caa_mi.ros.images import rgb_image_message
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.ros.topics import direct_publisher
 from caa_mi_sim.drive import DriveParameters
 from caa_mi_sim.physics import CameraParameters, LaserParameters, Simulation
 from caa_mi_sim.ros.convert import (camera_info_message, odometry_messages, scan_message,
@@ -105,15 +107,15 @@ class BridgeNode:
         self._lock = threading.Lock()
         self._paused = False
         self._restart_pacing = True
-        self.pub_clock = rospy.Publisher("/clock", Clock, queue_size=10)
-        self.pub_scan = rospy.Publisher("scan", LaserScan, queue_size=5)
-        self.pub_odom = rospy.Publisher("odom", Odometry, queue_size=10)
-        self.pub_truth = rospy.Publisher("ground_truth", Odometry, queue_size=10)
+        self.pub_clock = direct_publisher("/clock", Clock)
+        self.pub_scan = direct_publisher("scan", LaserScan)
+        self.pub_odom = direct_publisher("odom", Odometry)
+        self.pub_truth = direct_publisher("ground_truth", Odometry)
         self.pub_collisions = rospy.Publisher("collisions", UInt32, queue_size=1, latch=True)
         if p.camera:
             self.pub_image = rospy.Publisher("camera/image_raw", Image, queue_size=2)
             self.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2)
-        self.tf = tf2_ros.TransformBroadcaster()
+        self.pub_tf = direct_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster sends
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
         self._publish_static()
         rospy.Subscriber("cmd_vel", Twist, self._on_cmd_vel, queue_size=10)
@@ -199,7 +201,7 @@ class BridgeNode:
                                                         p.base_frame)
             self.pub_odom.publish(odom)
             self.pub_truth.publish(truth)
-            self.tf.sendTransform(transforms)
+            self.pub_tf.publish(TFMessage(transforms))
         if self.schedules["scan"].due(now):
             self.pub_scan.publish(scan_message(sim.scan(), sim.laser, stamp, p.laser_frame))
         if p.camera and self.schedules["camera"].due(now):

@@ -33,6 +33,7 @@ from std_msgs.msg import Bool
 
 from caa_mi.loa import Level
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.ros.topics import direct_publisher
 from caa_mi.teleop import TeleopParameters
 from caa_mi.validation import require_positive
 from caa_mi_sim.paths import config_path
@@ -96,9 +97,9 @@ class SimulatedOperatorNode:
                         self.mapping.button_stop, self.mapping.enable_button, 11) + 1
         self._joy = Joy(axes=[0.0] * n_axes, buttons=[0] * n_buttons)
         self._held = None  # (button index, release time)
-        self.pub_joy = rospy.Publisher("joy", Joy, queue_size=10)
+        self.pub_joy = direct_publisher("joy", Joy)
         self.pub_goal = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1)
-        self.pub_head = rospy.Publisher("head_pose", HeadPose, queue_size=30)
+        self.pub_head = direct_publisher("head_pose", HeadPose)
         self.pub_answer = rospy.Publisher("secondary_task/answer", SecondaryTaskAnswer,
                                           queue_size=5)
         rospy.Subscriber("trial/info", TrialInfo, self._on_info)
