@@ -41,6 +41,12 @@ def main(argv=None):
     print("global plan, whole fine grid (baseline): median %.1f ms over %d"
           % (_median_ms(lambda: plan(costmap, start, goal, coarse_factor=1), args.runs),
              args.runs))
+    points = [world.robot_start[:2]] + [w.position for w in world.waypoints]
+    legs = list(zip(points[:-1], points[1:]))
+    if legs:  # what a trial plans: one leg at a time
+        print("global plan, each of the %d waypoint legs: median %.1f ms over %d"
+              % (len(legs), _median_ms(lambda: [plan(costmap, a, b) for a, b in legs],
+                                       args.runs) / len(legs), args.runs))
     local = LocalPlanner()
     local.set_path(costmap, result.points)
     pose = (start[0], start[1], 0.7)

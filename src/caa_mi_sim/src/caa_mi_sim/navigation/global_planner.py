@@ -71,11 +71,24 @@ def _corridor(costs, start, goal, factor, corridor_cells, cost_factor):
     return mask
 
 
-def _search(cells, start, goal):
+def _search(costs, start, goal, cost_factor, mask=None):
+    """The cheapest route from ``start`` to ``goal`` cells over ``costs`` (only the cells of
+    ``mask`` when given): (total cost, route cells or None)."""
+    r0, r1, c0, c1 = 0, costs.shape[0], 0, costs.shape[1]
+    if mask is not None:  # MCP's set-up is linear in its array: give it the mask's box only
+        rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
+        r0, r1, c0, c1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    cells = traversal_costs(costs[r0:r1, c0:c1], cost_factor)
+    if mask is not None:
+        cells[~mask[r0:r1, c0:c1]] = np.inf
+    start, goal = (start[0] - r0, start[1] - c0), (goal[0] - r0, goal[1] - c0)
+    cells[start] = 1.0  # leave the start even when it is inflated
     mcp = MCP_Geometric(cells, fully_connected=True)
     cumulative, _ = mcp.find_costs([start], [goal])
     total = float(cumulative[goal])
-    return total, (np.array(mcp.traceback(goal)) if math.isfinite(total) else None)
+    if not math.isfinite(total):
+        return total, None
+    return total, np.array(mcp.traceback(goal)) + (r0, c0)
 
 
 def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_factor=3):
@@ -96,8 +109,6 @@ def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_facto
     if costmap.costs[g_row, g_col] >= INSCRIBED:
         return PlanResult([], math.inf, "the goal (%.2f, %.2f) is in an obstacle" % goal,
                           goal_invalid=True)
-    cells = traversal_costs(costmap.costs, cost_factor)
-    cells[s_row, s_col] = 1.0  # leave the start even when it is inflated
     start_cell, goal_cell = (s_row, s_col), (g_row, g_col)
     total, route = math.inf, None
     if coarse_factor > 1:
@@ -105,9 +116,9 @@ def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_facto
         mask = _corridor(costmap.costs, start_cell, goal_cell, coarse_factor, corridor_cells,
                          cost_factor)
         if mask is not None:
-            total, route = _search(np.where(mask, cells, np.inf), start_cell, goal_cell)
+            total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor, mask)
     if route is None:
-        total, route = _search(cells, start_cell, goal_cell)
+        total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor)
     if route is None:
         return PlanResult([], math.inf, "no path from (%.2f, %.2f) to the goal (%.2f, %.2f)"
                           % (start + goal))
