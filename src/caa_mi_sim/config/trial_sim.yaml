@@ -5,4 +5,4 @@
 # so a trial runs faster than real time on two cores. trial.launch sim_overrides:="" drops them.
 clock_rate: 30.0           # Hz of /clock (sim.yaml: 100); rospy timers fire on its ticks
 laser_rate: 10.0           # Hz of the scan (sim.yaml: 20)
-odometry_rate: 30.0        # Hz of odom, ground_truth and tf (sim.yaml: 50)
+odometry_rate: 20.0        # Hz of odom, ground_truth and tf (sim.yaml: 50)
