@@ -13,6 +13,7 @@
   <arg name="nav_cmd_vel" default="cmd_vel_nav" doc="where the robot's navigation sends velocity"/>
   <arg name="noise_period" default="15.0" doc="s of laser noise per trigger"/>
   <arg name="noise_seed" default="-1" doc="seed of the laser noise; -1: a different noise each run"/>
+  <arg name="bridge_nice" default="0" doc="niceness of the simulation bridge (see sim.launch)"/>
 
   <include file="$(dirname)/sim.launch">
     <arg name="world" value="$(arg world)"/>
@@ -20,6 +21,7 @@
     <arg name="camera" value="$(arg camera)"/>
     <arg name="gui" value="$(arg gui)"/>
     <arg name="overrides" value="$(arg sim_overrides)"/>
+    <arg name="nice" value="$(arg bridge_nice)"/>
   </include>
 
   <node pkg="caa_mi_sim" type="laser_noise" name="laser_noise" output="screen">
@@ -38,7 +40,8 @@
     <rosparam command="load" file="$(find caa_mi_sim)/config/move_base.yaml"/>
     <param name="follow" value="move_base"/>
     <param name="subscribe_simple_goal" value="false"/>
-    <param name="recovery_behavior_enabled" value="false"/>
+    <!-- The expert does not drive: the robot's progress is not its own to judge. -->
+    <param name="oscillation_timeout" value="0.0"/>
     <param name="window_from_command" value="true"/>
     <remap from="map" to="map_ground_truth"/>
     <remap from="cmd_vel" to="cmd_vel_expert"/>

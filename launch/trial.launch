@@ -32,6 +32,7 @@
   <arg name="camera" default="true" doc="the robot's camera"/>
   <arg name="sim_overrides" default="$(find caa_mi_sim)/config/trial_sim.yaml" doc="bridge parameters over sim.yaml; empty: none"/>
   <arg name="initial_level" default="teleop"/>
+  <arg name="bridge_nice" default="0" doc="niceness of the simulation bridge: run_trial uses 5, so a full machine slows simulated time instead of starving the controller"/>
   <arg name="joystick" default="$(eval operator == 'human')" doc="the Linux joystick driver"/>
   <arg name="joy_dev" default="/dev/input/js0"/>
   <arg name="webcam" default="false" doc="human: the operator's webcam, head pose and availability"/>
@@ -47,6 +48,7 @@
     <arg name="sim_overrides" value="$(arg sim_overrides)"/>
     <arg name="noise_period" value="$(arg noise_period)"/>
     <arg name="noise_seed" value="$(arg seed)"/>
+    <arg name="bridge_nice" value="$(arg bridge_nice)"/>
   </include>
 
   <include file="$(dirname)/controller.launch">

@@ -6,7 +6,7 @@ participant: 1           # participant id (with population_seed: the same person
 population_seed: 0
 seed: 1                  # the trial's seed: the operator's moment-to-moment randomness
 joy_rate: 20.0           # Hz, as a joystick driver publishes
-head_pose_rate: 30.0     # Hz, the webcam frame rate the vision node would run at
+head_pose_rate: 20.0     # Hz, as the vision node on a CPU; at most the trial clock's rate (trial_sim.yaml), or timers repeat stamps
 front_sector: 0.5        # rad either side of ahead in which the laser shows obstacles close
 map_frame: map
 base_frame: base_link

@@ -379,8 +379,9 @@ class Experiment:
                 key="trial-%s-a%d-%s" % (trial.key.replace("/", "-"), attempt,
                                          uuid.uuid4().hex[:8]),
                 # Retries go ahead of trials not yet started, so a retried trial finishes
-                # early rather than at the very end.
-                priority=attempt)
+                # early rather than at the very end; the short baseline sessions go last,
+                # filling the workers while the last long trials finish.
+                priority=2 * attempt + (trial.controller != BASELINE))
             pending[future] = (trial, attempt)
             completed.add(future)
 

@@ -32,6 +32,7 @@ from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_popul
 START_TIMEOUT = 180.0
 # Wall seconds roslaunch gets to stop its nodes (and the recorder its bag) before SIGTERM.
 STOP_TIMEOUT = 30.0
+BRIDGE_NICE = 5  # niceness of the simulation bridge in a trial (see launch_arguments)
 
 
 def launch_file(name):
@@ -226,7 +227,11 @@ class TrialRun:
                   "noise_period": a.noise_period, "record": "true", "bag": self.bag,
                   "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
                   "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),
-                  "initial_level": "teleop"}
+                  "initial_level": "teleop",
+                  # Faster than real time, a node starved for a moment sees its inputs go
+                  # stale (CAA-MI would then fall back to MI): on a full machine the bridge
+                  # yields, and simulated time slows instead.
+                  "bridge_nice": BRIDGE_NICE}
         return ["%s:=%s" % item for item in values.items()]
 
     def environment(self):

@@ -53,7 +53,7 @@ class SimulatedOperatorParameters:
     population_seed: int = 0
     seed: int = 1
     joy_rate: float = 20.0        # Hz, as a joystick driver publishes
-    head_pose_rate: float = 30.0  # Hz, a webcam's frame rate
+    head_pose_rate: float = 20.0  # Hz, the vision node's rate on a CPU
     front_sector: float = 0.5     # rad either side of ahead in which obstacles count
     map_frame: str = "map"
     base_frame: str = "base_link"
