@@ -135,44 +135,83 @@ def test_no_rule_fires_gives_nan():
         assert math.isnan(result.output) and result.rule == 0 and not result.switch
 
 
-@pytest.mark.parametrize("name", ["caa_mi", "mi"])
-def test_compiled_equals_pyfuzzylite(name):
-    rb = load_rule_base(name)
-    assert rb.compiled
-    rng = random.Random(7)
+def held_out_inputs(seed=7, count=3000):
+    """Inputs across every term's edges, the crossovers and beyond the ranges."""
+    rng = random.Random(seed)
     specials = [-0.03, -0.025, -0.02, 0.0, 0.02, 0.03]
-    for _ in range(3000):
-        values = inputs(rng.choice([rng.uniform(-0.01, 0.11), rng.choice([0.045, 0.06, 0.065, 0.08])]),
-                        rng.choice([rng.uniform(-0.45, 0.45), rng.choice(specials)]),
-                        rng.choice([0, 1, 2, 0.9, 1.1, 1.9, 2.1, rng.uniform(0, 3)]),
-                        rng.choice([rng.uniform(-5, 60), 18.0, 20.0, 22.0]))
+    return [inputs(rng.choice([rng.uniform(-0.01, 0.11), rng.choice([0.045, 0.06, 0.065, 0.08])]),
+                   rng.choice([rng.uniform(-0.45, 0.45), rng.choice(specials)]),
+                   rng.choice([0, 1, 2, 0.9, 1.1, 1.9, 2.1, rng.uniform(0, 3)]),
+                   rng.choice([rng.uniform(-5, 60), 18.0, 20.0, 22.0]))
+            for _ in range(count)]
+
+
+needs_fuzzylite6 = pytest.mark.skipif(
+    shutil.which("fuzzylite") is None,
+    reason="Debian's fuzzylite (6.0) command is not installed: scripts/setup.sh installs it")
+
+
+def fuzzylite6_outputs(tmp_path, name, rows):
+    """fuzzylite 6.0's outputs of rule base ``name`` on ``rows`` (lists of input values),
+    with the inputs as it read them."""
+    rb = load_rule_base(name)
+    columns = len(rb.input_names)
+    data = tmp_path / ("%s.fld" % name)
+    data.write_text("".join(" ".join("%.9f" % v for v in row[:columns]) + "\n" for row in rows))
+    out = tmp_path / ("%s.out.fld" % name)
+    subprocess.run(["fuzzylite", "-i", os.path.join(config_dir(), name + ".fll"), "-of", "fld",
+                    "-d", str(data), "-o", str(out), "-decimals", "9", "-dheader", "false",
+                    "-dinputs", "true"], check=True, capture_output=True)
+    results = [line.split() for line in out.read_text().split("\n") if line.strip()]
+    assert len(results) == len(rows)
+    return [(dict(zip(rb.input_names, [float(v) for v in r[:columns]])), float(r[columns]))
+            for r in results]
+
+
+@pytest.mark.parametrize("name", ["caa_mi", "mi"])
+def test_compiled_with_exact_ties_equals_pyfuzzylite(name):
+    """pyfuzzylite compares exactly in Largest of Maximum: with a tie tolerance of 0 the
+    compiled evaluator equals it bit for bit on every input."""
+    rb = RuleBase(load_rule_base(name).engine, tie_tolerance=0.0)
+    assert rb.compiled
+    for values in held_out_inputs():
         fast, slow = rb.evaluate(values), rb.evaluate_reference(values)
         assert (fast.rule, fast.switch) == (slow.rule, slow.switch), values
         assert fast.output == slow.output or (math.isnan(fast.output) and math.isnan(slow.output))
 
 
-@pytest.mark.skipif(shutil.which("fuzzylite") is None,
-                    reason="Debian's fuzzylite (6.0) command is not installed: scripts/setup.sh installs it")
+@needs_fuzzylite6
+@pytest.mark.parametrize("name", ["caa_mi", "mi"])
+def test_ties_are_broken_as_fuzzylite_6_breaks_them(tmp_path, name):
+    """Where fuzzylite 6's tolerance (1e-6) changes Largest of Maximum, the default
+    evaluator follows fuzzylite 6, the original's engine, not pyfuzzylite."""
+    fl6 = load_rule_base(name)
+    exact = RuleBase(load_rule_base(name).engine, tie_tolerance=0.0)
+    ties = [v for v in held_out_inputs() if not (
+        fl6.evaluate(v).output == exact.evaluate(v).output
+        or math.isnan(fl6.evaluate(v).output) and math.isnan(exact.evaluate(v).output))]
+    if name == "mi":
+        assert ties, "the held-out inputs hold a tie case (MI gave -0.765 vs -0.755)"
+    rows = [[v[c] for c in fl6.input_names] for v in ties]
+    for values, expected in fuzzylite6_outputs(tmp_path, name, rows) if rows else []:
+        assert fl6.evaluate(values).output == pytest.approx(expected, abs=1e-6), values
+        # The decision follows too: some ties flip it (MI at current_loa 0.9, error 0.1046,
+        # speed -0.025: fuzzylite 6 switches at 0.995, pyfuzzylite stays at -0.505).
+        assert fl6.evaluate(values).switch == (expected > 0.0)
+
+
+@needs_fuzzylite6
 @pytest.mark.parametrize("name", ["caa_mi", "mi"])
 def test_agrees_with_fuzzylite_6(tmp_path, name):
     """fuzzylite 6.0, the original controller's engine, is the oracle of the FLL files."""
     rb = load_rule_base(name)
     rng = random.Random(3)
     rows = [[rng.uniform(0, 0.1), rng.uniform(-0.4, 0.4), rng.choice([1, 2]), rng.uniform(0, 50)]
-            for _ in range(400)]
-    columns = len(rb.input_names)
-    data = tmp_path / "in.fld"
-    data.write_text("".join(" ".join("%.9f" % v for v in row[:columns]) + "\n" for row in rows))
-    out = tmp_path / "out.fld"
-    subprocess.run(["fuzzylite", "-i", os.path.join(config_dir(), name + ".fll"), "-of", "fld",
-                    "-d", str(data), "-o", str(out), "-decimals", "9", "-dheader", "false",
-                    "-dinputs", "true"], check=True, capture_output=True)
-    lines = out.read_text().split("\n")
-    results = [line.split() for line in lines if line.strip()]
-    assert len(results) == len(rows)
-    for row, result in zip(rows, results):
-        values = dict(zip(rb.input_names, [float(v) for v in result[:columns]]))
-        expected = float(result[columns])
+            for _ in range(400)] + [[v[c] for c in ("error", "speed", "current_loa",
+                                                    "cognitive_availability")]
+                                    for v in held_out_inputs(count=600)
+                                    if all(math.isfinite(x) for x in v.values())]
+    for values, expected in fuzzylite6_outputs(tmp_path, name, rows):
         got = rb.evaluate(values).output
         if math.isnan(expected):
             assert math.isnan(got)
@@ -187,8 +226,10 @@ def test_unknown_rule_base_and_bad_files(tmp_path):
     bad.write_text("Engine: x\nInputVariable: a\n  range: 0 1\n  term: t Nonsense 1 2\n")
     with pytest.raises(RuleBaseError, match="cannot parse rule base"):
         load_rule_base(str(bad))
-    with pytest.raises(RuleBaseError, match="NaN"):
+    with pytest.raises(RuleBaseError, match="expected a finite number"):
         load_rule_base("mi").evaluate(inputs(math.nan, 0.0, 1))
+    with pytest.raises(RuleBaseError, match="expected a finite number"):
+        load_rule_base("mi").evaluate(inputs(0.05, math.inf, 1))
     with pytest.raises(RuleBaseError, match="needs the inputs"):
         load_rule_base("caa_mi").evaluate({"error": 0.0})
 

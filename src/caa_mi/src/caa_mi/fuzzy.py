@@ -24,6 +24,9 @@ BUILTIN_RULE_BASES = ("caa_mi", "mi")
 #: Name of the operator's cognitive-availability input; a rule base without it ignores
 #: availability (the MI controller).
 AVAILABILITY_INPUT = "cognitive_availability"
+#: fuzzylite 6's default tolerance of its comparisons (fuzzylite::macheps): the compiled
+#: evaluator breaks Largest of Maximum ties with it, as the original controller did.
+FUZZYLITE6_MACHEPS = 1e-6
 
 
 class RuleBaseError(ValueError):
@@ -92,7 +95,7 @@ class RuleBase:
     fix of the original, where a yaw above 50 degrees counted as "not unavailable".
     """
 
-    def __init__(self, engine, path=""):
+    def __init__(self, engine, path="", tie_tolerance=FUZZYLITE6_MACHEPS):
         if len(engine.output_variables) != 1 or len(engine.rule_blocks) != 1:
             raise RuleBaseError("rule base %s: expected one output variable and one rule block, "
                                 "found %d and %d" % (path or engine.name,
@@ -111,7 +114,7 @@ class RuleBase:
         self.output_name = engine.output_variables[0].name
         self.rules = tuple(rule.text for rule in engine.rule_blocks[0].rules)
         try:
-            self._compiled = _CompiledEngine(engine)
+            self._compiled = _CompiledEngine(engine, tie_tolerance)
         except _NotCompilable:
             self._compiled = None
 
@@ -131,7 +134,28 @@ class RuleBase:
         available.top_right, available.bottom_right = available_max, unavailable_min
         unavailable.bottom_left, unavailable.top_left = available_max, unavailable_min
         unavailable.top_right = unavailable.bottom_right = top
-        self._compiled = _CompiledEngine(self.engine) if self._compiled else None
+        self._compiled = (_CompiledEngine(self.engine, self._compiled.tie_tolerance)
+                          if self._compiled else None)
+
+    def availability_thresholds(self):
+        """(available_max, unavailable_min) in degrees: where the rule base's available
+        term ends and its unavailable term is full (None if it reads no availability).
+        The availability node's defaults must agree (a test holds them together)."""
+        if not self.uses_availability:
+            return None
+        variable = self.engine.input_variable(AVAILABILITY_INPUT)
+        available, unavailable = variable.term("available"), variable.term("unavailable")
+        edges = ((available.top_right, available.bottom_right),
+                 (unavailable.bottom_left, unavailable.top_left))
+        if edges[0] != edges[1]:
+            raise RuleBaseError("rule base %s: the available term ends at %s but the "
+                                "unavailable term rises over %s" % (self.name, *edges))
+        return float(edges[0][0]), float(edges[0][1])
+
+    def input_range(self, name):
+        """(minimum, maximum) of input ``name``: values beyond are locked to it."""
+        variable = self.engine.input_variable(name)
+        return float(variable.minimum), float(variable.maximum)
 
     @property
     def uses_availability(self):
@@ -150,15 +174,16 @@ class RuleBase:
         checked = []
         for name in self.input_names:
             value = float(values[name])
-            if math.isnan(value):
-                raise RuleBaseError("input %s is NaN" % name)
+            if not math.isfinite(value):
+                raise RuleBaseError("input %s is %r: expected a finite number" % (name, value))
             checked.append(value)
         return checked
 
     def evaluate(self, values):
         """Evaluate the rule base on ``values``, a mapping of input name to number.
 
-        Inputs the rule base does not have are ignored; NaN inputs raise RuleBaseError.
+        Inputs the rule base does not have are ignored; NaN or infinite inputs raise
+        RuleBaseError; finite ones beyond a variable's range are locked to it.
         """
         checked = self._checked_values(values)
         if self._compiled is None:
@@ -231,7 +256,7 @@ _HEDGES = {fl.Very: lambda x: x ** 2, fl.Not: lambda x: 1 - x}
 class _CompiledEngine:
     """A Mamdani engine (Minimum/Maximum operators, LargestOfMaximum) as Python closures."""
 
-    def __init__(self, engine):
+    def __init__(self, engine, tie_tolerance=FUZZYLITE6_MACHEPS):
         block = engine.rule_blocks[0]
         output = engine.output_variables[0]
         if not (isinstance(block.conjunction, (fl.Minimum, type(None)))
@@ -263,6 +288,7 @@ class _CompiledEngine:
         # The library's own term memberships at the defuzzifier's midpoints, so that the
         # aggregate and its maximum are bit-for-bit the library's.
         self._x = fl.Op.midpoints(output.minimum, output.maximum, output.defuzzifier.resolution)
+        self.tie_tolerance = tie_tolerance
         self._term_values = [np.asarray(t.membership(self._x), dtype=float) for t in output.terms]
 
     def _compile_expression(self, node, index_of):
@@ -291,6 +317,18 @@ class _CompiledEngine:
             return lambda values: max(left(values), right(values))
         raise _NotCompilable(node.name)
 
+    def _largest_of_maximum(self, aggregate):
+        """fuzzylite 6's LargestOfMaximum: scanning the midpoints upwards, the last x whose
+        membership is >= the running maximum, ">=" within tie_tolerance (fuzzylite 6's
+        Op::isGE with its macheps); a tolerance of 0 is pyfuzzylite's exact comparison."""
+        if self.tie_tolerance == 0.0:
+            return float(self._x[np.flatnonzero(aggregate == aggregate.max())[-1]])
+        ymax, best = -1.0, len(aggregate) - 1
+        for index, y in enumerate(aggregate.tolist()):
+            if y >= ymax or abs(y - ymax) < self.tie_tolerance:
+                ymax, best = y, index
+        return float(self._x[best])
+
     def evaluate(self, values):
         values = [min(max(v, lo), hi) for v, (lo, hi) in zip(values, self._limits)]
         fired = []  # (rule index, degree, output term index)
@@ -307,9 +345,8 @@ class _CompiledEngine:
         for _, degree, term in fired:
             activated = np.minimum(degree, self._term_values[term])
             aggregate = activated if aggregate is None else np.maximum(aggregate, activated)
-        peak = aggregate.max()
-        if peak > 0.0:
-            output = float(self._x[np.flatnonzero(aggregate == peak)[-1]])
+        if aggregate.max() > 0.0:
+            output = self._largest_of_maximum(aggregate)
         else:
             output = self._default
         strongest = max(fired, key=lambda item: (item[1], -item[0]))[0]
