@@ -100,15 +100,24 @@ class SimTest(unittest.TestCase):
             rospy.sleep(0.1)
         moved = self.recorders["ground_truth"].messages[-1][1].pose.pose.position.y - start
         self.assertGreater(moved, 0.5)  # heading +y from the start pose
+        cmd.publish(twist)  # the last command before the pause
         rospy.ServiceProxy("sim_bridge/pause", SetBool)(True)
         time.sleep(0.3)
         paused_at = self.clock.messages[-1][1].clock
         time.sleep(0.5)
         self.assertEqual(self.clock.messages[-1][1].clock, paused_at)
+        before = self.recorders["ground_truth"].messages[-1][1].pose.pose.position.y
         rospy.ServiceProxy("sim_bridge/pause", SetBool)(False)
+        rospy.sleep(1.0)  # that command is 0.8 s old in wall time: the robot must not resume
+        after = self.recorders["ground_truth"].messages[-1][1].pose.pose.position.y
+        self.assertLess(after - before, 0.1)
         set_pose = rospy.ServiceProxy("sim_bridge/set_pose", SetRobotPose)
         self.assertFalse(set_pose(Pose2D(0.0, 0.0, 0.0)).success)  # inside the column
         self.assertFalse(set_pose(Pose2D(50.0, 0.0, 0.0)).success)
+        # Centre free, body across the shelf's face: refused, not counted as a collision.
+        overlap = set_pose(Pose2D(-10.1, 0.0, 0.0))
+        self.assertFalse(overlap.success)
+        self.assertIn("overlaps an obstacle", overlap.message)
         self.assertTrue(set_pose(Pose2D(8.0, -8.0, 0.0)).success)
         rospy.sleep(0.5)
         truth = self.recorders["ground_truth"].messages[-1][1].pose.pose.position

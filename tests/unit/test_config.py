@@ -62,7 +62,7 @@ def test_sim_yaml_equals_code_defaults():
                         "scripts/setup.sh and source devel/setup.bash")
     from caa_mi_sim.drive import DriveParameters
     from caa_mi_sim.physics import CameraParameters as SimCamera, LaserParameters
-    from caa_mi_sim.ros.bridge_node import BridgeParameters
+    from caa_mi_sim.bridge import BridgeParameters
     defaults = {f.name: f.default for f in dataclasses.fields(BridgeParameters)}
     del defaults["world"]  # the launch file passes it
     defaults.update({f.name: f.default for f in dataclasses.fields(DriveParameters)})

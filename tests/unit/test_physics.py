@@ -128,3 +128,14 @@ def test_drive_limits_acceleration_and_speed():
     assert drive.velocity[0] == pytest.approx(0.5)
     with pytest.raises(ValueError, match="command_timeout"):
         DriveParameters(command_timeout=0).validate()
+
+
+def test_a_command_that_aged_during_a_pause_stops_the_robot():
+    """Sim time stands still in a pause: only the wall clock shows the command is old."""
+    drive = DifferentialDrive(DriveParameters(linear_acceleration=100.0))
+    drive.command(0.5, 0.0, 10.0, wall=100.0)
+    drive.resume(wall=100.2)  # a short pause: the command is still fresh
+    assert drive.update(10.1, 0.1)[0] == pytest.approx(0.5)
+    drive.command(0.5, 0.0, 10.1, wall=100.3)
+    drive.resume(wall=101.3)  # paused for a second: older than the 0.5 s timeout
+    assert drive.update(10.2, 0.1)[0] == pytest.approx(0.0)

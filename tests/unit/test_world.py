@@ -103,3 +103,16 @@ def test_unreadable_files(tmp_path):
     (tmp_path / "img.yaml").write_text("image: none.pgm\nresolution: 0.1\norigin: [0, 0, 0]\n")
     with pytest.raises(WorldError, match="cannot read image"):
         read_map_server(str(tmp_path / "img.yaml"))
+
+
+def test_footprint_overlapping_an_obstacle_with_its_centre_free(arena):
+    """The shelf spans x -11.1 .. -10.5: a robot centred 0.4 m from it overlaps it
+    lengthwise (half-length 0.495 m) but not sideways (half-width 0.335 m)."""
+    truth = rasterize(arena, include_unmapped=True)
+    assert not occupied_at(truth, -10.1, 0.0)
+    problem = truth.footprint_problem(-10.1, 0.0, 0.0, 0.99, 0.67)
+    assert problem and "overlaps an obstacle" in problem
+    assert truth.footprint_problem(-10.1, 0.0, np.pi / 2, 0.99, 0.67) is None
+    assert "overlaps an obstacle" in truth.footprint_problem(11.5, 5.0, 0.0, 0.99, 0.67)
+    assert "leaves the world" in truth.footprint_problem(12.5, 5.0, 0.0, 0.99, 0.67)
+    assert truth.footprint_problem(*arena.robot_start, 0.99, 0.67) is None

@@ -12,6 +12,7 @@ odom_frame: odom
 base_frame: base_link
 laser_frame: laser
 camera_frame: camera_link
+camera_optical_frame: camera_optical_frame   # frame of the image and camera_info (z forward, x right)
 # The base (Husky-class differential drive).
 max_linear: 1.0            # m/s; faster commands are clipped
 max_angular: 2.0           # rad/s

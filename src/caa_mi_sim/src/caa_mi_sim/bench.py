@@ -8,6 +8,7 @@ import argparse
 import io
 import time
 
+from caa_mi_sim.bridge import BridgeParameters
 from caa_mi_sim.physics import Simulation
 from caa_mi_sim.world import default_world_path, load_world
 
@@ -28,6 +29,7 @@ def run(world, sim_seconds, camera):
     from caa_mi_sim.ros.convert import camera_info_message, odometry_messages, scan_message
     sim = Simulation(world)
     sim.drive.command(0.5, 0.3, 0.0)
+    frames = BridgeParameters()  # the bridge's default frame names
     sink = io.BytesIO()
     build = serialise = 0.0
     steps = int(round(sim_seconds / sim.timestep))
@@ -45,13 +47,14 @@ def run(world, sim_seconds, camera):
         stamp = rospy.Time.from_sec(sim.time)
         messages = [Clock(clock=stamp)]
         if k % odom_every == 0:
-            odom, truth, transforms = odometry_messages(sim, stamp, "map", "odom", "base_link")
+            odom, truth, transforms = odometry_messages(sim, stamp, frames.map_frame, frames.odom_frame,
+                                                        frames.base_frame)
             messages += [odom, truth, TFMessage(transforms)]
         if ranges is not None:
-            messages.append(scan_message(ranges, sim.laser, stamp, "laser"))
+            messages.append(scan_message(ranges, sim.laser, stamp, frames.laser_frame))
         if image is not None:
-            messages += [rgb_image_message(image, stamp, "camera_optical_frame"),
-                         camera_info_message(sim.camera, stamp, "camera_optical_frame")]
+            messages += [rgb_image_message(image, stamp, frames.camera_optical_frame),
+                         camera_info_message(sim.camera, stamp, frames.camera_optical_frame)]
         t1 = time.perf_counter()
         _serialise(messages, sink)
         build += t1 - t0

@@ -1,7 +1,9 @@
 """The robot base's velocity interface: command checks, timeout and acceleration limits."""
 import math
+import time
 from dataclasses import dataclass
 
+from caa_mi.latest import LatestValue
 from caa_mi.validation import require_positive
 
 
@@ -28,38 +30,43 @@ class DifferentialDrive:
 
     def __init__(self, parameters=None):
         self.p = (parameters or DriveParameters()).validate()
-        self._target = (0.0, 0.0)
-        self._stamp = -math.inf
+        self._target = LatestValue(self.p.command_timeout)
+        self._wall_stamp = -math.inf
         self.velocity = (0.0, 0.0)
 
-    def command(self, linear, angular, now):
-        """Accept a command at ``now``; return None, or the reason it was rejected.
+    def command(self, linear, angular, now, wall=None):
+        """Accept a command at sim time ``now`` (and wall time ``wall``, monotonic s);
+        return None, or the reason it was rejected.
 
         A rejected command (NaN, inf, absurdly large) stops the robot.
         """
+        self._wall_stamp = time.monotonic() if wall is None else wall
         reason = None
         if not (math.isfinite(linear) and math.isfinite(angular)):
             reason = "not finite (linear %r, angular %r)" % (linear, angular)
         elif (abs(linear) > self.p.absurd_factor * self.p.max_linear
               or abs(angular) > self.p.absurd_factor * self.p.max_angular):
             reason = "absurd (linear %.3g m/s, angular %.3g rad/s)" % (linear, angular)
-        if reason:
-            self._target = (0.0, 0.0)
-        else:
-            self._target = (max(-self.p.max_linear, min(self.p.max_linear, linear)),
-                            max(-self.p.max_angular, min(self.p.max_angular, angular)))
-        self._stamp = now
+        self._target.set((0.0, 0.0) if reason else
+                         (max(-self.p.max_linear, min(self.p.max_linear, linear)),
+                          max(-self.p.max_angular, min(self.p.max_angular, angular))), now)
         return reason
+
+    def resume(self, wall=None):
+        """After a pause, in which sim time stood still while the command aged: a command
+        older than command_timeout in wall time stops the robot, as a stale one does."""
+        wall = time.monotonic() if wall is None else wall
+        if wall - self._wall_stamp > self.p.command_timeout:
+            self._target.clear()
 
     def stop(self):
         """Forget the command and stand still at once (reset, teleport)."""
-        self._target = (0.0, 0.0)
-        self._stamp = -math.inf
+        self._target.clear()
         self.velocity = (0.0, 0.0)
 
     def update(self, now, dt):
         """Advance by ``dt`` toward the command (zero when stale); return (linear, angular)."""
-        target = self._target if now - self._stamp <= self.p.command_timeout else (0.0, 0.0)
+        target = self._target.get(now, (0.0, 0.0))
 
         def approach(current, goal, rate):
             step = rate * dt

@@ -13,6 +13,8 @@ from typing import List, Tuple
 import numpy as np
 import yaml
 
+from caa_mi_sim.grid import inside, world_to_cells
+
 FREE = 0
 OCCUPIED = 100
 UNKNOWN = -1
@@ -188,13 +190,35 @@ class GridMap:
 
     def world_to_cell(self, x, y):
         """(row, col) of the cell holding the point (x, y) in the map frame."""
-        return (int(math.floor((y - self.origin[1]) / self.resolution)),
-                int(math.floor((x - self.origin[0]) / self.resolution)))
+        return world_to_cells(x, y, self.origin, self.resolution)
 
     def cell_center(self, row, col):
         """The map-frame point at the centre of cell (row, col)."""
         return (self.origin[0] + (col + 0.5) * self.resolution,
                 self.origin[1] + (row + 0.5) * self.resolution)
+
+    def footprint_problem(self, x, y, yaw, length, width):
+        """Why a length x width rectangle centred at (x, y), heading ``yaw``, cannot stand
+        there (it leaves the grid or covers an occupied cell), or None when it can.
+
+        The rectangle is sampled at half a cell, edges included, so no cell it touches is
+        missed.
+        """
+        step = self.resolution / 2.0
+        u = np.linspace(-length / 2, length / 2, int(math.ceil(length / step)) + 1)
+        v = np.linspace(-width / 2, width / 2, int(math.ceil(width / step)) + 1)
+        u, v = np.meshgrid(u, v)
+        c, s = math.cos(yaw), math.sin(yaw)
+        rows, cols = world_to_cells(x + c * u - s * v, y + s * u + c * v, self.origin,
+                                    self.resolution)
+        if not inside(rows, cols, self.cells.shape).all():
+            return "the robot's footprint at (%.2f, %.2f) leaves the world" % (x, y)
+        hits = self.cells[rows, cols] == OCCUPIED
+        if hits.any():
+            hx, hy = self.cell_center(int(rows[hits][0]), int(cols[hits][0]))
+            return ("the robot's footprint at (%.2f, %.2f, yaw %.2f) overlaps an obstacle "
+                    "near (%.2f, %.2f)" % (x, y, yaw, hx, hy))
+        return None
 
 
 def rasterize(world, include_unmapped):

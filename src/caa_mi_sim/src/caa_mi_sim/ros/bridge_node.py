@@ -7,21 +7,22 @@ camera/image_raw (sensor_msgs/Image rgb8) and camera/camera_info (10 Hz, off wit
 ~camera:=false); tf map -> odom -> base_link and static base_link -> laser, camera_link,
 camera_optical_frame; waypoints (geometry_msgs/PoseArray, latched) and waypoint_markers
 (visualization_msgs/MarkerArray, latched); collisions (std_msgs/UInt32, latched: contacts
-of the robot with any solid so far).
+of the robot with any solid so far); map_ground_truth (nav_msgs/OccupancyGrid, latched:
+every solid, debris included) and map_ground_truth_metadata (nav_msgs/MapMetaData).
 Services: ~reset (std_srvs/Empty), ~pause (std_srvs/SetBool: true pauses, false resumes),
-~set_pose (caa_mi_msgs/SetRobotPose).
+~set_pose (caa_mi_msgs/SetRobotPose), static_map_ground_truth (nav_msgs/GetMap).
 Every stamp is simulation time. Parameters: see config/sim.yaml.
 """
 import math
 import threading
 import time
-from dataclasses import dataclass
 
 import rospy
 import tf2_ros
 from caa_mi_msgs.srv import SetRobotPose, SetRobotPoseResponse
 from geometry_msgs.msg import PoseArray, Quaternion, Twist
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
+from nav_msgs.srv import GetMap, GetMapResponse
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import CameraInfo, Image, LaserScan
 from std_msgs.msg import UInt32
@@ -32,59 +33,16 @@ from visualization_msgs.msg import MarkerArray
 from caa_mi.ros.images import rgb_image_message
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.ros.topics import direct_publisher
+from caa_mi_sim.bridge import BridgeParameters, Pacer, Schedule
 from caa_mi_sim.drive import DriveParameters
 from caa_mi_sim.physics import CameraParameters, LaserParameters, Simulation
-from caa_mi_sim.ros.convert import (camera_info_message, odometry_messages, scan_message,
-                                    transform_message, waypoint_messages)
+from caa_mi_sim.ros.convert import (camera_info_message, occupancy_grid_message,
+                                    odometry_messages, scan_message, transform_message,
+                                    waypoint_messages)
 from caa_mi_sim.world import OCCUPIED, WorldError, default_world_path, load_world, rasterize
 
 # camera_link (x forward, z up) -> camera_optical_frame (z forward, x right, y down)
 OPTICAL_ROTATION = Quaternion(-0.5, 0.5, -0.5, 0.5)
-
-
-@dataclass
-class BridgeParameters:
-    """The bridge's own parameters, defaults as in config/sim.yaml."""
-
-    world: str = ""
-    real_time_factor: float = 1.0   # sim s per wall s; 0: as fast as the machine allows
-    physics_timestep: float = 0.01  # s
-    odometry_rate: float = 50.0     # Hz, odom, ground truth and tf
-    clock_rate: float = 100.0       # Hz of /clock in sim time (at most one per physics step)
-    odometry_noise: float = 0.0     # std of the velocity noise, as a fraction of it
-    camera: bool = True
-    gui: bool = False
-    map_frame: str = "map"
-    odom_frame: str = "odom"
-    base_frame: str = "base_link"
-    laser_frame: str = "laser"
-    camera_frame: str = "camera_link"
-
-    def validate(self):
-        """Raise ValueError naming the first parameter out of range."""
-        if not (self.real_time_factor >= 0 and math.isfinite(self.real_time_factor)):
-            raise ValueError("parameter real_time_factor = %r is out of range: it must be >= 0"
-                             % self.real_time_factor)
-        for name in ("physics_timestep", "odometry_rate", "clock_rate"):
-            if not getattr(self, name) > 0:
-                raise ValueError("parameter %s must be > 0" % name)
-        if not 0 <= self.odometry_noise < 1:
-            raise ValueError("parameter odometry_noise must be in [0, 1)")
-        return self
-
-
-class _Schedule:
-    """Fires every ``period`` of simulation time, at t = 0, period, 2 period, ..."""
-
-    def __init__(self, rate):
-        self.period = 1.0 / rate
-        self.next = 0.0
-
-    def due(self, now):
-        if now + 1e-9 < self.next:
-            return False
-        self.next += self.period * max(1, math.floor((now - self.next) / self.period + 1e-9) + 1)
-        return True
 
 
 class BridgeNode:
@@ -122,10 +80,10 @@ class BridgeNode:
         rospy.Service("~reset", Empty, self._on_reset)
         rospy.Service("~pause", SetBool, self._on_pause)
         rospy.Service("~set_pose", SetRobotPose, self._on_set_pose)
-        self.schedules = {"odom": _Schedule(p.odometry_rate), "scan": _Schedule(laser.rate),
-                          "clock": _Schedule(p.clock_rate)}
+        self.schedules = {"odom": Schedule(p.odometry_rate), "scan": Schedule(laser.rate),
+                          "clock": Schedule(p.clock_rate)}
         if p.camera:
-            self.schedules["camera"] = _Schedule(camera.rate)
+            self.schedules["camera"] = Schedule(camera.rate)
         rospy.loginfo("%s: world %s (%d solids, %d waypoints), real-time factor %s, camera %s",
                       rospy.get_name(), self.world.name, len(self.world.solids),
                       len(self.world.waypoints), p.real_time_factor or "unlimited",
@@ -142,8 +100,8 @@ class BridgeNode:
                               z=laser.z),
             transform_message(self.p.base_frame, self.p.camera_frame, camera.x, 0.0, 0.0, stamp,
                               z=camera.z),
-            transform_message(self.p.camera_frame, "camera_optical_frame", 0.0, 0.0, 0.0, stamp,
-                              rotation=OPTICAL_ROTATION)])
+            transform_message(self.p.camera_frame, self.p.camera_optical_frame, 0.0, 0.0, 0.0,
+                              stamp, rotation=OPTICAL_ROTATION)])
         poses, markers = waypoint_messages(self.world, stamp, self.p.map_frame)
         self.pub_waypoints = rospy.Publisher("waypoints", PoseArray, queue_size=1, latch=True)
         self.pub_markers = rospy.Publisher("waypoint_markers", MarkerArray, queue_size=1,
@@ -151,6 +109,16 @@ class BridgeNode:
         self.pub_waypoints.publish(poses)
         self.pub_markers.publish(markers)
         self.pub_collisions.publish(UInt32(0))
+        # The ground truth (debris included) is the simulation's to know: served here, as
+        # map_server serves a map, rather than by a process of its own.
+        truth = occupancy_grid_message(self.ground_truth_grid, stamp, self.p.map_frame)
+        self.pub_truth_map = rospy.Publisher("map_ground_truth", OccupancyGrid, queue_size=1,
+                                             latch=True)
+        self.pub_truth_meta = rospy.Publisher("map_ground_truth_metadata", MapMetaData,
+                                              queue_size=1, latch=True)
+        self.pub_truth_map.publish(truth)
+        self.pub_truth_meta.publish(truth.info)
+        rospy.Service("static_map_ground_truth", GetMap, lambda _request: GetMapResponse(truth))
 
     # --- callbacks ---------------------------------------------------------------------
 
@@ -170,6 +138,8 @@ class BridgeNode:
 
     def _on_pause(self, request):
         with self._lock:
+            if self._paused and not request.data:
+                self.sim.drive.resume()
             self._paused = bool(request.data)
             self._restart_pacing = True
         state = "paused" if self._paused else "running"
@@ -187,6 +157,10 @@ class BridgeNode:
                                         % (x, y, list(self.world.bounds)))
         if grid.cells[row, col] == OCCUPIED:
             return SetRobotPoseResponse(False, "(%.2f, %.2f) is inside an obstacle" % (x, y))
+        problem = grid.footprint_problem(x, y, yaw, self.sim.robot_params.length,
+                                         self.sim.robot_params.width)
+        if problem:
+            return SetRobotPoseResponse(False, problem)
         with self._lock:
             self.sim.set_pose(x, y, yaw)
         return SetRobotPoseResponse(True, "robot at (%.2f, %.2f, %.2f)" % (x, y, yaw))
@@ -207,8 +181,8 @@ class BridgeNode:
         if p.camera and self.schedules["camera"].due(now):
             if self.pub_image.get_num_connections() > 0:  # rendering is the costly part
                 self.pub_image.publish(rgb_image_message(sim.render(), stamp,
-                                                         "camera_optical_frame"))
-            self.pub_info.publish(camera_info_message(sim.camera, stamp, "camera_optical_frame"))
+                                                         p.camera_optical_frame))
+            self.pub_info.publish(camera_info_message(sim.camera, stamp, p.camera_optical_frame))
         if sim.new_contacts:
             self.pub_collisions.publish(UInt32(sim.collisions))
             rospy.logwarn("%s: collision %d at t = %.2f s with %s", rospy.get_name(),
@@ -216,11 +190,11 @@ class BridgeNode:
 
     def spin(self):
         """Run until shutdown."""
-        rtf = self.p.real_time_factor
+        pacer = Pacer(self.p.real_time_factor)
         while not rospy.is_shutdown():
             with self._lock:
                 if self._restart_pacing:
-                    wall_origin, sim_origin = time.monotonic(), self.sim.time
+                    pacer.restart()
                     self._restart_pacing = False
                 paused = self._paused
                 if not paused:
@@ -234,12 +208,9 @@ class BridgeNode:
                 self.pub_clock.publish(Clock(clock=self._stamp()))
             with self._lock:
                 self._publish_sensors()
-            if rtf > 0:
-                ahead = (self.sim.time - sim_origin) / rtf - (time.monotonic() - wall_origin)
-                if ahead > 0:
-                    time.sleep(ahead)
-                elif ahead < -0.5:  # fell behind (machine too slow): do not race to catch up
-                    self._restart_pacing = True
+            delay = pacer.delay(self.sim.time, time.monotonic())
+            if delay > 0:
+                time.sleep(delay)
         self.sim.close()
 
 
