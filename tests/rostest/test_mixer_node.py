@@ -64,7 +64,9 @@ class MixerTest(unittest.TestCase):
         start = time.monotonic()
         self.pub_teleop.publish(twist(math.nan))
         time.sleep(0.5)
-        self.assertTrue(all(is_zero(m) for _, m in self.cmd.since(start)))
+        after = self.cmd.since(start)
+        self.assertTrue(after, "the mixer published nothing after a NaN command")
+        self.assertTrue(all(is_zero(m) for _, m in after))
 
     def test_4_autonomy_forwards_navigation_only(self):
         start = time.monotonic()

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""rostest: joystick events become cmd_vel_teleop and LOA requests; unplugging the joystick
-zeroes the velocity and replugging it brings it back."""
+"""rostest: joystick events become cmd_vel_teleop and LOA requests; no joystick, no
+command; unplugging the joystick zeroes the velocity, then teleop goes quiet, and
+replugging it brings it back."""
 import os
 import struct
 import time
@@ -57,10 +58,14 @@ class TeleopTest(unittest.TestCase):
         if cls.device.fd is not None:
             cls.device.unplug()
 
-    def test_1_no_joystick_gives_zero(self):
-        msg = self.cmd.wait_for(lambda m: True, 10.0)
-        self.assertIsNotNone(msg, "teleop publishes nothing without a joystick")
-        self.assertEqual((msg.linear.x, msg.angular.z), (0.0, 0.0))
+    def test_1_no_joystick_publishes_nothing(self):
+        # Quiet, so that a second teleop source on the topic is not overwritten by zeros.
+        deadline = time.monotonic() + 30.0
+        while self.cmd.sub.get_num_connections() == 0 and time.monotonic() < deadline:
+            time.sleep(0.1)  # until teleop's publisher is connected: it is up
+        self.assertGreater(self.cmd.sub.get_num_connections(), 0, "teleop never came up")
+        time.sleep(2.0)
+        self.assertEqual(self.cmd.messages, [], "teleop publishes without a joystick")
 
     def test_2_stick_drives(self):
         self.device.plug()
@@ -86,6 +91,9 @@ class TeleopTest(unittest.TestCase):
         self.assertIsNotNone(self.cmd.wait_for(lambda m: m.linear.x == 0.0, 5.0,
                                                since=unplugged),
                              "the velocity did not drop to zero when the joystick went away")
+        time.sleep(1.5)  # a few zeros, then quiet until the joystick speaks again
+        quiet = self.cmd.since(time.monotonic() - 1.0)
+        self.assertEqual(quiet, [], "teleop keeps publishing after the joystick went away")
         self.device.plug()
         replugged = time.monotonic()
         self.device.send(js_event(JS_EVENT_AXIS, 1, -32767))

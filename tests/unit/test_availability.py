@@ -1,12 +1,14 @@
 """The availability filter: time-constant smoothing, no-face and no-frame states, calibration."""
 import math
+import os
 
 import pytest
+import yaml
 
 from caa_mi.availability import (AVAILABLE, UNAVAILABLE, UNKNOWN, AvailabilityFilter,
                                  AvailabilityParameters, calibration_from_yaws,
                                  load_calibration)
-from caa_mi.fuzzy import load_rule_base
+from caa_mi.fuzzy import config_dir, load_rule_base
 
 
 def feed(f, yaws, fps, start=0.0):
@@ -104,3 +106,14 @@ def test_calibrated_thresholds_move_the_rule_base():
     assert rb.evaluate(away).rule == 3  # 25 degrees is now still looking at the screen
     assert rb.evaluate(away).rule == rb.evaluate_reference(away).rule
     assert rb.evaluate(dict(away, cognitive_availability=31.0)).rule == 1
+
+
+def test_the_node_crosses_over_where_the_rule_base_does():
+    """18/22 degrees lives in caa_mi.fll, AvailabilityParameters and availability.yaml."""
+    thresholds = load_rule_base("caa_mi").availability_thresholds()
+    defaults = AvailabilityParameters()
+    assert thresholds == (defaults.available_max, defaults.unavailable_min)
+    with open(os.path.join(config_dir(), "availability.yaml"), encoding="utf-8") as stream:
+        config = yaml.safe_load(stream)
+    assert thresholds == (config["available_max"], config["unavailable_min"])
+    assert load_rule_base("mi").availability_thresholds() is None

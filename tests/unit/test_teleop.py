@@ -4,7 +4,7 @@ import math
 import pytest
 
 from caa_mi.loa import Level, parse_level, toggled
-from caa_mi.teleop import JoyTeleop, TeleopParameters, apply_deadzone
+from caa_mi.teleop import SILENT_ZEROS, JoyTeleop, TeleopParameters, apply_deadzone
 
 AXES_CENTRED = [0.0] * 6
 NO_BUTTONS = [0] * 8
@@ -37,6 +37,19 @@ def test_silent_joystick_gives_zero():
     t.on_joy([0.0, 1.0], NO_BUTTONS, 0.0)
     assert t.velocity(0.5)[0] == pytest.approx(0.5)
     assert t.velocity(0.51) == (0.0, 0.0)
+
+
+def test_commands_stop_a_few_times_then_go_quiet():
+    t = JoyTeleop()
+    assert t.command(0.0) is None  # no joystick ever: nothing to publish
+    t.on_joy([0.0, 1.0], NO_BUTTONS, 1.0)
+    assert t.command(1.1)[0] == pytest.approx(0.5)
+    after = [t.command(1.6 + 0.1 * k) for k in range(10)]
+    assert after[:SILENT_ZEROS] == [(0.0, 0.0)] * SILENT_ZEROS
+    assert after[SILENT_ZEROS:] == [None] * (10 - SILENT_ZEROS)
+    t.on_joy([0.0, 1.0], NO_BUTTONS, 3.0)  # speaks again
+    assert t.command(3.1)[0] == pytest.approx(0.5)
+    assert t.command(4.0) == (0.0, 0.0)
 
 
 def test_buttons_request_levels_on_press_only():

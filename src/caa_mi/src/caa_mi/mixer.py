@@ -5,9 +5,9 @@ navigation command. A source silent for longer than its timeout gives zero veloc
 a replay of its last command. Every change of level is followed by a zero command, and the
 mixer counts who initiated each switch.
 """
-import math
 from dataclasses import dataclass
 
+from caa_mi.latest import LatestValue
 from caa_mi.loa import Initiator, Level, parse_level
 from caa_mi.validation import require_positive
 
@@ -41,16 +41,6 @@ class MixerParameters:
         return self
 
 
-class _Source:
-    def __init__(self, timeout):
-        self.timeout = timeout
-        self.command = None
-        self.stamp = -math.inf
-
-    def fresh(self, now):
-        return self.command is not None and now - self.stamp <= self.timeout
-
-
 class Mixer:
     """Chooses the velocity command for the base.
 
@@ -59,12 +49,10 @@ class Mixer:
     """
 
     def __init__(self, teleop_timeout=0.5, navigation_timeout=0.5, initial_level=Level.TELEOP):
-        for name, value in (("teleop_timeout", teleop_timeout),
-                            ("navigation_timeout", navigation_timeout)):
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError("parameter %s = %r is out of range: it must be > 0" % (name, value))
-        self._sources = {"teleop": _Source(teleop_timeout),
-                         "navigation": _Source(navigation_timeout)}
+        self.teleop_timeout, self.navigation_timeout = teleop_timeout, navigation_timeout
+        require_positive(self, ("teleop_timeout", "navigation_timeout"))
+        self._sources = {"teleop": LatestValue(teleop_timeout),
+                         "navigation": LatestValue(navigation_timeout)}
         self.level = Level(initial_level)
         self.previous_level = self.level
         self.initiator = Initiator.SYSTEM
@@ -90,13 +78,12 @@ class Mixer:
         self.switch_counts[initiator] += 1
         # Neither source's last command may leak into the new level.
         for source in self._sources.values():
-            source.command = None
+            source.clear()
         return change
 
     def on_command(self, source, command, now):
         """Record ``command`` from ``source`` at ``now``; return it when it is to be sent now."""
-        self._sources[source].command = command
-        self._sources[source].stamp = now
+        self._sources[source].set(command, now)
         return command if source == self.active_source else None
 
     def output(self, now):
@@ -104,5 +91,4 @@ class Mixer:
         name = self.active_source
         if name is None:
             return None
-        source = self._sources[name]
-        return source.command if source.fresh(now) else None
+        return self._sources[name].get(now)

@@ -9,29 +9,42 @@ import math
 from dataclasses import dataclass
 
 from caa_mi.controller import TickInput
+from caa_mi.latest import LatestValue
+from caa_mi.validation import require_positive
 
 GOAL_STATUS_ACTIVE = 1  # actionlib_msgs/GoalStatus.ACTIVE
 AVAILABILITY_UNKNOWN = 0  # caa_mi_msgs/Availability.UNKNOWN
+#: caa_mi_msgs/Availability's states.
+AVAILABILITY_STATES = {0: "UNKNOWN", 1: "AVAILABLE", 2: "UNAVAILABLE"}
+#: The largest head yaw an availability message can mean (deg): beyond it the value is junk.
+AVAILABILITY_MAX_DEG = 180.0
 
 
-class LatestValue:
-    """The last value of one signal and when it came; stale after ``timeout`` seconds."""
+def command_speed(value):
+    """The forward speed a controller reads from a command: a NaN or infinite one is zero,
+    as the base treats it (it rejects the command and stops). Live node and bag replay
+    both read commands through this."""
+    value = float(value)
+    return value if math.isfinite(value) else 0.0
 
-    def __init__(self, timeout=math.inf):
-        self.timeout = timeout
-        self.value = None
-        self.stamp = -math.inf
 
-    def set(self, value, stamp):
-        """Record ``value`` received at ``stamp`` (s)."""
-        self.value = value
-        self.stamp = stamp
+def availability_problem(state, cognitive_availability):
+    """Why an Availability message does not give a usable value, or None when it does.
 
-    def get(self, now, default=None):
-        """The value if it is at most ``timeout`` old at ``now``, else ``default``."""
-        if self.value is None or now - self.stamp > self.timeout:
-            return default
-        return self.value
+    A state outside :data:`AVAILABILITY_STATES`, UNKNOWN, or a value that is not a finite
+    number of degrees in [0, AVAILABILITY_MAX_DEG] all make availability unknown.
+    """
+    if state not in AVAILABILITY_STATES:
+        return "state %r is not %s" % (state, ", ".join(
+            "%s (%d)" % (name, code) for code, name in AVAILABILITY_STATES.items()))
+    if state == AVAILABILITY_UNKNOWN:
+        return "the availability node reports UNKNOWN (no camera frames)"
+    value = float(cognitive_availability)
+    if not math.isfinite(value):
+        return "cognitive_availability %r is not a finite number" % value
+    if not 0.0 <= value <= AVAILABILITY_MAX_DEG:
+        return "cognitive_availability %g deg is outside [0, %g]" % (value, AVAILABILITY_MAX_DEG)
+    return None
 
 
 @dataclass
@@ -44,11 +57,7 @@ class SamplerTimeouts:
 
     def validate(self):
         """Raise ValueError naming the first timeout out of range."""
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not value > 0:
-                raise ValueError("parameter %s = %r is out of range: it must be > 0"
-                                 % (f.name, value))
+        require_positive(self, [f.name for f in dataclasses.fields(self)])
         return self
 
 
@@ -62,15 +71,31 @@ class TickSampler:
         self.goal_active = LatestValue(timeouts.goal_status_timeout)
         self.loa = LatestValue()  # latched by the mixer: never stale
         self.availability = LatestValue(timeouts.availability_timeout)
+        self.availability_problem = None  # why the last availability message was unusable
 
     def set_goal_statuses(self, statuses, stamp):
         """Record the status codes of an actionlib GoalStatusArray."""
         self.goal_active.set(any(s == GOAL_STATUS_ACTIVE for s in statuses), stamp)
 
+    def set_command(self, latest, value, stamp):
+        """Record a velocity command's forward speed in ``latest`` (v_expert or v_cmd)."""
+        latest.set(command_speed(value), stamp)
+
     def set_availability(self, state, cognitive_availability, stamp):
-        """Record a caa_mi_msgs/Availability; state UNKNOWN or a NaN value reads as unknown."""
-        known = state != AVAILABILITY_UNKNOWN and math.isfinite(cognitive_availability)
-        self.availability.set(float(cognitive_availability) if known else math.nan, stamp)
+        """Record a caa_mi_msgs/Availability; see :func:`availability_problem` for what
+        reads as unknown."""
+        self.availability_problem = availability_problem(state, cognitive_availability)
+        self.availability.set(math.nan if self.availability_problem
+                              else float(cognitive_availability), stamp)
+
+    def availability_unknown_reason(self, now, topic="availability"):
+        """Why availability is unknown at ``now`` (None when it is known)."""
+        value = self.availability.get(now)
+        if value is None:
+            return "nothing on %s for %.1f s" % (topic, self.availability.timeout)
+        if math.isnan(value):
+            return self.availability_problem
+        return None
 
     def sample(self, now):
         """Return the :class:`caa_mi.controller.TickInput` at ``now``."""

@@ -5,8 +5,13 @@ The mapping comes from YAML (config/teleop.yaml); no button number is hard-coded
 import math
 from dataclasses import dataclass
 
+from caa_mi.latest import LatestValue
 from caa_mi.loa import Level
-from caa_mi.validation import require_positive
+from caa_mi.validation import require_at_least, require_positive
+
+
+#: Zero commands sent after the joystick falls silent (a lost one may be missed).
+SILENT_ZEROS = 3
 
 
 @dataclass
@@ -38,10 +43,7 @@ class TeleopParameters:
         for name in ("linear_scale", "angular_scale"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError("parameter %s must be finite" % name)
-        for name in ("linear_axis", "angular_axis"):
-            if getattr(self, name) < 0:
-                raise ValueError("parameter %s = %r is out of range: it must be >= 0"
-                                 % (name, getattr(self, name)))
+        require_at_least(self, ("linear_axis", "angular_axis"), 0)
         return self
 
 
@@ -57,8 +59,8 @@ class JoyTeleop:
 
     def __init__(self, parameters=None):
         self.mapping = (parameters or TeleopParameters()).validate()
-        self._velocity = (0.0, 0.0)
-        self._stamp = -math.inf
+        self._velocity = LatestValue(self.mapping.joy_timeout)
+        self._zeros_sent = SILENT_ZEROS  # never spoke: nothing to stop
         self._buttons = ()
         self.problems = []  # configuration problems seen in the Joy messages, for the node to log
 
@@ -77,12 +79,9 @@ class JoyTeleop:
             return 0 <= index < len(pressed) and bool(pressed[index])
 
         enabled = m.enable_button < 0 or held(m.enable_button, buttons)
-        if enabled:
-            self._velocity = (axis(m.linear_axis) * m.linear_scale,
-                              axis(m.angular_axis) * m.angular_scale)
-        else:
-            self._velocity = (0.0, 0.0)
-        self._stamp = now
+        self._velocity.set((axis(m.linear_axis) * m.linear_scale,
+                            axis(m.angular_axis) * m.angular_scale) if enabled else (0.0, 0.0),
+                           now)
         requests = [level for index, level in ((m.button_stop, Level.STOP),
                                                (m.button_teleop, Level.TELEOP),
                                                (m.button_autonomy, Level.AUTONOMY))
@@ -93,9 +92,20 @@ class JoyTeleop:
 
     def velocity(self, now):
         """Return (linear.x, angular.z); zero when the joystick has been silent too long."""
-        if now - self._stamp > self.mapping.joy_timeout:
-            return (0.0, 0.0)
-        return self._velocity
+        return self._velocity.get(now, (0.0, 0.0))
+
+    def command(self, now):
+        """What to publish at ``now``: the velocity while the joystick speaks, zero the
+        first SILENT_ZEROS times after it falls silent, then None (stay quiet) until it
+        speaks again, and None before it ever spoke: a quiet teleop source leaves the
+        topic to any other one instead of overwriting it with zeros."""
+        if self._velocity.fresh(now):
+            self._zeros_sent = 0
+            return self._velocity.value
+        if self._zeros_sent >= SILENT_ZEROS:
+            return None
+        self._zeros_sent += 1
+        return (0.0, 0.0)
 
     def _report(self, problem):
         if problem not in self.problems:

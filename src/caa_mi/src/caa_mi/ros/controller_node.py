@@ -64,7 +64,7 @@ class ControllerNode:
 
     def _on_twist(self, msg, latest):
         with self._lock:
-            latest.set(msg.linear.x if math.isfinite(msg.linear.x) else 0.0, rospy.get_time())
+            self.sampler.set_command(latest, msg.linear.x, rospy.get_time())
 
     def _on_status(self, msg):
         with self._lock:
@@ -89,10 +89,12 @@ class ControllerNode:
                                    % (rospy.get_name(), rospy.resolve_name("loa_state")))
         if (result.inputs and not result.availability_known
                 and self.controller.rule_base.uses_availability):
-            rospy.logwarn_throttle(10.0, "%s: operator availability unknown (nothing on %s for "
-                                   "%.1f s): evaluating the %s rule base instead"
-                                   % (rospy.get_name(), rospy.resolve_name("availability"),
-                                      self.sampler.availability.timeout, result.rule_base))
+            with self._lock:
+                reason = self.sampler.availability_unknown_reason(
+                    now, rospy.resolve_name("availability"))
+            rospy.logwarn_throttle(10.0, "%s: operator availability unknown (%s): evaluating "
+                                   "the %s rule base instead"
+                                   % (rospy.get_name(), reason, result.rule_base))
         if result.switch:
             reason = "rule %d of %s fired (output %.3f, error average %.4f m/s)" % (
                 result.rule, result.rule_base, result.output, result.error_average)

@@ -1,7 +1,8 @@
 """The joystick teleoperation node.
 
 Subscribes: joy (sensor_msgs/Joy). Publishes: cmd_vel_teleop (geometry_msgs/Twist) at
-~rate, zero when the joystick is silent; loa_request (caa_mi_msgs/LoaRequest) when an LOA
+~rate while the joystick speaks, zero a few times when it falls silent, then nothing until
+it speaks again (nothing at all before it first speaks); loa_request (caa_mi_msgs/LoaRequest) when an LOA
 button is pressed. Parameters: see config/teleop.yaml.
 """
 import threading
@@ -28,7 +29,7 @@ class TeleopNode:
         self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
         rospy.Subscriber("joy", Joy, self._on_joy)
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
-        rospy.on_shutdown(lambda: self._pub_cmd.publish(Twist()))
+        rospy.on_shutdown(self.stop)
 
     def _on_joy(self, msg):
         with self._lock:
@@ -45,11 +46,20 @@ class TeleopNode:
 
     def _publish(self, _event):
         with self._lock:
-            linear, angular = self.teleop.velocity(rospy.get_time())
+            command = self.teleop.command(rospy.get_time())
+        if command is None or rospy.is_shutdown():
+            return
         twist = Twist()
-        twist.linear.x = linear
-        twist.angular.z = angular
+        twist.linear.x, twist.angular.z = command
         self._pub_cmd.publish(twist)
+
+    def stop(self):
+        """Send a last zero command on shutdown, before rospy closes the publisher."""
+        self._timer.shutdown()
+        try:
+            self._pub_cmd.publish(Twist())
+        except rospy.ROSException:  # already closed: nothing can be sent any more
+            pass
 
 
 def main():

@@ -28,7 +28,7 @@ from nav_msgs.msg import Odometry
 from std_msgs.msg import Bool, Empty, Float32
 
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi.validation import require_positive
+from caa_mi.validation import require_at_least, require_positive
 from caa_mi_sim.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START, SECONDARY_TASK_START,
                               TIMED_OUT, TRIAL_END, TRIAL_START, WAYPOINT_VISITED,
                               ScheduleParameters, WaypointTracker, draw_schedule)
@@ -58,13 +58,8 @@ class DirectorParameters:
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         require_positive(self, ("waypoint_radius", "rate", "status_rate"))
-        if not 0 <= self.secondary_min_leg < math.inf:
-            raise ValueError("parameter secondary_min_leg = %r is out of range: it must be >= 0"
-                             % self.secondary_min_leg)
-        for name in ("waypoint_count", "timeout", "start_delay"):
-            if not getattr(self, name) >= 0:
-                raise ValueError("parameter %s = %r is out of range: it must be >= 0"
-                                 % (name, getattr(self, name)))
+        require_at_least(self, ("secondary_min_leg", "waypoint_count", "timeout",
+                                "start_delay"), 0)
         if self.session not in ("trial", "baseline"):
             raise ValueError("parameter session = %r: use trial or baseline" % self.session)
         if self.operator not in ("simulated", "human"):

@@ -11,7 +11,7 @@ import rospy
 from rosgraph_msgs.msg import Clock
 
 from caa_mi.ros.params import exit_on_help, read_parameters
-from caa_mi.validation import require_positive
+from caa_mi.validation import require_at_least, require_positive
 
 
 @dataclass
@@ -24,9 +24,7 @@ class SimClockParameters:
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         require_positive(self, ("rate",))
-        if not 0 <= self.real_time_factor < float("inf"):
-            raise ValueError("parameter real_time_factor = %r is out of range: it must be >= 0"
-                             % self.real_time_factor)
+        require_at_least(self, ("real_time_factor",), 0, "0 runs as fast as possible")
         return self
 
 
