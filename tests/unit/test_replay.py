@@ -82,6 +82,12 @@ def test_time_series_unknown_availability_and_params(tmp_path, capsys):
     ("error,speed,current_loa,cognitive_availability\n0,0,1\n", "line 2: expected 4 columns"),
     ("error,speed,current_loa,cognitive_availability\nnan,0,1,5\n",
      "line 2, column error: 'nan' is not a finite number"),
+    ("error,speed,current_loa,cognitive_availability\n0.05,inf,1,5\n",
+     "line 2, column speed: 'inf' is not a finite number"),
+    ("error,speed,current_loa,cognitive_availability\n0.05,0.3,7,40\n",
+     "line 2, column current_loa: '7' must be 0 (stop), 1 (teleop) or 2 (autonomy)"),
+    ("error,speed,current_loa,cognitive_availability\n0.05,0.3,1.5,40\n",
+     "line 2, column current_loa: '1.5' must be 0"),
 ])
 def test_fuzzy_only_bad_input(tmp_path, capsys, text, message):
     path = write(tmp_path, "bad.csv", text)
@@ -154,4 +160,76 @@ def test_bag_missing_topic_and_corrupt_bag(tmp_path, capsys):
     corrupt = tmp_path / "corrupt.bag"
     corrupt.write_bytes(b"#ROSBAG V2.0\n" + b"\x00garbage" * 10)
     status, _, err = run_cli(capsys, str(corrupt))
-    assert status == 2 and "cannot read the bag" in err and "Traceback" not in err
+    # rosbag finds no index in it: the message says so and how to rebuild one.
+    assert status == 2 and "rosbag reindex" in err and "Traceback" not in err
+
+
+def test_fuzzy_only_locks_out_of_range_values_and_says_so_once(tmp_path, capsys):
+    path = write(tmp_path, "in.csv", "error,speed,current_loa,cognitive_availability\n"
+                                     "0.5,0.3,1,40\n0.1,0.3,1,40\n0.7,0.3,1,40\n")
+    status, out, err = run_cli(capsys, "--fuzzy-only", path)
+    assert status == 0
+    assert err.count("\n") == 1 and "line 2, column error: 0.5 is outside" in err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert rows[0]["output"] == rows[1]["output"] == rows[2]["output"]  # all read as 0.1
+
+
+def test_binary_file_as_csv(tmp_path, capsys):
+    path = tmp_path / "image.csv"
+    path.write_bytes(b"t,v_expert,v_cmd,goal_active,loa,availability\n\xff\xd8\xff\xe0" * 200)
+    status, out, err = run_cli(capsys, str(path))
+    assert status == 2 and out == "" and "Traceback" not in err
+    assert str(path) in err and "line 2" in err and "not UTF-8 text" in err
+
+
+def test_bag_with_a_topic_of_the_wrong_type(tmp_path, capsys):
+    rosbag = pytest.importorskip("rosbag")
+    import rospy
+    from geometry_msgs.msg import TwistStamped
+    path = str(tmp_path / "trial.bag")
+    write_trial_bag(path, seconds=2.0)
+    wrong = str(tmp_path / "wrong.bag")
+    with rosbag.Bag(path) as source, rosbag.Bag(wrong, "w") as bag:
+        for topic, message, t in source.read_messages():
+            if topic == "/cmd_vel":
+                message = TwistStamped(twist=message)
+            bag.write(topic, message, t)
+    del rospy
+    status, out, err = run_cli(capsys, wrong)
+    assert status == 2 and out == "" and "Traceback" not in err
+    assert "topic /cmd_vel holds geometry_msgs/TwistStamped; expected geometry_msgs/Twist" in err
+
+
+def test_bag_with_overwritten_bytes(tmp_path, capsys):
+    path = tmp_path / "trial.bag"
+    write_trial_bag(str(path), seconds=5.0)
+    data = bytearray(path.read_bytes())
+    middle = len(data) // 2
+    data[middle:middle + 400] = b"\xff" * 400
+    path.write_bytes(bytes(data))
+    status, out, err = run_cli(capsys, str(path))
+    assert status == 2 and out == "" and "Traceback" not in err
+    assert err.count("\n") == 1 and str(path) in err
+
+
+def test_unindexed_bag_suggests_reindex(tmp_path, capsys):
+    path = tmp_path / "trial.bag"
+    write_trial_bag(str(path), seconds=2.0)
+    data = path.read_bytes()
+    # What a recorder killed mid-trial leaves: the header says there is no index yet.
+    start = data.index(b"index_pos=") + len(b"index_pos=")
+    cut = tmp_path / "cut.bag"
+    cut.write_bytes(data[:start] + b"\x00" * 8 + data[start + 8:])
+    status, _, err = run_cli(capsys, str(cut))
+    assert status == 2 and "Traceback" not in err
+    assert "rosbag reindex %s" % cut in err
+
+
+def test_nan_command_in_a_bag_reads_as_zero(tmp_path, capsys):
+    """The node reads a NaN cmd_vel as zero; replay of the same bag must too."""
+    path = str(tmp_path / "trial.bag")
+    write_trial_bag(path, seconds=3.0, v_cmd=float("nan"))
+    status, out, err = run_cli(capsys, path)
+    assert status == 0, err
+    rows = list(csv.DictReader(io.StringIO(out)))
+    assert float(rows[5]["error"]) == pytest.approx(0.1)  # expert 0.5, robot 0: clipped

@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 from caa_mi.controller import MixedInitiativeController, TickInput
+from caa_mi.loa import Level
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
 FUZZY_COLUMNS = ("error", "speed", "current_loa", "cognitive_availability")
@@ -27,6 +28,10 @@ SERIES_OUTPUT_COLUMNS = ("t", "error", "error_average", "output", "rule", "switc
 DEFAULT_BAG_TOPICS = {"v_expert": "cmd_vel_expert", "v_cmd": "cmd_vel",
                       "goal_status": "expert_move_base/status", "loa": "loa_state",
                       "availability": "availability"}
+#: The message type each of those topics must carry.
+BAG_TOPIC_TYPES = {"v_expert": "geometry_msgs/Twist", "v_cmd": "geometry_msgs/Twist",
+                   "goal_status": "actionlib_msgs/GoalStatusArray",
+                   "loa": "caa_mi_msgs/LoaState", "availability": "caa_mi_msgs/Availability"}
 
 
 class ReplayInputError(ValueError):
@@ -52,25 +57,49 @@ def _read_csv(path, columns):
         raise ReplayInputError("%s: cannot read: %s" % (path, error.strerror)) from None
     with stream:
         reader = csv.DictReader(stream)
-        if reader.fieldnames is None:
-            raise ReplayInputError("%s: the file is empty; expected the header %s"
-                                   % (path, ",".join(columns)))
-        header = [name.strip() for name in reader.fieldnames]
-        missing = [c for c in columns if c not in header]
-        if missing:
-            raise ReplayInputError("%s: line 1: missing column%s %s; expected the header %s"
-                                   % (path, "s" if len(missing) > 1 else "", ", ".join(missing),
-                                      ",".join(columns)))
-        reader.fieldnames = header
-        rows = 0
-        for row in reader:
-            rows += 1
-            if None in row or any(row[c] is None for c in columns):
-                raise ReplayInputError("%s: line %d: expected %d columns as in the header"
-                                       % (path, reader.line_num, len(header)))
-            yield reader.line_num, row
-        if rows == 0:
-            raise ReplayInputError("%s: no data rows after the header" % path)
+        try:
+            yield from _csv_rows(path, reader, columns)
+        except UnicodeDecodeError:
+            raise ReplayInputError("%s: line %d is not UTF-8 text (is it a binary file?)"
+                                   % (path, _first_undecodable_line(path))) from None
+        except csv.Error as error:
+            raise ReplayInputError("%s: line %d is not CSV: %s"
+                                   % (path, reader.line_num + 1, error)) from None
+
+
+def _first_undecodable_line(path):
+    """The line number of the first byte that is not UTF-8 (text is read in chunks, so the
+    reader's own line count lags behind)."""
+    with open(path, "rb") as stream:
+        data = stream.read()
+    try:
+        data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        return data.count(b"\n", 0, error.start) + 1
+    return 1
+
+
+def _csv_rows(path, reader, columns):
+    """(line number, row dict) of an opened DictReader; see _read_csv."""
+    if reader.fieldnames is None:
+        raise ReplayInputError("%s: the file is empty; expected the header %s"
+                               % (path, ",".join(columns)))
+    header = [name.strip() for name in reader.fieldnames]
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise ReplayInputError("%s: line 1: missing column%s %s; expected the header %s"
+                               % (path, "s" if len(missing) > 1 else "", ", ".join(missing),
+                                  ",".join(columns)))
+    reader.fieldnames = header
+    rows = 0
+    for row in reader:
+        rows += 1
+        if None in row or any(row[c] is None for c in columns):
+            raise ReplayInputError("%s: line %d: expected %d columns as in the header"
+                                   % (path, reader.line_num, len(header)))
+        yield reader.line_num, row
+    if rows == 0:
+        raise ReplayInputError("%s: no data rows after the header" % path)
 
 
 def _number(path, line, column, text, allow_empty=False, finite=True):
@@ -88,15 +117,31 @@ def _number(path, line, column, text, allow_empty=False, finite=True):
     return value
 
 
-def replay_fuzzy(path, rule_base):
+def replay_fuzzy(path, rule_base, note=None):
     """Evaluate ``rule_base`` on every row of a fuzzy-only CSV.
 
-    Columns the rule base does not read (availability, for MI) may be empty.
+    Columns the rule base does not read (availability, for MI) may be empty. Every value
+    read must be a finite number and current_loa a level (0, 1 or 2), as in the time series
+    CSV; a value beyond its variable's range is locked to it, as the live node does, and
+    ``note`` (a callable taking a message) hears of the first such value of each column.
     Yields (row dict of the input strings, :class:`caa_mi.fuzzy.FuzzyResult`).
     """
     used = [c for c in FUZZY_COLUMNS if c in rule_base.input_names]
+    noted = set()
     for line, row in _read_csv(path, FUZZY_COLUMNS):
-        values = {c: _number(path, line, c, row[c], finite=False) for c in used}
+        values = {c: _number(path, line, c, row[c]) for c in used}
+        loa = values.get("current_loa")
+        if loa is not None and loa not in tuple(Level):
+            raise ReplayInputError("%s: line %d, column current_loa: %r must be 0 (stop), "
+                                   "1 (teleop) or 2 (autonomy)"
+                                   % (path, line, row["current_loa"].strip()))
+        for column, value in values.items():
+            low, high = rule_base.input_range(column)
+            if not low <= value <= high and column not in noted and note is not None:
+                noted.add(column)
+                note("%s: line %d, column %s: %g is outside the rule base's range [%g, %g] and "
+                     "is locked to it, as the live node does (later such values are not "
+                     "reported)" % (path, line, column, value, low, high))
         yield row, rule_base.evaluate(values)
 
 
@@ -144,43 +189,64 @@ def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
     wanted = dict(DEFAULT_BAG_TOPICS, **(topics or {}))
     try:
         bag = rosbag.Bag(path)
+    except rosbag.ROSBagUnindexedException:
+        raise ReplayInputError("%s: the bag is not indexed (its recording was cut short): run "
+                               "`rosbag reindex %s` and replay the reindexed bag"
+                               % (path, path)) from None
     except Exception as error:  # ROSBagException, ROSBagFormatException, OSError
         raise ReplayInputError("%s: cannot read the bag: %s" % (path, error)) from None
     with bag:
-        present = set(bag.get_type_and_topic_info().topics)
+        present = bag.get_type_and_topic_info().topics
         resolved = {}
         for key, name in wanted.items():
             for candidate in (name, "/" + name.lstrip("/")):
                 if candidate in present:
                     resolved[candidate] = key
+                    if present[candidate].msg_type != BAG_TOPIC_TYPES[key]:
+                        raise ReplayInputError(
+                            "%s: topic %s holds %s; expected %s (name another topic with "
+                            "--topic %s=TOPIC)" % (path, candidate, present[candidate].msg_type,
+                                                   BAG_TOPIC_TYPES[key], key))
         needed = ("v_expert", "v_cmd", "goal_status", "loa")
         missing = [wanted[k] for k in needed if k not in resolved.values()]
         if missing:
             raise ReplayInputError("%s: the bag has no topic %s (it has: %s)"
                                    % (path, ", ".join(missing), ", ".join(sorted(present)) or
                                       "nothing"))
-        sampler = TickSampler(timeouts or SamplerTimeouts())
-        period = 1.0 / rate
-        start = None
-        next_tick = None
-        for topic, message, stamp in bag.read_messages(topics=list(resolved)):
-            now = stamp.to_sec()
-            if start is None:
-                start = next_tick = now
-            while next_tick < now:
-                yield _relative(sampler.sample(next_tick), start)
-                next_tick += period
-            key = resolved[topic]
-            if key in ("v_expert", "v_cmd"):
-                getattr(sampler, key).set(message.linear.x, now)
-            elif key == "goal_status":
-                sampler.set_goal_statuses([s.status for s in message.status_list], now)
-            elif key == "loa":
-                sampler.loa.set(int(message.level), now)
-            else:
-                sampler.set_availability(message.state, message.cognitive_availability, now)
-        if start is not None:
+        try:
+            yield from _sample_bag(bag, resolved, rate, timeouts)
+        except ReplayInputError:
+            raise
+        except Exception as error:  # rosbag, genpy and struct errors on damaged records
+            raise ReplayInputError("%s: the bag is damaged (%s: %s): `rosbag check %s` and "
+                                   "`rosbag reindex` may recover it"
+                                   % (path, type(error).__name__, error, path)) from None
+
+
+def _sample_bag(bag, resolved, rate, timeouts):
+    """The TickInputs of ``bag``'s ``resolved`` topics (name -> key) at ``rate`` Hz."""
+    sampler = TickSampler(timeouts or SamplerTimeouts())
+    period = 1.0 / rate
+    start = None
+    next_tick = None
+    for topic, message, stamp in bag.read_messages(topics=list(resolved)):
+        now = stamp.to_sec()
+        if start is None:
+            start = next_tick = now
+        while next_tick < now:
             yield _relative(sampler.sample(next_tick), start)
+            next_tick += period
+        key = resolved[topic]
+        if key in ("v_expert", "v_cmd"):
+            sampler.set_command(getattr(sampler, key), message.linear.x, now)
+        elif key == "goal_status":
+            sampler.set_goal_statuses([s.status for s in message.status_list], now)
+        elif key == "loa":
+            sampler.loa.set(int(message.level), now)
+        else:
+            sampler.set_availability(message.state, message.cognitive_availability, now)
+    if start is not None:
+        yield _relative(sampler.sample(next_tick), start)
 
 
 def _relative(inp, start):

@@ -61,13 +61,17 @@ def build_parser():
     return parser
 
 
+def _note(message):
+    print("mi_replay: note: %s" % message, file=sys.stderr)
+
+
 def run(args, out):
     """Run mi_replay with parsed ``args``, writing CSV to ``out``."""
     rule_base = load_rule_base(args.rule_base)
     # Everything is read and checked before the first line is written, so a bad row
     # never leaves a truncated CSV behind.
     if args.fuzzy_only:
-        results = list(replay_fuzzy(args.input, rule_base))
+        results = list(replay_fuzzy(args.input, rule_base, note=_note))
         header = list(results[0][0]) + ["output", "rule", "switch"]
         rows = [list(row.values()) + [format_number(r.output), str(r.rule), format_number(r.switch)]
                 for row, r in results]
