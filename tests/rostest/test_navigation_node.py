@@ -65,6 +65,13 @@ class NavigationTest(unittest.TestCase):
             self.assertTrue(finished)
             self.assertEqual(state, GoalStatus.ABORTED)
             self.assertIn(reason, text)
+        # A goal whose orientation was left unset (all zero) is no goal "facing yaw 0".
+        goal = goal_at(self.waypoints.poses[0].position.x, self.waypoints.poses[0].position.y)
+        goal.target_pose.pose.orientation.w = 0.0
+        self.client.send_goal(goal)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(20.0)))
+        self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
+        self.assertIn("not a unit quaternion", self.client.get_goal_status_text())
 
     def test_3_noise_slows_the_robot_not_the_expert(self):
         start = rospy.wait_for_message("ground_truth", Odometry, 5.0).pose.pose.position

@@ -9,8 +9,9 @@ from scipy.sparse.csgraph import dijkstra
 from caa_mi_sim.laser_noise import LaserNoise
 from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, Costmap
 from caa_mi_sim.navigation.global_planner import plan, traversal_costs
-from caa_mi_sim.navigation.local_planner import LocalPlanner
-from caa_mi_sim.navigation.navigator import ABORTED, ACTIVE, SUCCEEDED, Navigator
+from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
+from caa_mi_sim.navigation.navigator import (ABORTED, ACTIVE, SUCCEEDED, Navigator,
+                                             NavigatorParameters, goal_yaw)
 from caa_mi_sim.physics import Simulation
 from caa_mi_sim.world import parse_world, rasterize
 
@@ -153,7 +154,11 @@ def test_laser_noise():
     assert noisy[:-2].max() <= 30.0 and noisy[:2000].min() >= 0.1
     assert np.isinf(noisy[-2]) and np.isnan(noisy[-1])
     low = noise.apply(np.full(1000, 0.11), 0.1, 30.0, 12.0)
-    assert set(np.round(low[low < 0.1], 3)) == set()  # below range_min keeps the old range
+    assert low.min() >= 0.1
+    # About 38% of these beams fall below range_min (z < -0.01 / 0.033): each keeps its old
+    # range exactly, rather than being clamped to range_min or dropped.
+    assert 250 < np.count_nonzero(low == 0.11) < 500
+    assert not np.any(low == 0.1)
     with pytest.raises(ValueError):
         LaserNoise(noise_period=0)
 
@@ -202,3 +207,105 @@ def test_local_inflation_after_a_scan_equals_inflating_the_whole_grid(seed):
         costmap.update_inflation()
         assert np.array_equal(windowed, costmap.costs)
         assert costmap.obstacles.any()
+
+
+def test_goal_yaw_normalises_a_nearly_unit_quaternion_and_refuses_the_rest():
+    half = math.radians(60.0) / 2
+    assert goal_yaw(0.0, 0.0, math.sin(half), math.cos(half)) == pytest.approx(math.radians(60))
+    assert goal_yaw(0.0, 0.0, 0.0, 1.005) == pytest.approx(0.0)  # normalised
+    for q, reason in (((0.0, 0.0, 0.0, 0.0), "not a unit quaternion"),
+                      ((0.0, 0.0, 0.0, 2.0), "not a unit quaternion"),
+                      ((0.0, 0.0, math.nan, 1.0), "not finite"),
+                      ((math.sin(0.3), 0.0, 0.0, math.cos(0.3)), "off the vertical")):
+        with pytest.raises(ValueError, match=reason):
+            goal_yaw(*q)
+
+
+def stuck_robot(parameters, until=120.0):
+    """Drive a navigator for a robot that never moves: (time, step) per cycle until it
+    stops being active."""
+    grid = rasterize(box_world(), include_unmapped=False)
+    nav = Navigator(Costmap(grid.cells, grid.resolution, grid.origin), LocalPlanner(),
+                    parameters)
+    pose = (-3.0, 0.0, 0.0)
+    assert nav.set_goal(3.0, -3.0, 0.0, pose, 0.0).status == ACTIVE
+    steps, t = [], 0.0
+    while t < until:
+        t = round(t + 0.2, 6)
+        step = nav.update(pose, (0.0, 0.0), t)
+        steps.append((t, step))
+        if step.status != ACTIVE:
+            break
+    return steps
+
+
+def test_no_progress_clears_then_rotates_then_aborts():
+    p = NavigatorParameters(oscillation_timeout=5.0, recovery_rotation_speed=1.0)
+    steps = stuck_robot(p)
+    recoveries = [(t, s.reason) for t, s in steps if s.reason.startswith("recovery")]
+    cleared = next(t for t, r in recoveries if r == "recovery: costmap cleared")
+    rotating = next(t for t, r in recoveries if r == "recovery: rotating")
+    assert cleared == pytest.approx(5.2, abs=0.01)
+    assert rotating == pytest.approx(cleared + 5.2, abs=0.01)
+    for t, s in steps:  # the rotation turns in place at the recovery speed
+        if rotating <= t < rotating + 2 * math.pi:
+            assert (s.linear, s.angular) == (0.0, 1.0)
+    t_end, last = steps[-1]
+    assert last.status == ABORTED and "stuck" in last.reason
+    assert t_end == pytest.approx(rotating + 2 * math.pi + 5.2, abs=0.25)
+
+
+def test_recovery_off_aborts_when_stuck_and_oscillation_off_never_is():
+    off = stuck_robot(NavigatorParameters(oscillation_timeout=5.0,
+                                          recovery_behavior_enabled=False))
+    t_end, last = off[-1]
+    assert last.status == ABORTED and "recovery behaviours are off" in last.reason
+    assert t_end == pytest.approx(5.2, abs=0.01)
+    assert not any(s.reason.startswith("recovery") for _, s in off)
+    never = stuck_robot(NavigatorParameters(oscillation_timeout=0.0, goal_timeout=0.0),
+                        until=60.0)
+    assert never[-1][1].status == ACTIVE and never[-1][1].linear > 0  # still driving
+
+
+def test_goal_timeout_aborts():
+    steps = stuck_robot(NavigatorParameters(oscillation_timeout=0.0, goal_timeout=8.0))
+    t_end, last = steps[-1]
+    assert last.status == ABORTED and "timed out after 8 s" in last.reason
+    assert t_end == pytest.approx(8.2, abs=0.01)
+
+
+def test_local_planner_keeps_the_footprint_off_a_post_its_centre_would_clear():
+    """A post just left of the robot's front corner: turning left swings the corner into it
+    while the centre stays outside the inscribed radius. Checked against an independent
+    oracle: the post's centre inside the padded rectangle at any rollout step."""
+    cells = np.zeros((80, 80), dtype=np.int8)  # 4 m x 4 m around the robot, 5 cm cells
+    post = (0.575, 0.475)                       # one cell, 0.74 m from the robot's centre
+    cells[int((post[1] + 2.0) / 0.05), int((post[0] + 2.0) / 0.05)] = 100
+    costmap = Costmap(cells, 0.05, (-2.0, -2.0))
+    assert costmap.cost_at(0.0, 0.0) < INSCRIBED
+    left = [(0.05 * k * math.cos(1.2), 0.05 * k * math.sin(1.2)) for k in range(60)]
+    planner = LocalPlanner()
+    planner.set_path(costmap, left)
+    p = planner.p
+    half_l, half_w = p.footprint_length / 2 + p.footprint_padding, \
+        p.footprint_width / 2 + p.footprint_padding
+
+    def sweeps_the_post(v, w):
+        for t in np.arange(p.sim_granularity, p.sim_time + 1e-9, p.sim_granularity):
+            th = w * t
+            x, y = ((v / w) * math.sin(th), (v / w) * (1 - math.cos(th))) if abs(w) > 1e-6 \
+                else (v * t, 0.0)
+            dx, dy = post[0] - x, post[1] - y
+            u, s = dx * math.cos(th) + dy * math.sin(th), -dx * math.sin(th) + dy * math.cos(th)
+            if abs(u) <= half_l + 0.025 and abs(s) <= half_w + 0.025:
+                return True
+        return False
+
+    no_footprint = LocalPlanner(LocalPlannerParameters(footprint_length=0.01,
+                                                       footprint_width=0.01,
+                                                       footprint_padding=0.0))
+    no_footprint.set_path(costmap, left)
+    greedy = no_footprint.compute(costmap, (0.0, 0.0, 0.0), (0.3, 0.6), 0.2)
+    assert greedy is not None and sweeps_the_post(*greedy)  # the case is a real one
+    command = planner.compute(costmap, (0.0, 0.0, 0.0), (0.3, 0.6), 0.2)
+    assert command is None or not sweeps_the_post(*command)

@@ -9,7 +9,7 @@ planner_frequency: 1.0        # Hz; also replans when the path is blocked
 controller_frequency: 5.0     # Hz
 planner_patience: 5.0         # s without a plan before aborting
 controller_patience: 15.0     # s without a valid command before recovering / aborting
-oscillation_timeout: 10.0     # s without oscillation_distance of progress: stuck
+oscillation_timeout: 10.0     # s without oscillation_distance of progress: stuck (0: never; the expert, which does not drive)
 oscillation_distance: 0.5     # m
 xy_goal_tolerance: 0.25       # m
 yaw_goal_tolerance: 0.3       # rad
@@ -18,7 +18,7 @@ recovery_rotation_speed: 0.6  # rad/s, rotate-in-place recovery
 neutral_cost_factor: 3.0      # global planner: weight of the inflation cost against length
 planner_coarse_factor: 3      # global planner: plans first on 3 x 3 cells (1: whole fine grid)
 planner_corridor_width: 1.0   # m around the coarse plan searched on the fine grid
-recovery_behavior_enabled: true  # false for the expert: the robot's progress is not its own
+recovery_behavior_enabled: true  # false: no recoveries, a stuck goal aborts (as move_base)
 # costmap
 inflation_radius: 0.7
 cost_scaling_factor: 5.0

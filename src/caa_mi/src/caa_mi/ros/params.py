@@ -1,6 +1,8 @@
 """Private parameters into the core's parameter dataclasses."""
 import dataclasses
+import os
 import sys
+import threading
 
 import rospy
 
@@ -39,9 +41,19 @@ def read_parameters(cls, prefix="", **overrides):
 
 
 def fatal(message):
-    """Log ``message`` as fatal and exit with status 2 (a configuration error)."""
+    """Log ``message`` as fatal and end the node with status 2 (a configuration error).
+
+    From a subscriber or timer callback too: rospy swallows SystemExit raised in its
+    threads, which would leave a half-alive node, so there the node is shut down (rospy's
+    shutdown hooks run, it unregisters from the master) and the process ends at once.
+    """
     rospy.logfatal("%s: %s", rospy.get_name(), message)
-    sys.exit(2)
+    if threading.current_thread() is threading.main_thread():
+        sys.exit(2)
+    rospy.signal_shutdown(message)
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(2)
 
 
 def exit_on_help(doc, argv=None):

@@ -13,11 +13,14 @@ import numpy as np
 from scipy import ndimage
 
 from caa_mi.validation import require_positive
+from caa_mi_sim.grid import world_to_cells
 
 LETHAL = 254
 INSCRIBED = 253
 FREE = 0
 NO_INFORMATION = 255
+MAX_INFLATED = 252   # the highest cost of a cell outside the inscribed radius
+OCCUPIED_THRESHOLD = 65  # map_server's occupied_thresh 0.65: map values from this are lethal
 
 
 @dataclass
@@ -48,7 +51,7 @@ class Costmap:
         self.resolution = float(resolution)
         self.origin = (float(origin[0]), float(origin[1]))
         static = np.asarray(static_cells)
-        self.static_lethal = static >= 65  # map_server's occupied
+        self.static_lethal = static >= OCCUPIED_THRESHOLD
         self.unknown = static < 0
         self.obstacles = np.zeros(static.shape, dtype=bool)
         self.shape = static.shape
@@ -56,8 +59,7 @@ class Costmap:
 
     def world_to_cell(self, x, y):
         """(row, col) of a map-frame point; may be outside the grid."""
-        return (int(math.floor((y - self.origin[1]) / self.resolution)),
-                int(math.floor((x - self.origin[0]) / self.resolution)))
+        return world_to_cells(x, y, self.origin, self.resolution)
 
     def cell_to_world(self, row, col):
         """Map-frame centre of a cell (arrays welcome)."""
@@ -96,8 +98,7 @@ class Costmap:
         self.update_inflation(self._cells_around(ox, oy, reach))
 
     def _set(self, xs, ys, value):
-        cols = np.floor((xs - self.origin[0]) / self.resolution).astype(int)
-        rows = np.floor((ys - self.origin[1]) / self.resolution).astype(int)
+        rows, cols = world_to_cells(xs, ys, self.origin, self.resolution)
         ok = (rows >= 0) & (rows < self.shape[0]) & (cols >= 0) & (cols < self.shape[1])
         self.obstacles[rows[ok], cols[ok]] = value
 
@@ -143,7 +144,7 @@ class Costmap:
             distance = ndimage.distance_transform_edt(~lethal) * self.resolution
         costs = np.zeros(shape, dtype=np.uint8)
         ring = (distance > self.p.inscribed_radius) & (distance <= self.p.inflation_radius)
-        costs[ring] = (252 * np.exp(-self.p.cost_scaling_factor
+        costs[ring] = (MAX_INFLATED * np.exp(-self.p.cost_scaling_factor
                                     * (distance[ring] - self.p.inscribed_radius))).astype(np.uint8)
         costs[distance <= self.p.inscribed_radius] = INSCRIBED
         costs[lethal] = LETHAL

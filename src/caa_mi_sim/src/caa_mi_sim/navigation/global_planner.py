@@ -19,7 +19,7 @@ import numpy as np
 from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
-from caa_mi_sim.navigation.costmap import INSCRIBED
+from caa_mi_sim.navigation.costmap import INSCRIBED, MAX_INFLATED
 
 
 @dataclass
@@ -39,7 +39,7 @@ class PlanResult:
 
 def traversal_costs(costs, cost_factor=3.0):
     """Per-cell crossing cost for MCP: inf where the robot cannot be."""
-    cell = 1.0 + cost_factor * costs.astype(np.float64) / 252.0
+    cell = 1.0 + cost_factor * costs.astype(np.float64) / MAX_INFLATED
     cell[costs >= INSCRIBED] = np.inf
     return cell
 

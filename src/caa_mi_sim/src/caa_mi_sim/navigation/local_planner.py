@@ -14,7 +14,8 @@ import numpy as np
 from scipy import ndimage
 
 from caa_mi.validation import require_positive
-from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL
+from caa_mi_sim.grid import inside, world_to_cells
+from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, NO_INFORMATION
 
 
 @dataclass
@@ -76,9 +77,9 @@ class LocalPlanner:
         """Follow ``points`` (map-frame (x, y)) from now on."""
         self._path = np.asarray(points, dtype=float)
         mask = np.ones(costmap.shape, dtype=bool)
-        cols = np.floor((self._path[:, 0] - costmap.origin[0]) / costmap.resolution).astype(int)
-        rows = np.floor((self._path[:, 1] - costmap.origin[1]) / costmap.resolution).astype(int)
-        ok = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
+        rows, cols = world_to_cells(self._path[:, 0], self._path[:, 1], costmap.origin,
+                                    costmap.resolution)
+        ok = inside(rows, cols, costmap.shape)
         mask[rows[ok], cols[ok]] = False
         self._path_distance = ndimage.distance_transform_edt(mask)  # in cells
 
@@ -97,11 +98,10 @@ class LocalPlanner:
         ox, oy = self._outline[:, 0], self._outline[:, 1]
         px = xs[..., None] + c * ox - s * oy
         py = ys[..., None] + s * ox + c * oy
-        rows = np.floor((py - costmap.origin[1]) / costmap.resolution).astype(int)
-        cols = np.floor((px - costmap.origin[0]) / costmap.resolution).astype(int)
-        inside = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
+        rows, cols = world_to_cells(px, py, costmap.origin, costmap.resolution)
+        within = inside(rows, cols, costmap.shape)
         lethal = np.zeros(rows.shape, dtype=bool)
-        lethal[inside] = costmap.costs[rows[inside], cols[inside]] == LETHAL
+        lethal[within] = costmap.costs[rows[within], cols[within]] == LETHAL
         return lethal.any(axis=(1, 2))
 
     def compute(self, costmap, pose, velocity, period):
@@ -128,11 +128,10 @@ class LocalPlanner:
                       x0 + v[:, None] / w_safe * (np.sin(th) - math.sin(th0)))
         ys = np.where(straight[:, None], y0 + v[:, None] * t * math.sin(th0),
                       y0 - v[:, None] / w_safe * (np.cos(th) - math.cos(th0)))
-        rows = np.floor((ys - costmap.origin[1]) / costmap.resolution).astype(int)
-        cols = np.floor((xs - costmap.origin[0]) / costmap.resolution).astype(int)
-        inside = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
-        costs = np.full(rows.shape, 255, dtype=np.int32)
-        costs[inside] = costmap.costs[rows[inside], cols[inside]]
+        rows, cols = world_to_cells(xs, ys, costmap.origin, costmap.resolution)
+        within = inside(rows, cols, costmap.shape)
+        costs = np.full(rows.shape, NO_INFORMATION, dtype=np.int32)
+        costs[within] = costmap.costs[rows[within], cols[within]]
         start_cost = costmap.cost_at(x0, y0) or 0
         # A robot already in an inflated cell may drive out of it, never deeper into lethal.
         blocked = (costs >= INSCRIBED) & ~((costs == INSCRIBED) & (start_cost >= INSCRIBED))
@@ -146,10 +145,9 @@ class LocalPlanner:
         ahead = p.forward_point_distance if math.hypot(end[0] - x0, end[1] - y0) > 1.0 else 0.0
         fx = xs[:, -1] + ahead * np.cos(th[:, -1])
         fy = ys[:, -1] + ahead * np.sin(th[:, -1])
-        f_rows = np.clip(np.floor((fy - costmap.origin[1]) / costmap.resolution).astype(int),
-                         0, costmap.shape[0] - 1)
-        f_cols = np.clip(np.floor((fx - costmap.origin[0]) / costmap.resolution).astype(int),
-                         0, costmap.shape[1] - 1)
+        f_rows, f_cols = world_to_cells(fx, fy, costmap.origin, costmap.resolution)
+        f_rows = np.clip(f_rows, 0, costmap.shape[0] - 1)
+        f_cols = np.clip(f_cols, 0, costmap.shape[1] - 1)
         path_cost = self._path_distance[f_rows, f_cols]
         goal_cost = np.hypot(fx - goal[0], fy - goal[1]) / costmap.resolution
         score = (p.path_distance_bias * path_cost + p.goal_distance_bias * goal_cost

@@ -1,14 +1,16 @@
 """One navigation goal at a time, as move_base runs it: plan, follow, recover, or abort.
 
-Recovery when stuck (no valid trajectory, or no progress for oscillation_timeout): clear
-the laser obstacles and replan, then rotate in place once; if the robot is still stuck
-after controller_patience it aborts. A goal that cannot be planned for planner_patience
+Recovery when stuck (no valid trajectory for controller_patience, or no progress for
+oscillation_timeout): clear the laser obstacles and replan, then rotate in place once; if
+the robot is still stuck after that it aborts. As in move_base, oscillation_timeout 0
+turns the progress check off and recovery_behavior_enabled false means no recoveries at
+all: a stuck goal aborts at once. A goal that cannot be planned for planner_patience
 aborts with the planner's reason (outside the map, in an obstacle, no path).
 """
 import math
 from dataclasses import dataclass
 
-from caa_mi.validation import require_positive
+from caa_mi.validation import require_at_least, require_positive
 from caa_mi_sim.navigation.costmap import INSCRIBED
 from caa_mi_sim.navigation.global_planner import plan
 
@@ -16,6 +18,34 @@ ACTIVE = "active"
 SUCCEEDED = "succeeded"
 ABORTED = "aborted"
 IDLE = "idle"
+
+
+#: How far from 1 a goal quaternion's length may be and still be normalised and used.
+QUATERNION_LENGTH_TOLERANCE = 0.01
+#: How far from vertical (1 - cos of the angle) the goal's z axis may be: move_base's 1e-3.
+QUATERNION_TILT_TOLERANCE = 1e-3
+
+
+def goal_yaw(x, y, z, w):
+    """The heading of a goal orientation (a quaternion), as move_base's check takes it.
+
+    A nearly unit quaternion is normalised; one that is not finite, far from unit length
+    (the all-zero one a goal left unset carries) or tilted off the vertical raises
+    ValueError with the reason, and the goal must be aborted rather than read as yaw 0.
+    """
+    values = (x, y, z, w)
+    if not all(math.isfinite(v) for v in values):
+        raise ValueError("the goal's orientation is not finite")
+    length = math.sqrt(sum(v * v for v in values))
+    if abs(length - 1.0) > QUATERNION_LENGTH_TOLERANCE:
+        raise ValueError("the goal's orientation (%g, %g, %g, %g) is not a unit quaternion "
+                         "(length %.3g): set it, e.g. w = 1 for yaw 0" % (values + (length,)))
+    x, y, z, w = (v / length for v in values)
+    up = 1.0 - 2.0 * (x * x + y * y)  # z of the rotated z axis
+    if up < 1.0 - QUATERNION_TILT_TOLERANCE:
+        raise ValueError("the goal's orientation tilts its z axis off the vertical: a "
+                         "navigation goal may only turn about z")
+    return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
 @dataclass
@@ -26,7 +56,7 @@ class NavigatorParameters:
     controller_frequency: float = 5.0  # Hz
     planner_patience: float = 5.0      # s without a plan before aborting
     controller_patience: float = 15.0  # s without a valid command before aborting
-    oscillation_timeout: float = 10.0  # s without oscillation_distance of progress: stuck
+    oscillation_timeout: float = 10.0  # s without oscillation_distance of progress: stuck (0: off)
     oscillation_distance: float = 0.5  # m
     xy_goal_tolerance: float = 0.25    # m
     yaw_goal_tolerance: float = 0.3    # rad
@@ -35,15 +65,14 @@ class NavigatorParameters:
     neutral_cost_factor: float = 3.0   # global planner: weight of the inflation cost
     planner_coarse_factor: int = 3     # global planner: coarse grid cells per side (1: off)
     planner_corridor_width: float = 1.0  # m around the coarse plan searched on the fine grid
-    recovery_behavior_enabled: bool = True  # false for the expert, which never drives
+    recovery_behavior_enabled: bool = True  # false: a stuck goal aborts, no recoveries
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         require_positive(self, ("planner_frequency", "controller_frequency", "planner_patience",
-                     "controller_patience", "oscillation_timeout", "oscillation_distance",
+                     "controller_patience", "oscillation_distance",
                      "xy_goal_tolerance", "yaw_goal_tolerance", "recovery_rotation_speed"))
-        if self.goal_timeout < 0:
-            raise ValueError("parameter goal_timeout must be >= 0")
+        require_at_least(self, ("goal_timeout", "oscillation_timeout"), 0, "0 turns it off")
         return self
 
 
@@ -167,9 +196,7 @@ class Navigator:
         if math.hypot(pose[0] - px, pose[1] - py) >= p.oscillation_distance:
             self._progress = (pose[0], pose[1], now)
             self._recovery = 0
-        # An instance that does not drive (the expert) cannot judge progress by its own
-        # commands: it only recovers when it has no valid command at all.
-        no_progress = (p.recovery_behavior_enabled
+        no_progress = (p.oscillation_timeout > 0
                        and now - self._progress[2] > p.oscillation_timeout)
         if command is not None:
             self._valid_cmd_at = now
@@ -177,6 +204,10 @@ class Navigator:
                 return Step(command[0], command[1], ACTIVE)
         elif now - self._valid_cmd_at <= p.controller_patience:
             return Step(0.0, 0.0, ACTIVE, "no valid trajectory")
+        why = ("no progress for %.0f s" % p.oscillation_timeout if no_progress
+               else "no valid trajectory for %.0f s" % p.controller_patience)
+        if not p.recovery_behavior_enabled:
+            return self._finish(ABORTED, "stuck: %s (recovery behaviours are off)" % why)
         # Stuck: escalate the recoveries, each with a fresh allowance of time.
         self._progress = (pose[0], pose[1], now)
         self._valid_cmd_at = now

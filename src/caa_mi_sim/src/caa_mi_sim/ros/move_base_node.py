@@ -29,11 +29,11 @@ from std_srvs.srv import Empty, EmptyResponse
 
 import numpy as np
 
-from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi_sim.navigation.costmap import Costmap, CostmapParameters
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
 from caa_mi_sim.navigation.navigator import (ABORTED, ACTIVE, SUCCEEDED, Navigator,
-                                             NavigatorParameters)
+                                             NavigatorParameters, goal_yaw)
 from caa_mi_sim.ros.convert import yaw_of, yaw_quaternion
 
 
@@ -48,6 +48,7 @@ class MoveBaseNode:
         self.base_frame = rospy.get_param("~robot_base_frame", "base_link")
         self._lock = threading.RLock()
         self.navigator = None
+        self._map_problem = None  # why the last map was rejected
         self._scan = None
         self._velocity = (0.0, 0.0)
         self._commanded = (0.0, 0.0)
@@ -89,16 +90,26 @@ class MoveBaseNode:
     # --- inputs ------------------------------------------------------------------------
 
     def _on_map(self, msg):
-        cells = np.asarray(msg.data, dtype=np.int16).reshape(msg.info.height, msg.info.width)
-        origin = (msg.info.origin.position.x, msg.info.origin.position.y)
+        info = msg.info
+        try:
+            if len(msg.data) != info.width * info.height:
+                raise ValueError("%d cells for %d x %d" % (len(msg.data), info.width,
+                                                            info.height))
+            cells = np.asarray(msg.data, dtype=np.int16).reshape(info.height, info.width)
+            origin = (info.origin.position.x, info.origin.position.y)
+            costmap = Costmap(cells, info.resolution, origin, self.costmap_p)
+        except ValueError as error:
+            # A bad map is rejected; the node goes on serving with the map it had (if any).
+            self._map_problem = "the map on %s was rejected: %s" % (rospy.resolve_name("map"),
+                                                                    error)
+            rospy.logerr("%s: %s%s", rospy.get_name(), self._map_problem,
+                         "; keeping the previous map" if self.navigator else "")
+            return
         with self._lock:
-            try:
-                costmap = Costmap(cells, msg.info.resolution, origin, self.costmap_p)
-            except ValueError as error:
-                fatal(str(error))
             self.navigator = Navigator(costmap, LocalPlanner(self.local_p), self.nav_p)
-        rospy.loginfo("%s: map %dx%d at %.3f m", rospy.get_name(), msg.info.width,
-                      msg.info.height, msg.info.resolution)
+            self._map_problem = None
+        rospy.loginfo("%s: map %dx%d at %.3f m", rospy.get_name(), info.width, info.height,
+                      info.resolution)
 
     def _on_scan(self, msg):
         self._scan = msg  # integrated at the controller's rate, newest first
@@ -148,8 +159,15 @@ class MoveBaseNode:
         """Accept the pending goal and plan for it (called with self._lock held)."""
         goal = self.server.accept_new_goal().target_pose
         if self.navigator is None:
-            self.server.set_aborted(MoveBaseResult(), "no map yet on %s"
+            self.server.set_aborted(MoveBaseResult(), self._map_problem or "no map yet on %s"
                                     % rospy.resolve_name("map"))
+            return
+        q = goal.pose.orientation
+        try:
+            goal_yaw(q.x, q.y, q.z, q.w)  # checked before tf transforms a bad one
+        except ValueError as error:
+            rospy.logwarn("%s: goal aborted: %s", rospy.get_name(), error)
+            self.server.set_aborted(MoveBaseResult(), str(error))
             return
         try:
             if goal.header.frame_id not in ("", self.global_frame):
@@ -160,10 +178,12 @@ class MoveBaseNode:
             self.server.set_aborted(MoveBaseResult(), "no transform: %s" % error)
             return
         p = goal.pose
-        x, y, yaw = p.position.x, p.position.y, yaw_of(p.orientation)
-        if not all(math.isfinite(v) for v in (x, y, yaw)):
-            self.server.set_aborted(MoveBaseResult(), "the goal is not finite")
+        x, y = p.position.x, p.position.y
+        if not all(math.isfinite(v) for v in (x, y)):
+            self.server.set_aborted(MoveBaseResult(), "the goal's position is not finite")
             return
+        q = p.orientation
+        yaw = goal_yaw(q.x, q.y, q.z, q.w)
         step = self.navigator.set_goal(x, y, yaw, pose, rospy.get_time())
         goal.header.frame_id = self.global_frame
         self.pub_goal.publish(goal)
