@@ -5,9 +5,9 @@ import os
 import pytest
 import yaml
 
-from caa_mi.availability import (AVAILABLE, UNAVAILABLE, UNKNOWN, AvailabilityFilter,
-                                 AvailabilityParameters, calibration_from_yaws,
-                                 load_calibration)
+from caa_mi.availability import AvailabilityFilter, AvailabilityParameters
+from caa_mi.availability import AvailabilityState as State
+from caa_mi.availability import calibration_from_yaws, load_calibration
 from caa_mi.fuzzy import config_dir, load_rule_base
 
 
@@ -48,20 +48,20 @@ def test_same_behaviour_at_any_frame_rate():
 
 def test_states():
     f = AvailabilityFilter()
-    assert f.estimate(0.0).state == UNKNOWN
+    assert f.estimate(0.0).state == State.UNKNOWN
     t = feed(f, [3.0] * 30, 30.0)
     e = f.estimate(t)
-    assert (e.state, e.cognitive_availability) == (AVAILABLE, pytest.approx(3.0))
+    assert (e.state, e.cognitive_availability) == (State.AVAILABLE, pytest.approx(3.0))
     t = feed(f, [-45.0] * 150, 30.0, t + 1 / 30)
     e = f.estimate(t)
-    assert e.state == UNAVAILABLE and e.yaw < -40 and e.cognitive_availability > 40
+    assert e.state == State.UNAVAILABLE and e.yaw < -40 and e.cognitive_availability > 40
     # Frames keep coming but the face is gone: unavailable after 1.5 s, input 50.
     t2 = feed(f, [None] * 40, 30.0, t + 1 / 30)  # 1.3 s
-    assert f.estimate(t2).state == UNAVAILABLE and f.estimate(t2).yaw < -40
+    assert f.estimate(t2).state == State.UNAVAILABLE and f.estimate(t2).yaw < -40
     t3 = feed(f, [None] * 10, 30.0, t2 + 1 / 30)
     assert f.estimate(t3).cognitive_availability == 50.0
     # No frames at all: unknown after 1 s.
-    assert f.estimate(t3 + 1.01).state == UNKNOWN
+    assert f.estimate(t3 + 1.01).state == State.UNKNOWN
     assert math.isnan(f.estimate(t3 + 1.01).cognitive_availability)
 
 
@@ -76,7 +76,7 @@ def test_offset_and_thresholds():
                                                   unavailable_min=32.0))
     t = feed(f, [35.0] * 30, 30.0)
     e = f.estimate(t)
-    assert e.cognitive_availability == pytest.approx(25.0) and e.state == AVAILABLE
+    assert e.cognitive_availability == pytest.approx(25.0) and e.state == State.AVAILABLE
     with pytest.raises(ValueError):
         AvailabilityParameters(available_max=30, unavailable_min=20).validate()
     with pytest.raises(ValueError, match="time_constant"):

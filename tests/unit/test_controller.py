@@ -3,8 +3,7 @@ import math
 
 import pytest
 
-from caa_mi.controller import (STATE_DECIDING, STATE_IDLE, STATE_LOCKOUT, STATE_NO_LOA,
-                               STATE_WARMUP, ControllerParameters, MixedInitiativeController,
+from caa_mi.controller import (ControllerParameters, ControllerState, MixedInitiativeController,
                                TickInput)
 from caa_mi.fuzzy import load_rule_base
 from caa_mi.loa import Level
@@ -35,13 +34,14 @@ def test_first_16_ticks_build_the_average_without_deciding(rule_bases):
     results = [c.tick(TickInput(t=k * PERIOD, v_expert=0.5, v_cmd=0.5 - e, goal_active=True,
                                 loa=Level.TELEOP, availability=5.0))
                for k, e in enumerate(errors)]
-    assert all(r.state == STATE_WARMUP and r.rule == 0 and math.isnan(r.output) for r in results)
+    assert results and all(r.state == ControllerState.WARMUP and r.rule == 0
+                           and math.isnan(r.output) for r in results)
     assert [r.ticks_in_average for r in results] == list(range(1, 17))
     assert results[3].error_average == pytest.approx(sum(errors[:4]) / 16)
     assert results[-1].error_average == pytest.approx(sum(errors) / 16)
     # The 17th tick averages exponentially and decides.
     r17 = run(c, 1, start=16, v_cmd=0.4)[0]
-    assert r17.state == STATE_DECIDING
+    assert r17.state == ControllerState.DECIDING
     assert r17.error == pytest.approx(0.1)
     assert r17.error_average == pytest.approx(0.06 * 0.1 + 0.94 * sum(errors) / 16)
     assert r17.rule == 3 and not r17.switch
@@ -62,12 +62,12 @@ def test_large_error_switches_then_locks_out_for_10_s(rule_bases):
     assert switch.switch and switch.rule == 4 and switch.target_loa == Level.AUTONOMY
     assert switch.lockout_remaining == pytest.approx(10.0)
     lockout = results[17:17 + 49]
-    assert all(r.state == STATE_LOCKOUT and not r.switch for r in lockout)
+    assert all(r.state == ControllerState.LOCKOUT and not r.switch for r in lockout)
     assert lockout[0].lockout_remaining == pytest.approx(9.8)
     assert lockout[-1].lockout_remaining == pytest.approx(0.2)
     # 10 s after the switch the 16-tick average restarts from nothing.
     restarted = results[17 + 49]
-    assert restarted.state == STATE_WARMUP and restarted.ticks_in_average == 1
+    assert restarted.state == ControllerState.WARMUP and restarted.ticks_in_average == 1
     assert restarted.error_average == pytest.approx(0.1 / 16)
     assert c.switches == 1
 
@@ -85,11 +85,11 @@ def test_no_active_goal_keeps_the_average(rule_bases):
     run(c, 10, v_cmd=0.45)
     kept = c.average
     idle = run(c, 20, start=10, v_cmd=0.0, goal=False)
-    assert all(r.state == STATE_IDLE for r in idle)
+    assert all(r.state == ControllerState.IDLE for r in idle)
     assert c.average == kept
     resumed = run(c, 6, start=30, v_cmd=0.45)
-    assert resumed[-1].ticks_in_average == 16 and resumed[-1].state == STATE_WARMUP
-    assert run(c, 1, start=36, v_cmd=0.45)[0].state == STATE_DECIDING
+    assert resumed[-1].ticks_in_average == 16 and resumed[-1].state == ControllerState.WARMUP
+    assert run(c, 1, start=36, v_cmd=0.45)[0].state == ControllerState.DECIDING
 
 
 def test_operator_away_switches_teleop_to_autonomy(rule_bases):
@@ -127,7 +127,7 @@ def test_stop_or_unknown_loa_makes_no_decision(rule_bases):
     c = make(rule_bases)
     for loa in (Level.STOP, None):
         results = run(c, 30, v_cmd=0.0, loa=loa)
-        assert all(r.state == STATE_NO_LOA and not r.switch for r in results)
+        assert all(r.state == ControllerState.NO_LOA and not r.switch for r in results)
     assert c.average == 0.0
 
 
@@ -145,4 +145,12 @@ def test_parameters_change_the_timing(rule_bases):
     c = make(rule_bases, warmup_ticks=4, lockout_duration=1.0)
     results = run(c, 12, v_cmd=0.0)
     assert [r.switch for r in results[:6]] == [False] * 4 + [True, False]
-    assert results[9].state == STATE_WARMUP and results[9].ticks_in_average == 1
+    assert results[9].state == ControllerState.WARMUP and results[9].ticks_in_average == 1
+
+
+def test_states_are_numbered_as_the_diagnostics_message():
+    msgs = pytest.importorskip("caa_mi_msgs.msg", reason="caa_mi_msgs is not built: "
+                               "run scripts/setup.sh and source devel/setup.bash")
+    d = msgs.ControllerDiagnostics
+    assert tuple(ControllerState) == (d.STATE_IDLE, d.STATE_WARMUP, d.STATE_DECIDING,
+                                      d.STATE_LOCKOUT, d.STATE_NO_LOA)

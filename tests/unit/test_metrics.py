@@ -6,6 +6,7 @@ import os
 
 import pytest
 
+from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
 from caa_mi_sim import metrics as m
 from caa_mi_sim import metrics_cli
@@ -198,7 +199,7 @@ def test_interrupted_bag_is_analysed_as_far_as_it_goes(tmp_path):
 
 def test_constants_match_the_messages():
     msgs = msgs_or_skip()
-    assert (m.AVAILABILITY_UNKNOWN, m.AVAILABILITY_AVAILABLE, m.AVAILABILITY_UNAVAILABLE) == \
+    assert tuple(AvailabilityState) == \
         (msgs.Availability.UNKNOWN, msgs.Availability.AVAILABLE, msgs.Availability.UNAVAILABLE)
     e = msgs.SecondaryTaskEvent
     assert (m.SECONDARY_START, m.SECONDARY_END, m.SECONDARY_QUESTION, m.SECONDARY_ANSWER,

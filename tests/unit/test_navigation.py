@@ -10,8 +10,8 @@ from caa_mi_sim.laser_noise import LaserNoise
 from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, Costmap
 from caa_mi_sim.navigation.global_planner import plan, traversal_costs
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
-from caa_mi_sim.navigation.navigator import (ABORTED, ACTIVE, SUCCEEDED, Navigator,
-                                             NavigatorParameters, goal_yaw)
+from caa_mi_sim.navigation.navigator import (GoalState, Navigator, NavigatorParameters,
+                                             goal_yaw)
 from caa_mi_sim.physics import Simulation
 from caa_mi_sim.world import parse_world, rasterize
 
@@ -80,24 +80,24 @@ def navigator_for(world):
 def test_bad_goals_abort_at_once_with_a_reason(goal, reason):
     nav = navigator_for(box_world())
     step = nav.set_goal(goal[0], goal[1], 0.0, (-3.0, 0.0, 0.0), 0.0)
-    assert step.status == ABORTED and reason in step.reason
-    assert nav.set_goal(3.0, -3.0, 0.0, (-3.0, 0.0, 0.0), 1.0).status == ACTIVE
+    assert step.status == GoalState.ABORTED and reason in step.reason
+    assert nav.set_goal(3.0, -3.0, 0.0, (-3.0, 0.0, 0.0), 1.0).status == GoalState.ACTIVE
 
 
 def test_walled_off_goal_aborts_after_planner_patience_then_serves_the_next():
     nav = navigator_for(box_world(extra_walls=[[1, -5, 1, 5]]))
     pose = (-3.0, 0.0, 0.0)
-    assert nav.set_goal(3.0, 0.0, 0.0, pose, 0.0).status == ACTIVE
+    assert nav.set_goal(3.0, 0.0, 0.0, pose, 0.0).status == GoalState.ACTIVE
     t, step = 0.0, None
     while t < 10.0:
         t += 0.2
         step = nav.update(pose, (0.0, 0.0), t)
         assert (step.linear, step.angular) == (0.0, 0.0)
-        if step.status != ACTIVE:
+        if step.status != GoalState.ACTIVE:
             break
-    assert step.status == ABORTED and "no path" in step.reason
+    assert step.status == GoalState.ABORTED and "no path" in step.reason
     assert t == pytest.approx(nav.p.planner_patience + 0.2, abs=0.21)
-    assert nav.set_goal(-1.0, 3.0, 0.0, pose, t).status == ACTIVE
+    assert nav.set_goal(-1.0, 3.0, 0.0, pose, t).status == GoalState.ACTIVE
 
 
 def test_scan_marks_clears_and_ignores_bad_beams():
@@ -126,7 +126,7 @@ def test_navigates_around_unmapped_debris_with_nan_beams():
         laser = sim.laser
         base = laser.angle_min + np.arange(laser.beams) * laser.angle_increment
         nav.set_goal(4.0, 0.0, 0.0, sim.pose(), sim.time)
-        while nav.status == ACTIVE and sim.time < 90:
+        while nav.status == GoalState.ACTIVE and sim.time < 90:
             ranges = sim.scan()
             ranges[::3] = np.nan  # a third of the beams are garbage
             (ox, oy, _), yaw = sim.laser_origin()
@@ -136,7 +136,7 @@ def test_navigates_around_unmapped_debris_with_nan_beams():
             for _ in range(20):
                 sim.drive.command(step.linear, step.angular, sim.time)
                 sim.step()
-        assert nav.status == SUCCEEDED, nav.reason
+        assert nav.status == GoalState.SUCCEEDED, nav.reason
         assert sim.collisions == 0
         assert math.hypot(sim.pose()[0] - 4.0, sim.pose()[1]) <= 0.3
     finally:
@@ -228,13 +228,13 @@ def stuck_robot(parameters, until=120.0):
     nav = Navigator(Costmap(grid.cells, grid.resolution, grid.origin), LocalPlanner(),
                     parameters)
     pose = (-3.0, 0.0, 0.0)
-    assert nav.set_goal(3.0, -3.0, 0.0, pose, 0.0).status == ACTIVE
+    assert nav.set_goal(3.0, -3.0, 0.0, pose, 0.0).status == GoalState.ACTIVE
     steps, t = [], 0.0
     while t < until:
         t = round(t + 0.2, 6)
         step = nav.update(pose, (0.0, 0.0), t)
         steps.append((t, step))
-        if step.status != ACTIVE:
+        if step.status != GoalState.ACTIVE:
             break
     return steps
 
@@ -251,7 +251,7 @@ def test_no_progress_clears_then_rotates_then_aborts():
         if rotating <= t < rotating + 2 * math.pi:
             assert (s.linear, s.angular) == (0.0, 1.0)
     t_end, last = steps[-1]
-    assert last.status == ABORTED and "stuck" in last.reason
+    assert last.status == GoalState.ABORTED and "stuck" in last.reason
     assert t_end == pytest.approx(rotating + 2 * math.pi + 5.2, abs=0.25)
 
 
@@ -259,18 +259,18 @@ def test_recovery_off_aborts_when_stuck_and_oscillation_off_never_is():
     off = stuck_robot(NavigatorParameters(oscillation_timeout=5.0,
                                           recovery_behavior_enabled=False))
     t_end, last = off[-1]
-    assert last.status == ABORTED and "recovery behaviours are off" in last.reason
+    assert last.status == GoalState.ABORTED and "recovery behaviours are off" in last.reason
     assert t_end == pytest.approx(5.2, abs=0.01)
     assert not any(s.reason.startswith("recovery") for _, s in off)
     never = stuck_robot(NavigatorParameters(oscillation_timeout=0.0, goal_timeout=0.0),
                         until=60.0)
-    assert never[-1][1].status == ACTIVE and never[-1][1].linear > 0  # still driving
+    assert never[-1][1].status == GoalState.ACTIVE and never[-1][1].linear > 0  # still driving
 
 
 def test_goal_timeout_aborts():
     steps = stuck_robot(NavigatorParameters(oscillation_timeout=0.0, goal_timeout=8.0))
     t_end, last = steps[-1]
-    assert last.status == ABORTED and "timed out after 8 s" in last.reason
+    assert last.status == GoalState.ABORTED and "timed out after 8 s" in last.reason
     assert t_end == pytest.approx(8.2, abs=0.01)
 
 
@@ -309,3 +309,18 @@ def test_local_planner_keeps_the_footprint_off_a_post_its_centre_would_clear():
     assert greedy is not None and sweeps_the_post(*greedy)  # the case is a real one
     command = planner.compute(costmap, (0.0, 0.0, 0.0), (0.3, 0.6), 0.2)
     assert command is None or not sweeps_the_post(*command)
+
+
+def test_a_costmap_snapshot_stays_as_it_was_while_the_costmap_updates():
+    grid = rasterize(box_world(), include_unmapped=False)
+    costmap = Costmap(grid.cells, grid.resolution, grid.origin)
+    frozen = costmap.snapshot()
+    angles = np.linspace(-0.5, 0.5, 21)
+    costmap.update_from_scan((-3.0, 0.0), angles, np.full(21, 1.5), 0.1, 30.0)
+    assert (costmap.costs != frozen.costs).any()  # the scan marked an obstacle ahead
+    assert np.array_equal(frozen.costs, costmap.snapshot().costs) is False
+    nav = Navigator(costmap, LocalPlanner())
+    assert nav.make_plan((-3.0, 0.0), (3.0, 0.0), frozen).cost == \
+        plan(frozen, (-3.0, 0.0), (3.0, 0.0)).cost
+    assert nav.make_plan((-3.0, 0.0), (3.0, 0.0)).cost > \
+        nav.make_plan((-3.0, 0.0), (3.0, 0.0), frozen).cost  # around the new obstacle

@@ -11,6 +11,7 @@ States: AVAILABLE, UNAVAILABLE (turned away, or no face in the frames for no_fac
 the operator has turned away or left, and the input is then unavailable_value), UNKNOWN (no
 frames for frame_timeout: the controller falls back to the MI rules).
 """
+import enum
 import math
 from dataclasses import dataclass
 
@@ -18,9 +19,14 @@ import yaml
 
 from caa_mi.validation import require_positive
 
-UNKNOWN = 0
-AVAILABLE = 1
-UNAVAILABLE = 2
+
+
+class AvailabilityState(enum.IntEnum):
+    """The operator's availability, numbered as caa_mi_msgs/Availability's states."""
+
+    UNKNOWN = 0
+    AVAILABLE = 1
+    UNAVAILABLE = 2
 
 
 @dataclass
@@ -100,15 +106,17 @@ class AvailabilityFilter:
     def estimate(self, now):
         """The availability at ``now``."""
         if now - self._last_frame > self.p.frame_timeout:
-            return AvailabilityEstimate(UNKNOWN, self._smoothed, math.nan)
+            return AvailabilityEstimate(AvailabilityState.UNKNOWN, self._smoothed, math.nan)
         if now - self._face_seen > self.p.no_face_timeout:
-            return AvailabilityEstimate(UNAVAILABLE, self._smoothed, self.p.unavailable_value)
+            return AvailabilityEstimate(AvailabilityState.UNAVAILABLE, self._smoothed,
+                                        self.p.unavailable_value)
         if math.isnan(self._smoothed):  # frames, but no face yet
-            return AvailabilityEstimate(UNKNOWN, self._smoothed, math.nan)
+            return AvailabilityEstimate(AvailabilityState.UNKNOWN, self._smoothed, math.nan)
         value = abs(self._smoothed)
         threshold = (self.p.available_max + self.p.unavailable_min) / 2
-        return AvailabilityEstimate(AVAILABLE if value < threshold else UNAVAILABLE,
-                                    self._smoothed, value)
+        state = (AvailabilityState.AVAILABLE if value < threshold
+                 else AvailabilityState.UNAVAILABLE)
+        return AvailabilityEstimate(state, self._smoothed, value)
 
 
 def load_calibration(path):

@@ -17,17 +17,22 @@ A faithful port of the original C++ controller, run at 5 Hz:
 * The AI never switches out of stop, or while the LOA is unknown.
 """
 import math
+import enum
 from dataclasses import dataclass, field
 from typing import Optional
 
 from caa_mi.loa import Level, toggled
 
-# Tick states, as in caa_mi_msgs/ControllerDiagnostics.
-STATE_IDLE = 0
-STATE_WARMUP = 1
-STATE_DECIDING = 2
-STATE_LOCKOUT = 3
-STATE_NO_LOA = 4
+
+
+class ControllerState(enum.IntEnum):
+    """What a tick did, numbered as caa_mi_msgs/ControllerDiagnostics's states."""
+
+    IDLE = 0
+    WARMUP = 1
+    DECIDING = 2
+    LOCKOUT = 3
+    NO_LOA = 4
 
 # Tick times are sums of 1/rate steps; a lockout ends within this of its nominal end.
 _TIME_EPSILON = 1e-6
@@ -134,20 +139,20 @@ class MixedInitiativeController:
         if self._lockout_end is not None:
             remaining = self._lockout_end - inp.t
             if remaining > _TIME_EPSILON:
-                return result(STATE_LOCKOUT, lockout_remaining=remaining)
+                return result(ControllerState.LOCKOUT, lockout_remaining=remaining)
             self._lockout_end = None
             self._restart_average()
 
         if not inp.goal_active:
-            return result(STATE_IDLE)
+            return result(ControllerState.IDLE)
         if inp.loa not in (Level.TELEOP, Level.AUTONOMY):
-            return result(STATE_NO_LOA)
+            return result(ControllerState.NO_LOA)
 
         if self._count < p.warmup_ticks:
             self._sum += error
             self._count += 1
             self.average = self._sum / p.warmup_ticks
-            return result(STATE_WARMUP)
+            return result(ControllerState.WARMUP)
 
         self.average = p.ema_alpha * error + (1.0 - p.ema_alpha) * self.average
         rule_base = self.rule_base
@@ -163,4 +168,4 @@ class MixedInitiativeController:
             self.switches += 1
             self._lockout_end = inp.t + p.lockout_duration
             extra.update(target_loa=int(toggled(inp.loa)), lockout_remaining=p.lockout_duration)
-        return result(STATE_DECIDING, **extra)
+        return result(ControllerState.DECIDING, **extra)

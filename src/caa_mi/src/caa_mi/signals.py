@@ -8,14 +8,12 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+from caa_mi.availability import AvailabilityState
 from caa_mi.controller import TickInput
 from caa_mi.latest import LatestValue
 from caa_mi.validation import require_positive
 
 GOAL_STATUS_ACTIVE = 1  # actionlib_msgs/GoalStatus.ACTIVE
-AVAILABILITY_UNKNOWN = 0  # caa_mi_msgs/Availability.UNKNOWN
-#: caa_mi_msgs/Availability's states.
-AVAILABILITY_STATES = {0: "UNKNOWN", 1: "AVAILABLE", 2: "UNAVAILABLE"}
 #: The largest head yaw an availability message can mean (deg): beyond it the value is junk.
 AVAILABILITY_MAX_DEG = 180.0
 
@@ -31,13 +29,14 @@ def command_speed(value):
 def availability_problem(state, cognitive_availability):
     """Why an Availability message does not give a usable value, or None when it does.
 
-    A state outside :data:`AVAILABILITY_STATES`, UNKNOWN, or a value that is not a finite
-    number of degrees in [0, AVAILABILITY_MAX_DEG] all make availability unknown.
+    A state outside :class:`caa_mi.availability.AvailabilityState`, UNKNOWN, or a value
+    that is not a finite number of degrees in [0, AVAILABILITY_MAX_DEG] all make
+    availability unknown.
     """
-    if state not in AVAILABILITY_STATES:
+    if state not in tuple(AvailabilityState):
         return "state %r is not %s" % (state, ", ".join(
-            "%s (%d)" % (name, code) for code, name in AVAILABILITY_STATES.items()))
-    if state == AVAILABILITY_UNKNOWN:
+            "%s (%d)" % (s.name, s.value) for s in AvailabilityState))
+    if state == AvailabilityState.UNKNOWN:
         return "the availability node reports UNKNOWN (no camera frames)"
     value = float(cognitive_availability)
     if not math.isfinite(value):

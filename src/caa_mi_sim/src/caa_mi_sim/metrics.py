@@ -21,16 +21,14 @@ import struct
 from dataclasses import dataclass, field
 from typing import List, NamedTuple, Optional, Tuple
 
+from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
 from caa_mi.signals import SamplerTimeouts
 from caa_mi_sim.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END, TRIAL_START,
                               WAYPOINT_VISITED, WaypointTracker)
 
-# caa_mi_msgs/Availability states and caa_mi_msgs/SecondaryTaskEvent types, mirrored so this
+# caa_mi_msgs/SecondaryTaskEvent types, mirrored so this
 # module needs no built messages (a unit test checks they agree with the messages).
-AVAILABILITY_UNKNOWN = 0
-AVAILABILITY_AVAILABLE = 1
-AVAILABILITY_UNAVAILABLE = 2
 SECONDARY_START = 0
 SECONDARY_END = 1
 SECONDARY_QUESTION = 2
@@ -219,7 +217,7 @@ def _availability_at(samples, t, timeout):
             break
         latest = s
     if latest is None or t - latest.t > timeout:
-        return AVAILABILITY_UNKNOWN
+        return AvailabilityState.UNKNOWN
     return latest.state
 
 
@@ -336,7 +334,7 @@ def compute_metrics(record):
     ai_to_teleop_unavailable = [
         c for c in ai_to_teleop
         if _availability_at(availability, c.t, AVAILABILITY_TIMEOUT_S)
-        == AVAILABILITY_UNAVAILABLE]
+        == AvailabilityState.UNAVAILABLE]
 
     levels = _held_durations([(c.t, c.level) for c in loa], start, end,
                              initial=loa[0].previous if loa else None)
@@ -390,7 +388,7 @@ def compute_metrics(record):
         "secondary_correct": correct,
         "secondary_missed": sum(s.type == SECONDARY_MISSED for s in in_trial),
         "secondary_accuracy": correct / len(answers) if answers else None,
-        "time_unavailable_s": states.get(AVAILABILITY_UNAVAILABLE, 0.0),
+        "time_unavailable_s": states.get(AvailabilityState.UNAVAILABLE, 0.0),
         "noise_windows": _windows([(s.t, bool(s.active)) for s in noise], start, end),
         "secondary_windows": _windows(secondary_edges, start, end),
         "controller_tick_rate_hz": ticks / duration if duration > 0 else None,

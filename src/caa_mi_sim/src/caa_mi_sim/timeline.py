@@ -9,11 +9,10 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
-from caa_mi_sim.metrics import (AVAILABILITY_AVAILABLE, AVAILABILITY_TIMEOUT_S,
-                                AVAILABILITY_UNAVAILABLE, AVAILABILITY_UNKNOWN,
-                                AvailabilitySample, DiagnosticsSample, Event, LoaChange,
-                                compute_metrics, trial_window)
+from caa_mi_sim.metrics import (AVAILABILITY_TIMEOUT_S, AvailabilitySample, DiagnosticsSample,
+                                Event, LoaChange, compute_metrics, trial_window)
 from caa_mi_sim.trial import WAYPOINT_VISITED
 
 INITIATOR_STYLE = {  # marker, colour, legend label
@@ -21,9 +20,9 @@ INITIATOR_STYLE = {  # marker, colour, legend label
     Initiator.AI: ("^", "tab:red", "AI switch"),
     Initiator.SYSTEM: ("s", "dimgray", "system switch"),
 }
-STATE_COLOURS = {AVAILABILITY_AVAILABLE: ("tab:green", "available"),
-                 AVAILABILITY_UNAVAILABLE: ("tab:red", "unavailable"),
-                 AVAILABILITY_UNKNOWN: ("lightgray", "unknown")}
+STATE_COLOURS = {AvailabilityState.AVAILABLE: ("tab:green", "available"),
+                 AvailabilityState.UNAVAILABLE: ("tab:red", "unavailable"),
+                 AvailabilityState.UNKNOWN: ("lightgray", "unknown")}
 NOISE_COLOUR = "tab:orange"
 SECONDARY_COLOUR = "tab:purple"
 

@@ -12,11 +12,10 @@ import threading
 import rospy
 from caa_mi_msgs.msg import Availability, HeadPose
 
-from caa_mi.availability import (AVAILABLE, UNAVAILABLE, AvailabilityFilter,
-                                 AvailabilityParameters, load_calibration)
+from caa_mi.availability import (AvailabilityFilter, AvailabilityParameters,
+                                 AvailabilityState, load_calibration)
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 
-STATE_NAMES = {0: "unknown", AVAILABLE: "available", UNAVAILABLE: "unavailable"}
 
 
 class AvailabilityNode:
@@ -46,7 +45,8 @@ class AvailabilityNode:
         with self._lock:
             estimate = self.filter.estimate(now)
         if estimate.state != self._state:
-            rospy.loginfo("%s: operator %s", rospy.get_name(), STATE_NAMES[estimate.state])
+            rospy.loginfo("%s: operator %s", rospy.get_name(),
+                          AvailabilityState(estimate.state).name.lower())
             self._state = estimate.state
         msg = Availability(state=estimate.state,
                            yaw=estimate.yaw if math.isfinite(estimate.yaw) else float("nan"),

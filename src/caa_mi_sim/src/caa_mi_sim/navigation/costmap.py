@@ -6,6 +6,7 @@ inflation_radius, 0 free, 255 unknown. Laser beams mark their end points within
 obstacle_range and clear the cells they pass through within raytrace_range; NaN, -inf
 and out-of-range beams mark nothing, +inf (no return) clears along the whole raytrace range.
 """
+import copy
 import math
 from dataclasses import dataclass
 
@@ -69,6 +70,13 @@ class Costmap:
     def inside(self, row, col):
         """True when (row, col) is a cell of the grid."""
         return 0 <= row < self.shape[0] and 0 <= col < self.shape[1]
+
+    def snapshot(self):
+        """A copy whose costs stay as they are now, for planning while this one updates."""
+        frozen = copy.copy(self)
+        frozen.costs = self.costs.copy()
+        frozen.obstacles = self.obstacles.copy()
+        return frozen
 
     def clear_obstacles(self):
         """Forget every laser obstacle (~clear_costmaps)."""

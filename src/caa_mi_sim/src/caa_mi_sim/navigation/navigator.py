@@ -7,6 +7,7 @@ turns the progress check off and recovery_behavior_enabled false means no recove
 all: a stuck goal aborts at once. A goal that cannot be planned for planner_patience
 aborts with the planner's reason (outside the map, in an obstacle, no path).
 """
+import enum
 import math
 from dataclasses import dataclass
 
@@ -14,10 +15,15 @@ from caa_mi.validation import require_at_least, require_positive
 from caa_mi_sim.navigation.costmap import INSCRIBED
 from caa_mi_sim.navigation.global_planner import plan
 
-ACTIVE = "active"
-SUCCEEDED = "succeeded"
-ABORTED = "aborted"
-IDLE = "idle"
+
+
+class GoalState(str, enum.Enum):
+    """Where the navigator's goal stands (the values read as move_base users say them)."""
+
+    IDLE = "idle"
+    ACTIVE = "active"
+    SUCCEEDED = "succeeded"
+    ABORTED = "aborted"
 
 
 #: How far from 1 a goal quaternion's length may be and still be normalised and used.
@@ -99,14 +105,14 @@ class Navigator:
         self.p = (parameters or NavigatorParameters()).validate()
         self.goal = None
         self.path = None
-        self.status = IDLE
+        self.status = GoalState.IDLE
         self.reason = ""
 
     def set_goal(self, x, y, yaw, pose, now):
         """Start a new goal (replacing any); return the Step (ABORTED at once if unplannable
         because the goal is outside the map or in an obstacle)."""
         self.goal = (float(x), float(y), float(yaw))
-        self.status = ACTIVE
+        self.status = GoalState.ACTIVE
         self.reason = ""
         self._goal_start = now
         self._last_plan = -math.inf
@@ -119,21 +125,24 @@ class Navigator:
         self.path = None
         result = self._replan(pose, now)
         if result.goal_invalid:
-            return self._finish(ABORTED, result.reason)
-        return Step(0.0, 0.0, ACTIVE)
+            return self._finish(GoalState.ABORTED, result.reason)
+        return Step(0.0, 0.0, GoalState.ACTIVE)
 
     def cancel(self):
         """Drop the goal; the robot stops."""
         self.goal = None
-        self.status = IDLE
+        self.status = GoalState.IDLE
 
-    def make_plan(self, start, goal):
-        """A plan between two points without touching the goal (~make_plan)."""
-        return self._plan(start, goal)
+    def make_plan(self, start, goal, costmap=None):
+        """A plan between two points without touching the goal (~make_plan), over
+        ``costmap`` (a :meth:`Costmap.snapshot`, to plan outside the node's lock) or the
+        navigator's own."""
+        return self._plan(start, goal, costmap)
 
-    def _plan(self, start, goal):
-        return plan(self.costmap, start, goal, self.p.neutral_cost_factor,
-                    self.p.planner_corridor_width, self.p.planner_coarse_factor)
+    def _plan(self, start, goal, costmap=None):
+        return plan(self.costmap if costmap is None else costmap, start, goal,
+                    self.p.neutral_cost_factor, self.p.planner_corridor_width,
+                    self.p.planner_coarse_factor)
 
     def _replan(self, pose, now):
         self._last_plan = now
@@ -167,19 +176,19 @@ class Navigator:
             return Step(0.0, 0.0, self.status, self.reason)
         p = self.p
         if p.goal_timeout and now - self._goal_start > p.goal_timeout:
-            return self._finish(ABORTED, "timed out after %.0f s" % p.goal_timeout)
+            return self._finish(GoalState.ABORTED, "timed out after %.0f s" % p.goal_timeout)
         gx, gy, gyaw = self.goal
         distance = math.hypot(gx - pose[0], gy - pose[1])
         if distance <= p.xy_goal_tolerance or self._xy_reached:
             self._xy_reached = True  # latched, as latch_xy_goal_tolerance: turning may drift
             error = _angle(gyaw - pose[2])
             if abs(error) <= p.yaw_goal_tolerance:
-                return self._finish(SUCCEEDED, "goal reached")
+                return self._finish(GoalState.SUCCEEDED, "goal reached")
             speed = max(self.local.p.min_rot_vel, min(self.local.p.max_rot_vel, abs(error)))
-            return Step(0.0, math.copysign(speed, error), ACTIVE)
+            return Step(0.0, math.copysign(speed, error), GoalState.ACTIVE)
         if self._rotate_until is not None:
             if now < self._rotate_until:
-                return Step(0.0, p.recovery_rotation_speed, ACTIVE, "recovery: rotating")
+                return Step(0.0, p.recovery_rotation_speed, GoalState.ACTIVE, "recovery: rotating")
             self._rotate_until = None
             self._progress = (pose[0], pose[1], now)
             self._valid_cmd_at = now
@@ -189,8 +198,8 @@ class Navigator:
             result = self._replan(pose, now)
             if not result.ok:
                 if now - self._plan_ok_at > p.planner_patience:
-                    return self._finish(ABORTED, result.reason)
-                return Step(0.0, 0.0, ACTIVE, result.reason)
+                    return self._finish(GoalState.ABORTED, result.reason)
+                return Step(0.0, 0.0, GoalState.ACTIVE, result.reason)
         command = self.local.compute(self.costmap, pose, velocity, 1.0 / p.controller_frequency)
         px, py, _ = self._progress
         if math.hypot(pose[0] - px, pose[1] - py) >= p.oscillation_distance:
@@ -201,13 +210,13 @@ class Navigator:
         if command is not None:
             self._valid_cmd_at = now
             if not no_progress:
-                return Step(command[0], command[1], ACTIVE)
+                return Step(command[0], command[1], GoalState.ACTIVE)
         elif now - self._valid_cmd_at <= p.controller_patience:
-            return Step(0.0, 0.0, ACTIVE, "no valid trajectory")
+            return Step(0.0, 0.0, GoalState.ACTIVE, "no valid trajectory")
         why = ("no progress for %.0f s" % p.oscillation_timeout if no_progress
                else "no valid trajectory for %.0f s" % p.controller_patience)
         if not p.recovery_behavior_enabled:
-            return self._finish(ABORTED, "stuck: %s (recovery behaviours are off)" % why)
+            return self._finish(GoalState.ABORTED, "stuck: %s (recovery behaviours are off)" % why)
         # Stuck: escalate the recoveries, each with a fresh allowance of time.
         self._progress = (pose[0], pose[1], now)
         self._valid_cmd_at = now
@@ -215,10 +224,10 @@ class Navigator:
             self._recovery = 1
             self.costmap.clear_obstacles()
             self._replan(pose, now)
-            return Step(0.0, 0.0, ACTIVE, "recovery: costmap cleared")
+            return Step(0.0, 0.0, GoalState.ACTIVE, "recovery: costmap cleared")
         if self._recovery == 1:
             self._recovery = 2
             self._rotate_until = now + 2 * math.pi / p.recovery_rotation_speed
-            return Step(0.0, p.recovery_rotation_speed, ACTIVE, "recovery: rotating")
-        return self._finish(ABORTED, "stuck: no progress after clearing the costmap and "
+            return Step(0.0, p.recovery_rotation_speed, GoalState.ACTIVE, "recovery: rotating")
+        return self._finish(GoalState.ABORTED, "stuck: no progress after clearing the costmap and "
                             "rotating in place")

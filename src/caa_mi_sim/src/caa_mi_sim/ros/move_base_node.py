@@ -32,8 +32,8 @@ import numpy as np
 from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi_sim.navigation.costmap import Costmap, CostmapParameters
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
-from caa_mi_sim.navigation.navigator import (ABORTED, ACTIVE, SUCCEEDED, Navigator,
-                                             NavigatorParameters, goal_yaw)
+from caa_mi_sim.navigation.navigator import (GoalState, Navigator, NavigatorParameters,
+                                             goal_yaw)
 from caa_mi_sim.ros.convert import yaw_of, yaw_quaternion
 
 
@@ -187,7 +187,7 @@ class MoveBaseNode:
         step = self.navigator.set_goal(x, y, yaw, pose, rospy.get_time())
         goal.header.frame_id = self.global_frame
         self.pub_goal.publish(goal)
-        if step.status == ABORTED:
+        if step.status == GoalState.ABORTED:
             rospy.logwarn("%s: goal (%.2f, %.2f) aborted: %s", rospy.get_name(), x, y,
                           step.reason)
             self.server.set_aborted(MoveBaseResult(), step.reason)
@@ -251,12 +251,12 @@ class MoveBaseNode:
             cmd = Twist()
             cmd.linear.x, cmd.angular.z = step.linear, step.angular
             self.pub_cmd.publish(cmd)
-            if step.reason and step.status == ACTIVE:
+            if step.reason and step.status == GoalState.ACTIVE:
                 rospy.loginfo_throttle(5.0, "%s: %s" % (rospy.get_name(), step.reason))
-            if step.status == SUCCEEDED:
+            if step.status == GoalState.SUCCEEDED:
                 rospy.loginfo("%s: goal reached", rospy.get_name())
                 self.server.set_succeeded(MoveBaseResult(), "goal reached")
-            elif step.status == ABORTED:
+            elif step.status == GoalState.ABORTED:
                 rospy.logwarn("%s: goal aborted: %s", rospy.get_name(), step.reason)
                 self.server.set_aborted(MoveBaseResult(), step.reason)
             else:
@@ -278,7 +278,9 @@ class MoveBaseNode:
             if request.start.header.frame_id == "" and start == (0.0, 0.0):
                 start = self._robot_pose()[:2]
             goal = (request.goal.pose.position.x, request.goal.pose.position.y)
-            result = self.navigator.make_plan(start, goal)
+            navigator, costmap = self.navigator, self.navigator.costmap.snapshot()
+        # Planned outside the lock, on a copy: the control loop goes on meanwhile.
+        result = navigator.make_plan(start, goal, costmap)
         if not result.ok:
             rospy.logwarn("%s: make_plan: %s", rospy.get_name(), result.reason)
         return GetPlanResponse(self._path_message(result.points))
