@@ -6,8 +6,12 @@ step, odom, ground truth and tf at 50 Hz, scan at 20 Hz, image and camera info a
 """
 import argparse
 import io
+import json
+import os
+import sys
 import time
 
+from caa_mi_sim.bench_launch import launched, run_client
 from caa_mi_sim.bridge import BridgeParameters
 from caa_mi_sim.physics import Simulation
 from caa_mi_sim.world import default_world_path, load_world
@@ -47,8 +51,8 @@ def run(world, sim_seconds, camera):
         stamp = rospy.Time.from_sec(sim.time)
         messages = [Clock(clock=stamp)]
         if k % odom_every == 0:
-            odom, truth, transforms = odometry_messages(sim, stamp, frames.map_frame, frames.odom_frame,
-                                                        frames.base_frame)
+            odom, truth, transforms = odometry_messages(sim, stamp, frames.map_frame,
+                                                        frames.odom_frame, frames.base_frame)
             messages += [odom, truth, TFMessage(transforms)]
         if ranges is not None:
             messages.append(scan_message(ranges, sim.laser, stamp, frames.laser_frame))
@@ -66,15 +70,62 @@ def run(world, sim_seconds, camera):
     return wall, stages
 
 
+def measure_clock(seconds, camera, out):
+    """In a process of its own on the bridge's master: subscribe as a robot's consumers do
+    (scan, odom, and the image with the camera on) and time the clock's advance."""
+    import rospy
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import Image, LaserScan
+    rospy.init_node("bench_sim", anonymous=True, disable_signals=True)
+    latest = {}
+    rospy.Subscriber("/clock", Clock, lambda m: latest.update(clock=m.clock.to_sec()))
+    rospy.Subscriber("scan", LaserScan, lambda m: None, queue_size=1)
+    rospy.Subscriber("odom", Odometry, lambda m: None, queue_size=1)
+    if camera:
+        rospy.Subscriber("camera/image_raw", Image, lambda m: None, queue_size=1,
+                         buff_size=2 ** 24)
+    rospy.wait_for_message("/clock", Clock, 120.0)
+    time.sleep(3.0)  # every subscription connected, the bridge in its stride
+    began, sim_began = time.monotonic(), latest["clock"]
+    time.sleep(seconds)
+    wall, sim = time.monotonic() - began, latest["clock"] - sim_began
+    with open(out, "w", encoding="utf-8") as stream:
+        json.dump({"wall": wall, "sim": sim}, stream)
+
+
+def through_ros(seconds, camera, work):
+    """sim.launch flat out (real_time_factor 0): (sim s, wall s) as a subscriber sees them."""
+    with launched("sim.launch", ["real_time_factor:=0", "camera:=%s" % str(camera).lower()],
+                  work) as env:
+        result = run_client(env, "caa_mi_sim.bench:measure_clock", (seconds, camera),
+                            os.path.join(work, "clock_%s.json" % camera), seconds + 200)
+    return result["sim"], result["wall"]
+
+
 def main(argv=None):
     """Entry point: print the real-time factor with the camera on and off."""
     parser = argparse.ArgumentParser(prog="bench_sim", description=__doc__.splitlines()[0])
     parser.add_argument("--world", default=default_world_path(), help="world YAML")
     parser.add_argument("--seconds", type=float, default=60.0,
-                        help="simulated seconds per run (default 60)")
+                        help="simulated seconds per run (default 60); with --ros, wall "
+                             "seconds of measurement (default 10)")
+    parser.add_argument("--ros", action="store_true",
+                        help="the bridge through ROS: sim.launch flat out on a master of its "
+                             "own, the clock's advance as a subscriber to scan, odom and the "
+                             "image sees it")
+    parser.add_argument("--work", default="/tmp/caa_mi_bench_sim",
+                        help="with --ros: ROS home and logs of the benchmark's masters")
     args = parser.parse_args(argv)
     if not args.seconds > 0:
         parser.error("--seconds must be > 0")
+    if args.ros:
+        seconds = 10.0 if "--seconds" not in (argv or sys.argv) else args.seconds
+        for camera in (True, False):
+            sim, wall = through_ros(seconds, camera, args.work)
+            print("through ROS, camera %-3s: %.1f sim s in %.1f wall s = real-time factor %.1f"
+                  % ("on" if camera else "off", sim, wall, sim / wall))
+        return 0
     world = load_world(args.world)
     for camera in (True, False):
         wall, stages = run(world, args.seconds, camera)

@@ -1,0 +1,49 @@
+"""What the benchmarks through ROS share: a launch file on a master of its own, and a
+measuring client in a process of its own on that master (rospy.init_node works once per
+process, and each benchmark setting gets a fresh master)."""
+import contextlib
+import json
+import os
+import signal
+import subprocess
+import sys
+
+from caa_mi_sim.run_trial import free_port, launch_file, processes_of_master
+
+
+@contextlib.contextmanager
+def launched(name, arguments, work):
+    """Run launch/``name`` with ``arguments`` (name:=value strings) on a new master; yield
+    the environment of a client of that master. Everything started is stopped after."""
+    os.makedirs(work, exist_ok=True)
+    port = free_port()
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
+               ROS_HOSTNAME="127.0.0.1", ROS_HOME=work, ROS_LOG_DIR=os.path.join(work, "log"))
+    env.pop("ROS_IP", None)
+    launch = subprocess.Popen(["roslaunch", "-p", str(port), launch_file(name)] + arguments,
+                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
+    try:
+        yield env
+    finally:
+        os.killpg(launch.pid, signal.SIGINT)
+        try:
+            launch.wait(20)
+        except subprocess.TimeoutExpired:
+            os.killpg(launch.pid, signal.SIGKILL)
+        for pid in processes_of_master(env["ROS_MASTER_URI"]):
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+
+
+def run_client(env, function, arguments, out, timeout):
+    """Call ``function`` (module:name) with ``arguments`` and ``out`` in a new process on
+    ``env``'s master; return the JSON it wrote to ``out``."""
+    module, name = function.split(":")
+    code = "import sys; from %s import %s; %s(*%r, %r)" % (module, name, name, tuple(arguments),
+                                                           out)
+    subprocess.run([sys.executable, "-c", code], env=env, check=True, timeout=timeout)
+    with open(out, encoding="utf-8") as stream:
+        return json.load(stream)
