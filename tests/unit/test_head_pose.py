@@ -55,6 +55,18 @@ def test_torch_matches_opencv(name, size):
             assert np.abs(value - reference).max() < 1e-3, output_name
 
 
+@needs_models
+def test_the_frozen_graph_takes_any_batch():
+    """The graph is traced on one image; a batch of tiles must give each tile's result."""
+    model = TfliteModel(model_path(DETECTOR_FILE))
+    rng = np.random.default_rng(6)
+    batch = rng.uniform(-1.0, 1.0, (3, 128, 128, 3)).astype(np.float32)
+    together = model(batch)
+    for k in range(3):
+        for joint, alone in zip(together, model(batch[k:k + 1])):
+            assert np.abs(joint[k] - alone[0]).max() < 1e-4
+
+
 def test_anchors():
     anchors = ssd_anchors()
     assert anchors.shape == (896, 2)

@@ -176,7 +176,8 @@ def bench_head_pose(argv=None):
     parser = argparse.ArgumentParser(
         prog="bench_head_pose",
         description="Frames per second of decode + detect + landmarks + pose at 640x480 with "
-                    "torch on one thread, re-detecting every frame and with tracking.")
+                    "torch on one thread, re-detecting every frame and with tracking; then "
+                    "each network alone in torch and in OpenCV's DNN module, same run.")
     parser.add_argument("image", help="a face image (pasted into a 640x480 frame)")
     parser.add_argument("--frames", type=int, default=100, help="frames per mode")
     args = parser.parse_args(argv)
@@ -204,4 +205,38 @@ def bench_head_pose(argv=None):
         print("%-22s %6.1f fps; ms per frame: %s" % (
             "tracking:" if tracking else "re-detect every frame:", args.frames / elapsed,
             ", ".join("%s %.2f" % (k, 1e3 * statistics.mean(v)) for k, v in stages.items())))
+    _bench_executors(args.frames)
     return 0
+
+
+def _bench_executors(runs):
+    """Each network alone, one thread, this project's torch executor against OpenCV's DNN
+    module on the same file and input, in the same run: the median ms of ``runs`` calls."""
+    from caa_mi.head_pose import DETECTOR_FILE, LANDMARK_FILE, model_path
+    from caa_mi.tflite_torch import TfliteModel
+    cv2.setNumThreads(1)
+    rng = np.random.default_rng(1)
+    for label, name, size in (("detector", DETECTOR_FILE, 128),
+                              ("face mesh", LANDMARK_FILE, 192)):
+        path = model_path(name)
+        x = rng.uniform(-1.0, 1.0, (1, size, size, 3)).astype(np.float32)
+        ours = TfliteModel(path)
+        net = cv2.dnn.readNetFromTFLite(path)
+        names = net.getUnconnectedOutLayersNames()
+        nchw = np.ascontiguousarray(np.transpose(x, (0, 3, 1, 2)))
+
+        def opencv():
+            net.setInput(nchw)
+            net.forward(names)
+        times = {}
+        for executor, call in (("torch", lambda: ours(x)), ("cv2.dnn", opencv)):
+            call()  # warm-up: first-call allocations and kernel choice
+            samples = []
+            for _ in range(runs):
+                start = time.perf_counter()
+                call()
+                samples.append(time.perf_counter() - start)
+            times[executor] = 1e3 * statistics.median(samples)
+        print("%-10s one thread, median of %d: torch %.2f ms, cv2.dnn %.2f ms (torch / cv2.dnn "
+              "%.2f)" % (label + ":", runs, times["torch"], times["cv2.dnn"],
+                         times["torch"] / times["cv2.dnn"]))

@@ -207,18 +207,17 @@ class TfliteModel:
             values[out] = torch.cat([values[i] for i in ins], dim=axis)
         return concatenation
 
-    @torch.no_grad()
-    def __call__(self, image):
-        """Run on ``image``: an (N, H, W, C) float array or tensor; return NHWC numpy outputs."""
-        x = torch.as_tensor(np.ascontiguousarray(image, dtype=np.float32)).to(self.device)
+    def _forward(self, x):
+        """The graph on an NHWC tensor: a tuple of outputs (NHWC where 4-D)."""
         values = {self.inputs[0]: x.permute(0, 3, 1, 2)}
         for step in self._steps:
             if step is not None:
                 step(values)
-        results = []
-        for index in self.outputs:
-            y = values[index]
-            if y.dim() == 4:
-                y = y.permute(0, 2, 3, 1)
-            results.append(y.cpu().numpy())
-        return results
+        return tuple(values[i].permute(0, 2, 3, 1) if values[i].dim() == 4 else values[i]
+                     for i in self.outputs)
+
+    @torch.no_grad()
+    def __call__(self, image):
+        """Run on ``image``: an (N, H, W, C) float array or tensor; return NHWC numpy outputs."""
+        x = torch.as_tensor(np.ascontiguousarray(image, dtype=np.float32)).to(self.device)
+        return [y.cpu().numpy() for y in self._forward(x)]
