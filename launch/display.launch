@@ -7,7 +7,7 @@
 -->
 <launch>
   <arg name="rviz" default="true" doc="start rviz with the operator's configuration"/>
-  <arg name="rviz_config" default="$(dirname)/../rviz/operator.rviz"/>
+  <arg name="rviz_config" default="$(find caa_mi)/rviz/operator.rviz"/>
 
   <node pkg="caa_mi" type="operator_display" name="operator_display" output="screen">
     <rosparam command="load" file="$(find caa_mi)/config/operator_display.yaml"/>

@@ -13,3 +13,13 @@ catkin_install_python(PROGRAMS ${_caa_mi_programs}
 
 install(DIRECTORY config
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The workspace's launch/ and rviz/ are the one source; launch and rviz here are links to
+# them, so `roslaunch caa_mi FILE.launch` finds them in the devel space too.
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../launch/
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../rviz/
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/rviz)
+
+# Nodes started by rosrun or roslaunch find the workspace's pip packages (numpy, OpenCV,
+# torch, pyfuzzylite) whichever Python their shebang names.
+catkin_add_env_hooks(50.caa_mi_venv SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)

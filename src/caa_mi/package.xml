@@ -3,8 +3,11 @@
   <name>caa_mi</name>
   <version>0.1.0</version>
   <description>Cognitive Availability Aware Mixed-Initiative (CAA-MI) control of a remotely operated
-    mobile robot: the fuzzy MI / CAA-MI level-of-autonomy controller, the command mixer, joystick
-    teleoperation, a Linux joystick driver and offline replay of recorded trials.</description>
+    mobile robot, the part that runs with a real robot: the fuzzy MI / CAA-MI level-of-autonomy
+    controller, the command mixer, joystick teleoperation and a Linux joystick driver, the
+    operator's webcam, head pose (MediaPipe's networks in torch) and cognitive availability, the
+    operator's rviz display, offline replay of recorded trials, and the workspace's launch files
+    and rviz configuration.</description>
   <maintainer email="caa-mi@example.org">CAA-MI developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -12,10 +15,20 @@
   <depend>caa_mi_msgs</depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
-  <exec_depend>geometry_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>actionlib_msgs</exec_depend>
+  <exec_depend>geometry_msgs</exec_depend>
+  <exec_depend>nav_msgs</exec_depend>
+  <exec_depend>sensor_msgs</exec_depend>
   <exec_depend>std_msgs</exec_depend>
-  <!-- pip, in the workspace's virtual environment (requirements.txt): pyfuzzylite, numpy -->
+  <exec_depend>visualization_msgs</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-opencv</exec_depend>
+  <!-- pip, in the workspace's virtual environment (requirements.txt, scripts/setup.sh):
+       pyfuzzylite (module fuzzylite), torch, tflite; and opencv-python-headless pinned over
+       python3-opencv -->
   <test_depend>rostest</test_depend>
 </package>

@@ -13,3 +13,6 @@ catkin_install_python(PROGRAMS ${_caa_mi_sim_programs}
 
 install(DIRECTORY config worlds
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# launch here is a link to the workspace's launch/, the one source (see caa_mi).
+install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../launch/
+  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)

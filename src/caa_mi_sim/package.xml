@@ -2,8 +2,11 @@
 <package format="2">
   <name>caa_mi_sim</name>
   <version>0.1.0</version>
-  <description>Simulation side of CAA-MI: pybullet bridge, arena, move_base-like planners and the
-    expert, laser noise, simulated operator, experiment runner and analysis.</description>
+  <description>The simulation of CAA-MI's experiment without Gazebo: the pybullet bridge (laser,
+    odometry, camera, tf, clock) and its arena, move_base-like navigation and the idealized
+    expert, laser noise injection, map server, the simulated operator, the secondary task and
+    trial director, bag recording and metrics, and the experiment runner (Dask) with its
+    analysis, statistics and plots.</description>
   <maintainer email="caa-mi@example.org">CAA-MI developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -11,12 +14,30 @@
   <depend>caa_mi_msgs</depend>
   <exec_depend>caa_mi</exec_depend>
   <exec_depend>rospy</exec_depend>
+  <exec_depend>rosbag</exec_depend>
+  <exec_depend>rosgraph</exec_depend>
+  <exec_depend>actionlib</exec_depend>
+  <exec_depend>actionlib_msgs</exec_depend>
+  <exec_depend>move_base_msgs</exec_depend>
   <exec_depend>tf2_ros</exec_depend>
+  <exec_depend>tf2_msgs</exec_depend>
+  <exec_depend>tf2_geometry_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
-  <!-- pip, in the workspace's virtual environment (requirements.txt): pybullet, numpy -->
+  <exec_depend>roslaunch</exec_depend>
+  <exec_depend>python3-rospkg</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-skimage</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
+  <!-- pip, in the workspace's virtual environment (requirements.txt, scripts/setup.sh):
+       pybullet (modules pybullet, pybullet_data), dask, distributed -->
+  <test_depend>rostest</test_depend>
 </package>
