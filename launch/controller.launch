@@ -3,6 +3,8 @@
   controller. On a lab robot, point the topics at the robot's own drivers, e.g.
     roslaunch launch/controller.launch base_cmd_vel:=/husky_velocity_controller/cmd_vel
   It expects a move_base (navigation) on move_base/ and the expert on expert_move_base/.
+  Mixer, teleop and controller are required: if one of them ends (a mistyped rule base, a
+  bad parameter), the whole launch ends with it rather than run a session without it.
 -->
 <launch>
   <arg name="rule_base" default="caa_mi" doc="caa_mi, mi or the path of an FLL file"/>
@@ -20,7 +22,7 @@
     <remap from="cmd_vel_nav" to="$(arg nav_cmd_vel)"/>
   </node>
 
-  <node pkg="caa_mi" type="teleop" name="teleop" output="screen">
+  <node pkg="caa_mi" type="teleop" name="teleop" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/teleop.yaml"/>
   </node>
 
@@ -29,7 +31,7 @@
     <param name="dev" value="$(arg joy_dev)"/>
   </node>
 
-  <node pkg="caa_mi" type="mi_controller" name="mi_controller" output="screen">
+  <node pkg="caa_mi" type="mi_controller" name="mi_controller" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/controller.yaml"/>
     <param name="rule_base" value="$(arg rule_base)"/>
     <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
