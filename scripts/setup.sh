@@ -17,7 +17,7 @@ APT_PACKAGES=(
   python3-actionlib-msgs ros-move-base-msgs libmove-base-msgs-dev python3-dynamic-reconfigure
   libstd-srvs-dev python3-std-srvs libsensor-msgs-dev python3-sensor-msgs
   libnav-msgs-dev python3-nav-msgs libgeometry-msgs-dev python3-geometry-msgs
-  libvisualization-msgs-dev python3-visualization-msgs rviz fuzzylite
+  libvisualization-msgs-dev python3-visualization-msgs rviz fuzzylite python3-diagnostic-msgs
   xvfb imagemagick
 )
 

@@ -9,6 +9,7 @@ import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
 from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaState
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import Twist
 
 from ros_helpers import Recorder, Repeater, twist, wait_for_subscribers
@@ -23,6 +24,7 @@ class ControllerTest(unittest.TestCase):
         rospy.init_node("test_controller")
         cls.state = Recorder("loa_state", LoaState)
         cls.diag = Recorder("mi_controller/diagnostics", ControllerDiagnostics)
+        cls.lab_diagnostics = Recorder("/diagnostics", DiagnosticArray)
         pubs = {name: rospy.Publisher(name, msg_type, queue_size=10) for name, msg_type in (
             ("expert_move_base/status", GoalStatusArray), ("cmd_vel_expert", Twist),
             ("cmd_vel_teleop", Twist), ("cmd_vel_nav", Twist), ("availability", Availability))}
@@ -75,6 +77,12 @@ class ControllerTest(unittest.TestCase):
         fired = self.diag.wait_for(lambda m: m.switch_requested, 1.0, since=start)
         self.assertEqual(fired.rule_base, "mi")
         self.assertFalse(fired.availability_known)
+        # The lab's tools see it too: a WARN on /diagnostics naming the cause.
+        report = self.lab_diagnostics.wait_for(
+            lambda m: any(s.name == "caa_mi: controller" and s.level == DiagnosticStatus.WARN
+                          and "availability unknown" in s.message for s in m.status),
+            5.0, since=start)
+        self.assertIsNotNone(report, "no WARN from the controller on /diagnostics")
 
 
 if __name__ == "__main__":

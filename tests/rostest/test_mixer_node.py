@@ -9,6 +9,7 @@ import rostest
 from actionlib_msgs.msg import GoalID
 from caa_mi_msgs.msg import LoaRequest, LoaState
 from geometry_msgs.msg import Twist
+from std_msgs.msg import Bool
 
 from ros_helpers import Recorder, Repeater, twist, wait_for_subscribers
 
@@ -105,6 +106,27 @@ class MixerTest(unittest.TestCase):
         self.request(LoaState.AUTONOMY)
         time.sleep(0.5)
         self.assertEqual(len(self.cancel.messages), cancels)
+
+    def test_7_e_stop_forces_zero_until_released(self):
+        self.request(LoaState.TELEOP)
+        lock = rospy.Publisher("e_stop", Bool, queue_size=1, latch=True)
+        repeater = Repeater(self.pub_teleop, 20.0)
+        repeater.msg = twist(0.3)
+        try:
+            self.assertIsNotNone(self.cmd.wait_for(lambda m: m.linear.x == 0.3, 5.0))
+            lock.publish(Bool(True))
+            engaged = time.monotonic()
+            self.assertIsNotNone(self.cmd.wait_for(is_zero, 3.0, since=engaged))
+            time.sleep(1.0)
+            late = self.cmd.since(engaged + 0.3)
+            self.assertTrue(late and all(is_zero(m) for _, m in late),
+                            "commands went through an engaged e-stop")
+            lock.publish(Bool(False))
+            released = time.monotonic()
+            self.assertIsNotNone(self.cmd.wait_for(lambda m: m.linear.x == 0.3, 5.0,
+                                                   since=released))
+        finally:
+            repeater.msg = None
 
 
 if __name__ == "__main__":

@@ -52,3 +52,41 @@ def test_bad_parameters():
         Mixer(teleop_timeout=0)
     with pytest.raises(ValueError):
         Mixer(initial_level=7)
+
+
+def test_an_engaged_lock_forces_zero_and_a_released_one_lets_commands_through():
+    m = Mixer(initial_level=Level.TELEOP)
+    assert not m.locked(0.0)  # never heard: no lock
+    m.set_lock(True, 0.0)
+    assert m.on_command("teleop", "go", 0.1) is None and m.output(0.1) is None
+    assert m.zero_due(0.1)
+    m.set_lock(False, 0.2)
+    assert m.on_command("teleop", "go", 0.3) == "go" and not m.zero_due(0.35)
+
+
+def test_a_lock_that_falls_silent_engages_when_it_has_a_timeout():
+    m = Mixer(lock_timeout=0.5)
+    m.set_lock(False, 0.0)
+    assert m.on_command("teleop", "go", 0.2) == "go"
+    assert m.locked(0.6) and m.on_command("teleop", "go", 0.6) is None
+    assert not Mixer().locked(100.0)
+
+
+def test_quiet_when_idle_sends_a_few_zeros_then_nothing():
+    loud, quiet = Mixer(), Mixer(quiet_when_idle=True)
+    assert all(loud.zero_due(0.1 * k) for k in range(10))
+    assert [quiet.zero_due(0.1 * k) for k in range(6)] == [True] * 3 + [False] * 3
+    quiet.on_command("teleop", "go", 1.0)
+    assert not quiet.zero_due(1.1)
+    assert [quiet.zero_due(2.0 + 0.1 * k) for k in range(5)] == [True] * 3 + [False] * 2
+    quiet.set_lock(True, 3.0)
+    assert all(quiet.zero_due(3.0 + 0.1 * k) for k in range(10))  # an e-stop is never quiet
+
+
+def test_joystick_override_of_autonomy():
+    m = Mixer(initial_level=Level.AUTONOMY, joystick_override=True)
+    assert m.override(False) is None and m.level == Level.AUTONOMY
+    change = m.override(True)
+    assert change.level == Level.TELEOP and change.initiator == Initiator.OPERATOR
+    assert m.override(True) is None  # already in teleop
+    assert Mixer(initial_level=Level.AUTONOMY).override(True) is None  # off by default

@@ -82,3 +82,11 @@ def test_every_input_goes_stale_after_its_own_timeout():
     assert later.availability is None and later.loa == Level.TELEOP
     sampler.set_goal_statuses([3], 3.0)
     assert sampler.sample(3.1).goal_active is False
+
+
+def test_a_silent_expert_is_told_apart_from_an_idle_one():
+    sampler = TickSampler()
+    assert sampler.expert_silent(0.0)  # never heard
+    sampler.set_goal_statuses([], 1.0)  # heard: no goal right now
+    assert not sampler.expert_silent(1.5) and not sampler.sample(1.5).goal_active
+    assert sampler.expert_silent(2.5)  # silent for longer than its 1 s timeout

@@ -76,7 +76,8 @@ def test_missing_axis_reads_zero_and_is_reported():
     t = JoyTeleop()
     t.on_joy([1.0], NO_BUTTONS, 0.0)
     assert t.velocity(0.0) == (0.0, pytest.approx(0.9))
-    assert t.problems == ["axis 1 is configured but the joystick has only 1 axes"]
+    assert t.problems == ["axis 1 is configured but the joystick has only 1 axes: "
+                          "check config/teleop.yaml"]
 
 
 def test_bad_mapping():
@@ -93,3 +94,24 @@ def test_levels():
     assert toggled(Level.TELEOP) == Level.AUTONOMY and toggled(Level.AUTONOMY) == Level.TELEOP
     with pytest.raises(ValueError):
         toggled(Level.STOP)
+
+
+def test_a_joy_node_without_autorepeat_is_detected():
+    """joy publishes on change only unless autorepeat_rate is set: a held stick then falls
+    silent and the robot stops. Repeated Joy is fine; one silence (an unplug) is not it."""
+    repeating = JoyTeleop()
+    for k in range(50):
+        repeating.on_joy([0.0, 1.0], NO_BUTTONS, 0.05 * k)
+    assert repeating.problems == []
+    on_change = JoyTeleop()
+    t = 0.0
+    for deflection in (1.0, 0.8, 1.0):
+        on_change.on_joy([0.0, deflection], NO_BUTTONS, t)
+        t += 2.0  # held still: nothing arrives
+        assert on_change.velocity(t) == (0.0, 0.0)
+    on_change.on_joy([0.0, 0.9], NO_BUTTONS, t)
+    assert len(on_change.problems) == 1 and "autorepeat_rate" in on_change.problems[0]
+    unplugged = JoyTeleop()
+    unplugged.on_joy([0.0, 1.0], NO_BUTTONS, 0.0)
+    unplugged.on_joy([0.0, 1.0], NO_BUTTONS, 5.0)
+    assert unplugged.problems == []

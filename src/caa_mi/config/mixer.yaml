@@ -4,3 +4,6 @@ navigation_timeout: 0.5    # s: a silent cmd_vel_nav gives zero velocity
 rate: 10.0                 # Hz: zero is repeated at this rate while the active source is silent
 initial_level: teleop      # stop, teleop or autonomy
 cancel_topics: [move_base/cancel]  # GoalID topics cancelled when the level becomes stop
+lock_timeout: 0.0          # s: an e_stop lock (std_msgs/Bool) silent this long after it was heard engages; 0: never
+quiet_when_idle: false     # true: after three zeros, send nothing while the level's source is silent (to sit above other inputs in twist_mux)
+joystick_override: false   # true: a moving stick (cmd_vel_teleop) in autonomy switches to teleop, initiator operator

@@ -103,6 +103,11 @@ class AvailabilityFilter:
             self._smoothed += alpha * (yaw - self._smoothed)
         self._last_sample = now
 
+    def inputs(self, now):
+        """(frames arriving, face seen) at ``now``, as the state's timeouts judge them."""
+        return (now - self._last_frame <= self.p.frame_timeout,
+                now - self._face_seen <= self.p.no_face_timeout)
+
     def estimate(self, now):
         """The availability at ``now``."""
         if now - self._last_frame > self.p.frame_timeout:

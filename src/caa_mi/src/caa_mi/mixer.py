@@ -4,13 +4,21 @@ LOA stop sends zero; teleop forwards the teleoperation command; autonomy forward
 navigation command. A source silent for longer than its timeout gives zero velocity, never
 a replay of its last command. Every change of level is followed by a zero command, and the
 mixer counts who initiated each switch.
+
+For a twist_mux set-up: an e-stop lock (as twist_mux's locks) forces zero while engaged;
+quiet_when_idle stops the zeros after a short burst while no source is active, so that the
+mixer can sit above other inputs; joystick_override makes a moving stick in autonomy a
+switch to teleop by the operator.
 """
+import math
 from dataclasses import dataclass
 
 from caa_mi.latest import LatestValue
 from caa_mi.loa import Initiator, Level, parse_level
-from caa_mi.validation import require_positive
+from caa_mi.validation import require_at_least, require_positive
 
+#: Zero commands a quiet mixer sends when its level's source falls silent.
+IDLE_ZEROS = 3
 #: Which source each level forwards; stop forwards none.
 SOURCE_OF_LEVEL = {Level.TELEOP: "teleop", Level.AUTONOMY: "navigation"}
 
@@ -33,10 +41,14 @@ class MixerParameters:
     navigation_timeout: float = 0.5  # s of silence before the navigation command is zero
     rate: float = 10.0              # Hz at which zero is sent while the active source is silent
     initial_level: str = "teleop"   # stop, teleop or autonomy
+    lock_timeout: float = 0.0       # s: an e-stop lock silent this long engages (0: never)
+    quiet_when_idle: bool = False   # after IDLE_ZEROS zeros, send nothing while idle
+    joystick_override: bool = False  # a moving stick in autonomy switches to teleop
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         require_positive(self, ("teleop_timeout", "navigation_timeout", "rate"))
+        require_at_least(self, ("lock_timeout",), 0, "0: the lock never expires")
         parse_level(self.initial_level)
         return self
 
@@ -48,9 +60,14 @@ class Mixer:
     stands for zero velocity.
     """
 
-    def __init__(self, teleop_timeout=0.5, navigation_timeout=0.5, initial_level=Level.TELEOP):
+    def __init__(self, teleop_timeout=0.5, navigation_timeout=0.5, initial_level=Level.TELEOP,
+                 lock_timeout=0.0, quiet_when_idle=False, joystick_override=False):
         self.teleop_timeout, self.navigation_timeout = teleop_timeout, navigation_timeout
         require_positive(self, ("teleop_timeout", "navigation_timeout"))
+        self._lock = LatestValue(lock_timeout if lock_timeout > 0 else math.inf)
+        self.quiet_when_idle = quiet_when_idle
+        self.joystick_override = joystick_override
+        self._idle_zeros = 0
         self._sources = {"teleop": LatestValue(teleop_timeout),
                          "navigation": LatestValue(navigation_timeout)}
         self.level = Level(initial_level)
@@ -79,16 +96,57 @@ class Mixer:
         # Neither source's last command may leak into the new level.
         for source in self._sources.values():
             source.clear()
+        self._idle_zeros = 0
         return change
 
     def on_command(self, source, command, now):
-        """Record ``command`` from ``source`` at ``now``; return it when it is to be sent now."""
+        """Record ``command`` from ``source`` at ``now``; return it when it is to be sent now
+        (never while the lock is engaged)."""
         self._sources[source].set(command, now)
-        return command if source == self.active_source else None
+        if source != self.active_source or self.locked(now):
+            return None
+        self._idle_zeros = 0
+        return command
+
+    def set_lock(self, engaged, now):
+        """Record the e-stop lock's state (std_msgs/Bool) at ``now``."""
+        self._lock.set(bool(engaged), now)
+
+    def locked(self, now):
+        """True while the lock is engaged, or silent for longer than lock_timeout after it
+        was first heard (a dead e-stop publisher stops the robot)."""
+        if self._lock.value is None:
+            return False
+        return self._lock.get(now, True)
+
+    def override(self, moving):
+        """With joystick_override: a moving stick in autonomy switches to teleop, initiator
+        operator. Returns the :class:`LevelChange`, or None."""
+        if not (self.joystick_override and moving and self.level == Level.AUTONOMY):
+            return None
+        return self.request(Level.TELEOP, Initiator.OPERATOR, "joystick moved in autonomy")
+
+    def zero_due(self, now):
+        """Whether to send zero now (the watchdog's tick): always while the lock is engaged
+        (an e-stop overrides whatever is below the mixer); while the active source is
+        silent, with quiet_when_idle only IDLE_ZEROS times in a row."""
+        if self.locked(now):
+            return True
+        if self.output(now) is not None:
+            return False
+        if not self.quiet_when_idle:
+            return True
+        self._idle_zeros += 1
+        return self._idle_zeros <= IDLE_ZEROS
+
+    def fresh_sources(self, now):
+        """{source name: whether its last command is fresh at ``now``}."""
+        return {name: source.fresh(now) for name, source in self._sources.items()}
 
     def output(self, now):
-        """Return the command to hold at ``now``: the active source's if fresh, else None."""
+        """Return the command to hold at ``now``: the active source's if fresh and the lock
+        is not engaged, else None."""
         name = self.active_source
-        if name is None:
+        if name is None or self.locked(now):
             return None
         return self._sources[name].get(now)

@@ -87,6 +87,11 @@ class TickSampler:
         self.availability.set(math.nan if self.availability_problem
                               else float(cognitive_availability), stamp)
 
+    def expert_silent(self, now):
+        """True when the expert's goal status has not come for its timeout: without it the
+        AI never has an active goal, so it never decides."""
+        return not self.goal_active.fresh(now)
+
     def availability_unknown_reason(self, now, topic="availability"):
         """Why availability is unknown at ``now`` (None when it is known)."""
         value = self.availability.get(now)

@@ -61,6 +61,7 @@ class JoyTeleop:
         self.mapping = (parameters or TeleopParameters()).validate()
         self._velocity = LatestValue(self.mapping.joy_timeout)
         self._zeros_sent = SILENT_ZEROS  # never spoke: nothing to stop
+        self._silent_while_held = 0  # Joy came back after a silence with the stick deflected
         self._buttons = ()
         self.problems = []  # configuration problems seen in the Joy messages, for the node to log
 
@@ -70,14 +71,23 @@ class JoyTeleop:
 
         def axis(index):
             if index >= len(axes):
-                self._report("axis %d is configured but the joystick has only %d axes"
-                             % (index, len(axes)))
+                self._report("axis %d is configured but the joystick has only %d axes: "
+                             "check config/teleop.yaml" % (index, len(axes)))
                 return 0.0
             return apply_deadzone(axes[index], m.deadzone)
 
         def held(index, pressed):
             return 0 <= index < len(pressed) and bool(pressed[index])
 
+        held_stick = self._velocity.value not in (None, (0.0, 0.0))
+        if held_stick and now - self._velocity.stamp > m.joy_timeout:
+            # A driver that repeats Joy never leaves the stick deflected and silent this long;
+            # twice, so that one unplugged joystick is not taken for it.
+            self._silent_while_held += 1
+        if self._silent_while_held >= 2:
+            self._report("Joy arrives only when it changes (%.1f s of silence with the stick "
+                         "held): the robot stops while the stick is held still; set the joy "
+                         "node's autorepeat_rate (e.g. 20)" % (now - self._velocity.stamp))
         enabled = m.enable_button < 0 or held(m.enable_button, buttons)
         self._velocity.set((axis(m.linear_axis) * m.linear_scale,
                             axis(m.angular_axis) * m.angular_scale) if enabled else (0.0, 0.0),

@@ -2,7 +2,8 @@
 
 Subscribes: head_pose (caa_mi_msgs/HeadPose). Publishes: availability
 (caa_mi_msgs/Availability) at ~rate: state AVAILABLE / UNAVAILABLE / UNKNOWN, smoothed signed
-yaw and the controller's input (smoothed |yaw|, or unavailable_value when no face is seen).
+yaw and the controller's input (smoothed |yaw|, or unavailable_value when no face is seen);
+/diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz: camera frames arriving, face found).
 Parameters: see config/availability.yaml; ~attention_calibration (a calibrate_attention
 YAML) sets yaw_offset, available_max and unavailable_min.
 """
@@ -14,6 +15,8 @@ from caa_mi_msgs.msg import Availability, HeadPose
 
 from caa_mi.availability import (AvailabilityFilter, AvailabilityParameters,
                                  AvailabilityState, load_calibration)
+from caa_mi.diagnostics import availability_report
+from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 
 
@@ -34,6 +37,8 @@ class AvailabilityNode:
         self.pub = rospy.Publisher("availability", Availability, queue_size=10)
         rospy.Subscriber("head_pose", HeadPose, self._on_pose, queue_size=10)
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
+        self._diagnostics = DiagnosticsPublisher("caa_mi availability")
+        self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
 
     def _on_pose(self, msg):
         stamp = msg.header.stamp.to_sec() or rospy.get_time()
@@ -53,6 +58,14 @@ class AvailabilityNode:
                            cognitive_availability=estimate.cognitive_availability)
         msg.header.stamp = rospy.Time.from_sec(now)
         self.pub.publish(msg)
+
+
+    def _diagnose(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            state = AvailabilityState(self.filter.estimate(now).state).name.lower()
+            frames, face = self.filter.inputs(now)
+        self._diagnostics.publish([availability_report(state, frames, face)])
 
 
 def main():

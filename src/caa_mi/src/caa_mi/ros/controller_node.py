@@ -4,7 +4,9 @@ Subscribes: cmd_vel_expert (geometry_msgs/Twist), cmd_vel (geometry_msgs/Twist, 
 mixer sends to the base), expert_move_base/status (actionlib_msgs/GoalStatusArray),
 loa_state (caa_mi_msgs/LoaState), availability (caa_mi_msgs/Availability).
 Publishes: loa_request (caa_mi_msgs/LoaRequest) when the AI switches,
-~diagnostics (caa_mi_msgs/ControllerDiagnostics) every tick.
+~diagnostics (caa_mi_msgs/ControllerDiagnostics) every tick; /diagnostics
+(diagnostic_msgs/DiagnosticArray, 1 Hz: rule base in use, availability known, expert present,
+lockout).
 Parameters: see config/controller.yaml.
 """
 import math
@@ -17,8 +19,10 @@ from geometry_msgs.msg import Twist
 
 from caa_mi.availability import load_calibration
 from caa_mi.controller import ControllerParameters, MixedInitiativeController
+from caa_mi.diagnostics import controller_report
 from caa_mi.fuzzy import RuleBaseError, load_rule_base
 from caa_mi.loa import Initiator, Level
+from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
@@ -60,7 +64,10 @@ class ControllerNode:
         rospy.Subscriber("availability", Availability, self._on_availability)
         rospy.loginfo("%s: rule base %s (fallback %s while availability is unknown), %.1f Hz",
                       rospy.get_name(), rule_base.name, fallback.name, parameters.rate)
+        self._last = None  # the last tick's (input, result), for the diagnostics
+        self._diagnostics = DiagnosticsPublisher("caa_mi controller")
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._tick)
+        self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
 
     def _on_twist(self, msg, latest):
         with self._lock:
@@ -84,9 +91,18 @@ class ControllerNode:
         with self._lock:
             inp = self.sampler.sample(now)
             result = self.controller.tick(inp)
+            self._last = (inp, result)
         if inp.loa is None:
             rospy.logwarn_throttle(10.0, "%s: no LOA yet on %s: the AI makes no decision"
                                    % (rospy.get_name(), rospy.resolve_name("loa_state")))
+        with self._lock:
+            expert_silent = self.sampler.expert_silent(now)
+        if expert_silent:
+            rospy.logwarn_throttle(10.0, "%s: no status from the expert on %s for %.1f s: the "
+                                   "AI makes no decision (start the expert, or remap the topic)"
+                                   % (rospy.get_name(),
+                                      rospy.resolve_name("expert_move_base/status"),
+                                      self.sampler.goal_active.timeout))
         if (result.inputs and not result.availability_known
                 and self.controller.rule_base.uses_availability):
             with self._lock:
@@ -106,6 +122,20 @@ class ControllerNode:
             request.header.stamp = rospy.Time.from_sec(now)
             self._pub_request.publish(request)
         self._pub_diagnostics.publish(self._diagnostics(inp, result))
+
+    def _diagnose(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            last = self._last
+            rule_base = self.controller.rule_base
+            reason = self.sampler.availability_unknown_reason(
+                now, rospy.resolve_name("availability"))
+            expert_silent = self.sampler.expert_silent(now)
+        in_use = last[1].rule_base if last and last[1].rule_base else rule_base.name
+        self._diagnostics.publish([controller_report(
+            in_use, rule_base.uses_availability, reason, expert_silent,
+            last is not None and last[0].loa is not None,
+            last[1].lockout_remaining if last else 0.0)])
 
     @staticmethod
     def _diagnostics(inp, result):

@@ -1,9 +1,10 @@
 """The command mixer node.
 
 Subscribes: cmd_vel_teleop and cmd_vel_nav (geometry_msgs/Twist), loa_request
-(caa_mi_msgs/LoaRequest). Publishes: cmd_vel (geometry_msgs/Twist) to the base, loa_state
+(caa_mi_msgs/LoaRequest), e_stop (std_msgs/Bool: true forces zero, as a twist_mux lock). Publishes: cmd_vel (geometry_msgs/Twist) to the base, loa_state
 (caa_mi_msgs/LoaState, latched), and an empty actionlib_msgs/GoalID on each of
-~cancel_topics when the level becomes stop, which cancels every goal of a move_base.
+~cancel_topics when the level becomes stop, which cancels every goal of a move_base;
+/diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz: level, sources fresh, e-stop).
 Parameters: see config/mixer.yaml.
 """
 import math
@@ -13,9 +14,12 @@ import rospy
 from actionlib_msgs.msg import GoalID
 from caa_mi_msgs.msg import LoaRequest, LoaState
 from geometry_msgs.msg import Twist
+from std_msgs.msg import Bool
 
+from caa_mi.diagnostics import mixer_report
 from caa_mi.loa import Initiator, Level, parse_level
 from caa_mi.mixer import Mixer, MixerParameters
+from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 
 
@@ -33,7 +37,8 @@ class MixerNode:
         if not isinstance(cancel_topics, list):
             fatal("parameter ~cancel_topics = %r: expected a list of topic names" % cancel_topics)
         try:
-            self.mixer = Mixer(p.teleop_timeout, p.navigation_timeout, parse_level(p.initial_level))
+            self.mixer = Mixer(p.teleop_timeout, p.navigation_timeout, parse_level(p.initial_level),
+                               p.lock_timeout, p.quiet_when_idle, p.joystick_override)
         except ValueError as error:
             fatal(str(error))
         self._lock = threading.Lock()
@@ -44,9 +49,12 @@ class MixerNode:
         rospy.Subscriber("cmd_vel_teleop", Twist, self._on_command, "teleop")
         rospy.Subscriber("cmd_vel_nav", Twist, self._on_command, "navigation")
         rospy.Subscriber("loa_request", LoaRequest, self._on_request)
+        rospy.Subscriber("e_stop", Bool, self._on_lock)
         self._publish_state()
         rospy.loginfo("%s: starting in %s", rospy.get_name(), self.mixer.level.name.lower())
         self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._watchdog)
+        self._diagnostics = DiagnosticsPublisher("caa_mi mixer")
+        self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
         rospy.on_shutdown(self._stop_base)
 
     def _on_command(self, msg, source):
@@ -54,10 +62,26 @@ class MixerNode:
             rospy.logwarn_throttle(5.0, "%s: %s command with NaN or inf ignored: sending zero"
                                    % (rospy.get_name(), source))
             msg = None
+        moving = msg is not None and (msg.linear.x != 0.0 or msg.angular.z != 0.0)
         with self._lock:
+            change = self.mixer.override(moving) if source == "teleop" else None
             forward = self.mixer.on_command(source, msg, rospy.get_time())
+        if change is not None:
+            self._announce(change)
         if forward is not None:
             self._pub_cmd.publish(forward)
+
+    def _on_lock(self, msg):
+        with self._lock:
+            was = self.mixer.locked(rospy.get_time())
+            self.mixer.set_lock(msg.data, rospy.get_time())
+            now_locked = self.mixer.locked(rospy.get_time())
+        if now_locked and not was:
+            self._pub_cmd.publish(Twist())
+            rospy.logwarn("%s: e-stop engaged on %s: zero velocity until it is released",
+                          rospy.get_name(), rospy.resolve_name("e_stop"))
+        elif was and not now_locked:
+            rospy.loginfo("%s: e-stop released", rospy.get_name())
 
     def _on_request(self, msg):
         try:
@@ -68,8 +92,11 @@ class MixerNode:
             return
         with self._lock:
             change = self.mixer.request(level, initiator, msg.reason)
-        if change is None:
-            return
+        if change is not None:
+            self._announce(change)
+
+    def _announce(self, change):
+        """Zero, log and publish a change of level (and cancel the goals on stop)."""
         self._pub_cmd.publish(Twist())
         rospy.loginfo("%s: %s -> %s by %s%s", rospy.get_name(), change.previous.name.lower(),
                       change.level.name.lower(), change.initiator.name.lower(),
@@ -91,9 +118,16 @@ class MixerNode:
 
     def _watchdog(self, _event):
         with self._lock:
-            silent = self.mixer.output(rospy.get_time()) is None
-        if silent:
+            due = self.mixer.zero_due(rospy.get_time())
+        if due:
             self._pub_cmd.publish(Twist())
+
+    def _diagnose(self, _event):
+        now = rospy.get_time()
+        with self._lock:
+            reports = [mixer_report(self.mixer.level.name.lower(),
+                                    self.mixer.fresh_sources(now), self.mixer.locked(now))]
+        self._diagnostics.publish(reports)
 
     def _stop_base(self):
         self._pub_cmd.publish(Twist())

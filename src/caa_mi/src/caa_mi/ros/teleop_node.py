@@ -37,7 +37,7 @@ class TeleopNode:
             problems = [p for p in self.teleop.problems if p not in self._reported]
             self._reported.update(problems)
         for problem in problems:
-            rospy.logwarn("%s: %s: check config/teleop.yaml", rospy.get_name(), problem)
+            rospy.logwarn("%s: %s", rospy.get_name(), problem)
         for level in levels:
             request = LoaRequest(level=int(level), initiator=int(Initiator.OPERATOR),
                                  reason="joystick button")

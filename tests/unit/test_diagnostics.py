@@ -1,0 +1,25 @@
+"""Status reports for the lab's diagnostics tools."""
+from caa_mi.diagnostics import (Level, availability_report, controller_report,
+                                mixer_report)
+
+
+def test_controller_report_names_what_stops_the_ai():
+    ok = controller_report("caa_mi", True, None, False, True, 0.0)
+    assert ok.level == Level.OK and "caa_mi" in ok.message
+    assert ok.values["expert_present"] == "true" and ok.values["availability_known"] == "true"
+    bad = controller_report("mi", True, "nothing on /availability for 1.0 s", True, True, 4.0)
+    assert bad.level == Level.WARN
+    assert "no status from the expert" in bad.message and "MI rules in use" in bad.message
+    assert bad.values["lockout_remaining_s"] == "4"
+    # MI does not read availability: its absence is no problem.
+    assert controller_report("mi", False, "no frames", False, True, 0.0).level == Level.OK
+
+
+def test_mixer_and_availability_reports():
+    assert mixer_report("teleop", {"teleop": True, "navigation": False}, False).values == \
+        {"level": "teleop", "e_stop": "false", "teleop_fresh": "true",
+         "navigation_fresh": "false"}
+    assert mixer_report("stop", {}, True).level == Level.WARN
+    assert "camera" in availability_report("unknown", False, False).message
+    assert "no face" in availability_report("unavailable", True, False).message
+    assert availability_report("available", True, True).level == Level.OK
