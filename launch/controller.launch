@@ -14,21 +14,28 @@
   <arg name="base_cmd_vel" default="cmd_vel" doc="velocity topic of the robot base"/>
   <arg name="nav_cmd_vel" default="cmd_vel_nav" doc="velocity topic of the navigation"/>
   <arg name="expert_cmd_vel" default="cmd_vel_expert" doc="velocity topic of the expert"/>
+  <arg name="joy" default="joy" doc="sensor_msgs/Joy topic (this driver's, or the standard joy node's)"/>
+  <arg name="robot_move_base" default="move_base" doc="namespace of the navigation whose goals stop cancels"/>
+  <arg name="expert" default="expert_move_base" doc="namespace of the expert (its status)"/>
+  <arg name="availability" default="availability" doc="caa_mi_msgs/Availability topic"/>
 
   <node pkg="caa_mi" type="mixer" name="mixer" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/mixer.yaml"/>
     <param name="initial_level" value="$(arg initial_level)"/>
+    <rosparam param="cancel_topics" subst_value="true">[$(arg robot_move_base)/cancel]</rosparam>
     <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
     <remap from="cmd_vel_nav" to="$(arg nav_cmd_vel)"/>
   </node>
 
   <node pkg="caa_mi" type="teleop" name="teleop" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/teleop.yaml"/>
+    <remap from="joy" to="$(arg joy)"/>
   </node>
 
   <node if="$(arg joystick)" pkg="caa_mi" type="joystick" name="joystick" output="screen">
     <rosparam command="load" file="$(find caa_mi)/config/joystick.yaml"/>
     <param name="dev" value="$(arg joy_dev)"/>
+    <remap from="joy" to="$(arg joy)"/>
   </node>
 
   <node pkg="caa_mi" type="mi_controller" name="mi_controller" output="screen" required="true">
@@ -36,5 +43,7 @@
     <param name="rule_base" value="$(arg rule_base)"/>
     <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
     <remap from="cmd_vel_expert" to="$(arg expert_cmd_vel)"/>
+    <remap from="expert_move_base/status" to="$(arg expert)/status"/>
+    <remap from="availability" to="$(arg availability)"/>
   </node>
 </launch>

@@ -1,0 +1,50 @@
+#!/usr/bin/env python3
+"""rostest: robot.launch beside a robot's own move_base completes a goal; the expert follows
+every goal sent to it; controller and mixer report on /diagnostics."""
+import unittest
+
+import actionlib
+import rospy
+import rostest
+from actionlib_msgs.msg import GoalStatus, GoalStatusArray
+from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import PoseArray, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+
+from ros_helpers import Recorder
+
+
+class RobotTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("test_robot")
+        cls.base = Recorder("cmd_vel", Twist)
+        cls.expert = Recorder("expert_move_base/status", GoalStatusArray)
+        cls.diagnostics = Recorder("/diagnostics", DiagnosticArray)
+        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+        assert cls.client.wait_for_server(rospy.Duration(60.0))
+        cls.waypoints = rospy.wait_for_message("waypoints", PoseArray, 30.0)
+        rospy.sleep(2.0)
+
+    def test_1_a_goal_to_the_robots_move_base_is_reached_through_the_mixer(self):
+        goal = MoveBaseGoal()
+        goal.target_pose.header.frame_id = "map"
+        goal.target_pose.pose.position = self.waypoints.poses[0].position
+        goal.target_pose.pose.orientation.w = 1.0
+        self.client.send_goal(goal)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(150.0)), "not reached")
+        self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
+                         self.client.get_goal_status_text())
+        self.assertTrue(any(m.linear.x > 0.1 for _, m in self.base.messages),
+                        "the base never drove: the mixer did not forward the navigation")
+        self.assertTrue(any(s.status == GoalStatus.ACTIVE for _, m in self.expert.messages
+                            for s in m.status_list), "the expert never followed the goal")
+
+    def test_2_the_lab_tools_see_the_stack(self):
+        names = {s.name for _, m in self.diagnostics.messages for s in m.status}
+        self.assertIn("caa_mi: controller", names)
+        self.assertIn("caa_mi: mixer", names)
+
+
+if __name__ == "__main__":
+    rostest.rosrun("caa_mi_tests", "test_robot", RobotTest)
