@@ -3,6 +3,8 @@
   controller. On a lab robot, point the topics at the robot's own drivers, e.g.
     roslaunch launch/controller.launch base_cmd_vel:=/husky_velocity_controller/cmd_vel
   It expects a move_base (navigation) on move_base/ and the expert on expert_move_base/.
+  Mixer, teleop and controller are required: if one of them ends (a mistyped rule base, a
+  bad parameter), the whole launch ends with it rather than run a session without it.
 -->
 <launch>
   <arg name="rule_base" default="caa_mi" doc="caa_mi, mi or the path of an FLL file"/>
@@ -12,27 +14,36 @@
   <arg name="base_cmd_vel" default="cmd_vel" doc="velocity topic of the robot base"/>
   <arg name="nav_cmd_vel" default="cmd_vel_nav" doc="velocity topic of the navigation"/>
   <arg name="expert_cmd_vel" default="cmd_vel_expert" doc="velocity topic of the expert"/>
+  <arg name="joy" default="joy" doc="sensor_msgs/Joy topic (this driver's, or the standard joy node's)"/>
+  <arg name="robot_move_base" default="move_base" doc="namespace of the navigation whose goals stop cancels"/>
+  <arg name="expert" default="expert_move_base" doc="namespace of the expert (its status)"/>
+  <arg name="availability" default="availability" doc="caa_mi_msgs/Availability topic"/>
 
   <node pkg="caa_mi" type="mixer" name="mixer" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/mixer.yaml"/>
     <param name="initial_level" value="$(arg initial_level)"/>
+    <rosparam param="cancel_topics" subst_value="true">[$(arg robot_move_base)/cancel]</rosparam>
     <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
     <remap from="cmd_vel_nav" to="$(arg nav_cmd_vel)"/>
   </node>
 
-  <node pkg="caa_mi" type="teleop" name="teleop" output="screen">
+  <node pkg="caa_mi" type="teleop" name="teleop" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/teleop.yaml"/>
+    <remap from="joy" to="$(arg joy)"/>
   </node>
 
   <node if="$(arg joystick)" pkg="caa_mi" type="joystick" name="joystick" output="screen">
     <rosparam command="load" file="$(find caa_mi)/config/joystick.yaml"/>
     <param name="dev" value="$(arg joy_dev)"/>
+    <remap from="joy" to="$(arg joy)"/>
   </node>
 
-  <node pkg="caa_mi" type="mi_controller" name="mi_controller" output="screen">
+  <node pkg="caa_mi" type="mi_controller" name="mi_controller" output="screen" required="true">
     <rosparam command="load" file="$(find caa_mi)/config/controller.yaml"/>
     <param name="rule_base" value="$(arg rule_base)"/>
     <remap from="cmd_vel" to="$(arg base_cmd_vel)"/>
     <remap from="cmd_vel_expert" to="$(arg expert_cmd_vel)"/>
+    <remap from="expert_move_base/status" to="$(arg expert)/status"/>
+    <remap from="availability" to="$(arg availability)"/>
   </node>
 </launch>
