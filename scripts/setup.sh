@@ -98,9 +98,9 @@ PY
 }
 
 build_workspace() {
-  mkdir -p "$ROOT/build" "$ROOT/devel"
+  mkdir -p "$ROOT/build" "$ROOT/devel" "$ROOT/install"
   # catkin crawls the whole source space (the repository root) for packages: skip these.
-  touch "$ROOT/build/CATKIN_IGNORE" "$ROOT/devel/CATKIN_IGNORE"
+  touch "$ROOT/build/CATKIN_IGNORE" "$ROOT/devel/CATKIN_IGNORE" "$ROOT/install/CATKIN_IGNORE"
   if [ ! -f "$ROOT/build/CMakeCache.txt" ]; then
     log "catkin: configuring build/"
     cmake -S "$ROOT" -B "$ROOT/build" -DCMAKE_BUILD_TYPE=Release \

@@ -67,6 +67,9 @@ def test_every_launch_file_by_package_after_install():
     proc = subprocess.run(["cmake", "--build", build, "--target", "install"],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    # The source space is the repository root: rospack must not find the installed copies
+    # of the packages beside the sources (as build/ and devel/, install/ is ignored).
+    open(os.path.join(ROOT, "install", "CATKIN_IGNORE"), "a").close()
     setup = os.path.join(ROOT, "install", "setup.bash")
     _sourced(setup)
     for package in ("caa_mi", "caa_mi_sim"):

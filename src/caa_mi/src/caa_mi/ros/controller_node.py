@@ -65,7 +65,7 @@ class ControllerNode:
         rospy.loginfo("%s: rule base %s (fallback %s while availability is unknown), %.1f Hz",
                       rospy.get_name(), rule_base.name, fallback.name, parameters.rate)
         self._last = None  # the last tick's (input, result), for the diagnostics
-        self._diagnostics = DiagnosticsPublisher("caa_mi controller")
+        self._lab_diagnostics = DiagnosticsPublisher("caa_mi controller")
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._tick)
         self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
 
@@ -132,7 +132,7 @@ class ControllerNode:
                 now, rospy.resolve_name("availability"))
             expert_silent = self.sampler.expert_silent(now)
         in_use = last[1].rule_base if last and last[1].rule_base else rule_base.name
-        self._diagnostics.publish([controller_report(
+        self._lab_diagnostics.publish([controller_report(
             in_use, rule_base.uses_availability, reason, expert_silent,
             last is not None and last[0].loa is not None,
             last[1].lockout_remaining if last else 0.0)])
