@@ -4,9 +4,9 @@ No ROS: the engine runs on a real LocalCluster with fake task functions, and the
 task (run_trial_task) against a fake `rosrun` that behaves as run_trial's exit statuses and
 files say.
 """
-import _thread
 import json
 import os
+import signal
 import stat
 import sys
 import threading
@@ -479,7 +479,9 @@ def test_ctrl_c_cancels_pending_trials_and_stops_running_ones_cleanly(fake_rosru
                 if sum(os.path.exists(p) for p in _started(tmp_path)) >= 2:
                     break
                 time.sleep(0.1)
-            _thread.interrupt_main()
+            # A real SIGINT, as Ctrl-C sends: it also wakes a main thread blocked on a lock,
+            # which _thread.interrupt_main() does not.
+            os.kill(os.getpid(), signal.SIGINT)
 
         threading.Thread(target=interrupt_when_started, daemon=True).start()
         outcomes = experiment.run(plan)
