@@ -467,6 +467,8 @@ def test_ctrl_c_cancels_pending_trials_and_stops_running_ones_cleanly(fake_rosru
                                                                       tmp_path):
     client.run(_set_worker_env, "PATH", os.environ["PATH"])
     client.run(_set_worker_env, "FAKE_RUN_TRIAL", "hang")
+    # Python's own Ctrl-C handler, whatever an earlier test in this process left installed.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         plan = ex.design(2, out=str(tmp_path), baseline=False)[:3]
         experiment = rx.Experiment(client, str(tmp_path), retries=1, progress=False,
@@ -486,6 +488,7 @@ def test_ctrl_c_cancels_pending_trials_and_stops_running_ones_cleanly(fake_rosru
         threading.Thread(target=interrupt_when_started, daemon=True).start()
         outcomes = experiment.run(plan)
     finally:
+        signal.signal(signal.SIGINT, previous)
         client.run(_set_worker_env, "FAKE_RUN_TRIAL", "complete")
     assert experiment.interrupted
     statuses = sorted(outcomes[t.key].status for t in plan)
