@@ -110,9 +110,13 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
     reason = _workspace_ready()
     if reason:
         pytest.skip(reason)
+    # Four waypoints: after A is logged, three legs remain, so the Ctrl-C lands inside the
+    # trial even when a loaded machine delays the log line (two gave a race lost in CI).
+    longer = list(SHORT)
+    longer[longer.index("--waypoints") + 1] = "4"
     proc = subprocess.Popen(["rosrun", "caa_mi_sim", "run_trial", "--out", str(tmp_path)]
-                            + SHORT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)
+                            + longer, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
     log = tmp_path / "launch.log"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:
