@@ -114,9 +114,12 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
     # trial even when a loaded machine delays the log line (two gave a race lost in CI).
     longer = list(SHORT)
     longer[longer.index("--waypoints") + 1] = "4"
+    # As from a terminal: SIGINT at its default, whatever this process inherited or set
+    # (a child inherits an ignored SIGINT, and Python then never raises KeyboardInterrupt).
     proc = subprocess.Popen(["rosrun", "caa_mi_sim", "run_trial", "--out", str(tmp_path)]
                             + longer, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+                            text=True, start_new_session=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     log = tmp_path / "launch.log"
     deadline = time.monotonic() + 300
     while time.monotonic() < deadline and proc.poll() is None:
