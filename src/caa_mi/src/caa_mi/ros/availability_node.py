@@ -18,6 +18,7 @@ from caa_mi.availability import (AvailabilityFilter, AvailabilityParameters,
 from caa_mi.diagnostics import availability_report
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.ros.topics import publish_from_timer
 
 
 
@@ -57,7 +58,7 @@ class AvailabilityNode:
                            yaw=estimate.yaw if math.isfinite(estimate.yaw) else float("nan"),
                            cognitive_availability=estimate.cognitive_availability)
         msg.header.stamp = rospy.Time.from_sec(now)
-        self.pub.publish(msg)
+        publish_from_timer(self.pub, msg)
 
 
     def _diagnose(self, _event):

@@ -4,6 +4,16 @@ import warnings
 import rospy
 
 
+def publish_from_timer(publisher, msg):
+    """Publish from a timer callback: at shutdown rospy closes the topic under the timer's
+    feet, and the message is then dropped rather than raised as a traceback."""
+    try:
+        publisher.publish(msg)
+    except rospy.ROSException:
+        if not rospy.is_shutdown():
+            raise
+
+
 def direct_publisher(name, data_class, **kwargs):
     """A publisher that writes to its subscribers in the publishing thread.
 

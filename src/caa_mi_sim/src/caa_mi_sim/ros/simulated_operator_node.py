@@ -33,7 +33,7 @@ from std_msgs.msg import Bool
 
 from caa_mi.loa import Level
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi.ros.topics import direct_publisher
+from caa_mi.ros.topics import direct_publisher, publish_from_timer
 from caa_mi.teleop import TeleopParameters
 from caa_mi.validation import require_positive
 from caa_mi_sim.paths import config_path
@@ -200,16 +200,6 @@ class SimulatedOperatorNode:
 
     # --- what the operator does ------------------------------------------------------------
 
-    @staticmethod
-    def _publish(publisher, msg):
-        """Publish from a timer; at shutdown rospy closes the topic under the timer's feet,
-        and the message is then simply not sent."""
-        try:
-            publisher.publish(msg)
-        except rospy.ROSException:
-            if not rospy.is_shutdown():
-                raise
-
     def _tick(self, _event):
         now = rospy.get_time()
         with self._lock:
@@ -232,7 +222,7 @@ class SimulatedOperatorNode:
                 self._held = (index, now + 0.15)  # a press lasts a few Joy messages
                 rospy.loginfo("%s: presses %s", rospy.get_name(), action.button.name.lower())
         self._joy.header.stamp = rospy.Time.from_sec(now)
-        self._publish(self.pub_joy, self._joy)
+        publish_from_timer(self.pub_joy, self._joy)
         if action.goal is not None:
             goal = PoseStamped()
             goal.header.stamp = rospy.Time.from_sec(now)
@@ -255,7 +245,7 @@ class SimulatedOperatorNode:
         msg = HeadPose(face_found=found, yaw=yaw, pitch=0.0 if found else math.nan,
                        roll=0.0 if found else math.nan, confidence=0.9 if found else 0.0)
         msg.header.stamp = rospy.Time.from_sec(now)
-        self._publish(self.pub_head, msg)
+        publish_from_timer(self.pub_head, msg)
 
 
 def main():
