@@ -9,17 +9,15 @@ import time
 
 import pytest
 
-from caa_mi_sim.run_trial import free_port, launch_file, processes_of_master
+from caa_mi_sim.run_trial import (free_port, isolated_environment, kill_processes_of_master,
+                                  launch_file, processes_of_master)
 
 
 def test_a_fatal_controller_ends_its_launch(tmp_path):
     if shutil.which("roslaunch") is None:
         pytest.skip("roslaunch is not installed: run scripts/setup.sh")
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
-               ROS_HOSTNAME="127.0.0.1", ROS_HOME=str(tmp_path),
-               ROS_LOG_DIR=str(tmp_path / "log"))
-    env.pop("ROS_IP", None)
+    env = isolated_environment(port, str(tmp_path))
     launch = subprocess.Popen(["roslaunch", "-p", str(port), "--screen",
                                launch_file("controller.launch"), "rule_base:=no_such_rules",
                                "joystick:=false"], env=env, stdout=subprocess.PIPE,
@@ -34,8 +32,7 @@ def test_a_fatal_controller_ends_its_launch(tmp_path):
         output, _ = launch.communicate(timeout=30)
         pytest.fail("the launch went on without its controller:\n" + output[-3000:])
     finally:
-        for pid in processes_of_master(env["ROS_MASTER_URI"]):
-            os.kill(pid, signal.SIGKILL)
+        kill_processes_of_master(env["ROS_MASTER_URI"])
     assert "unknown rule base 'no_such_rules'" in output
     assert "REQUIRED process [mi_controller" in output
     assert leftovers == [], "mixer or teleop outlived the launch"

@@ -8,7 +8,6 @@ import argparse
 import io
 import json
 import os
-import sys
 import time
 
 from caa_mi_sim.bench_launch import launched, run_client
@@ -107,7 +106,7 @@ def main(argv=None):
     """Entry point: print the real-time factor with the camera on and off."""
     parser = argparse.ArgumentParser(prog="bench_sim", description=__doc__.splitlines()[0])
     parser.add_argument("--world", default=default_world_path(), help="world YAML")
-    parser.add_argument("--seconds", type=float, default=60.0,
+    parser.add_argument("--seconds", type=float, default=None,
                         help="simulated seconds per run (default 60); with --ros, wall "
                              "seconds of measurement (default 10)")
     parser.add_argument("--ros", action="store_true",
@@ -117,12 +116,13 @@ def main(argv=None):
     parser.add_argument("--work", default="/tmp/caa_mi_bench_sim",
                         help="with --ros: ROS home and logs of the benchmark's masters")
     args = parser.parse_args(argv)
+    if args.seconds is None:
+        args.seconds = 10.0 if args.ros else 60.0
     if not args.seconds > 0:
         parser.error("--seconds must be > 0")
     if args.ros:
-        seconds = 10.0 if "--seconds" not in (argv or sys.argv) else args.seconds
         for camera in (True, False):
-            sim, wall = through_ros(seconds, camera, args.work)
+            sim, wall = through_ros(args.seconds, camera, args.work)
             print("through ROS, camera %-3s: %.1f sim s in %.1f wall s = real-time factor %.1f"
                   % ("on" if camera else "off", sim, wall, sim / wall))
         return 0

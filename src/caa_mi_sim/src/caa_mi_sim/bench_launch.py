@@ -8,7 +8,8 @@ import signal
 import subprocess
 import sys
 
-from caa_mi_sim.run_trial import free_port, launch_file, processes_of_master
+from caa_mi_sim.run_trial import (free_port, isolated_environment, kill_processes_of_master,
+                                  launch_file)
 
 
 @contextlib.contextmanager
@@ -17,9 +18,7 @@ def launched(name, arguments, work):
     the environment of a client of that master. Everything started is stopped after."""
     os.makedirs(work, exist_ok=True)
     port = free_port()
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
-               ROS_HOSTNAME="127.0.0.1", ROS_HOME=work, ROS_LOG_DIR=os.path.join(work, "log"))
-    env.pop("ROS_IP", None)
+    env = isolated_environment(port, work)
     launch = subprocess.Popen(["roslaunch", "-p", str(port), launch_file(name)] + arguments,
                               env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                               start_new_session=True)
@@ -31,11 +30,7 @@ def launched(name, arguments, work):
             launch.wait(20)
         except subprocess.TimeoutExpired:
             os.killpg(launch.pid, signal.SIGKILL)
-        for pid in processes_of_master(env["ROS_MASTER_URI"]):
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+        kill_processes_of_master(env["ROS_MASTER_URI"])
 
 
 def run_client(env, function, arguments, out, timeout):

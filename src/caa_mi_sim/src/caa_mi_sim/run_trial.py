@@ -67,6 +67,24 @@ def _die_with_parent():
         pass
 
 
+def isolated_environment(port, home):
+    """os.environ for a ROS master of its own on ``port`` (loopback only), with ROS_HOME
+    ``home`` and its logs under it."""
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
+               ROS_HOSTNAME="127.0.0.1", ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, "log"))
+    env.pop("ROS_IP", None)
+    return env
+
+
+def kill_processes_of_master(uri):
+    """SIGKILL every process :func:`processes_of_master` finds for ``uri``."""
+    for pid in processes_of_master(uri):
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
+
+
 def processes_of_master(uri):
     """PIDs of the processes whose environment names this ROS master (one trial's nodes)."""
     wanted = ("ROS_MASTER_URI=%s" % uri).encode()
@@ -236,13 +254,7 @@ class TrialRun:
 
     def environment(self):
         """This trial's ROS environment: its own master, its own log directory."""
-        env = dict(os.environ)
-        env["ROS_MASTER_URI"] = "http://127.0.0.1:%d" % self.port
-        env["ROS_HOME"] = os.path.join(self.out, "ros")
-        env["ROS_LOG_DIR"] = os.path.join(self.out, "ros", "log")
-        env.pop("ROS_IP", None)
-        env["ROS_HOSTNAME"] = "127.0.0.1"
-        return env
+        return isolated_environment(self.port, os.path.join(self.out, "ros"))
 
     def start(self):
         """Start roslaunch (which starts the master on this trial's port)."""
@@ -326,11 +338,7 @@ class TrialRun:
             pass
         # roslaunch starts every node in a session of its own: a node it could not stop
         # (or every node, if roslaunch itself was killed) is found by this trial's master.
-        for pid in processes_of_master(self.environment()["ROS_MASTER_URI"]):
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except (ProcessLookupError, PermissionError):
-                pass
+        kill_processes_of_master(self.environment()["ROS_MASTER_URI"])
         try:
             import rospy
             rospy.signal_shutdown("trial over")

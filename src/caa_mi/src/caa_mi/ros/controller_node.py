@@ -65,6 +65,7 @@ class ControllerNode:
         rospy.loginfo("%s: rule base %s (fallback %s while availability is unknown), %.1f Hz",
                       rospy.get_name(), rule_base.name, fallback.name, parameters.rate)
         self._last = None  # the last tick's (input, result), for the diagnostics
+        self._availability_topic = rospy.resolve_name("availability")
         self._lab_diagnostics = DiagnosticsPublisher("caa_mi controller")
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._tick)
         self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
@@ -92,11 +93,12 @@ class ControllerNode:
             inp = self.sampler.sample(now)
             result = self.controller.tick(inp)
             self._last = (inp, result)
+            expert_silent = self.sampler.expert_silent(now)
+            unknown_because = self.sampler.availability_unknown_reason(
+                now, self._availability_topic)
         if inp.loa is None:
             rospy.logwarn_throttle(10.0, "%s: no LOA yet on %s: the AI makes no decision"
                                    % (rospy.get_name(), rospy.resolve_name("loa_state")))
-        with self._lock:
-            expert_silent = self.sampler.expert_silent(now)
         if expert_silent:
             rospy.logwarn_throttle(10.0, "%s: no status from the expert on %s for %.1f s: the "
                                    "AI makes no decision (start the expert, or remap the topic)"
@@ -105,12 +107,9 @@ class ControllerNode:
                                       self.sampler.goal_active.timeout))
         if (result.inputs and not result.availability_known
                 and self.controller.rule_base.uses_availability):
-            with self._lock:
-                reason = self.sampler.availability_unknown_reason(
-                    now, rospy.resolve_name("availability"))
             rospy.logwarn_throttle(10.0, "%s: operator availability unknown (%s): evaluating "
                                    "the %s rule base instead"
-                                   % (rospy.get_name(), reason, result.rule_base))
+                                   % (rospy.get_name(), unknown_because, result.rule_base))
         if result.switch:
             reason = "rule %d of %s fired (output %.3f, error average %.4f m/s)" % (
                 result.rule, result.rule_base, result.output, result.error_average)
@@ -128,8 +127,7 @@ class ControllerNode:
         with self._lock:
             last = self._last
             rule_base = self.controller.rule_base
-            reason = self.sampler.availability_unknown_reason(
-                now, rospy.resolve_name("availability"))
+            reason = self.sampler.availability_unknown_reason(now, self._availability_topic)
             expert_silent = self.sampler.expert_silent(now)
         in_use = last[1].rule_base if last and last[1].rule_base else rule_base.name
         self._lab_diagnostics.publish([controller_report(
