@@ -75,6 +75,8 @@ class Mixer:
         self.initiator = Initiator.SYSTEM
         self.reason = "start-up"
         self.switch_counts = {initiator: 0 for initiator in Initiator}
+        #: Set while the ROS master is lost: nothing may drive the base until it is back.
+        self.master_lost = False
 
     @property
     def active_source(self):
@@ -101,9 +103,9 @@ class Mixer:
 
     def on_command(self, source, command, now):
         """Record ``command`` from ``source`` at ``now``; return it when it is to be sent now
-        (never while the lock is engaged)."""
+        (never while halted)."""
         self._sources[source].set(command, now)
-        if source != self.active_source or self.locked(now):
+        if source != self.active_source or self.halted(now):
             return None
         self._idle_zeros = 0
         return command
@@ -119,6 +121,11 @@ class Mixer:
             return False
         return self._lock.get(now, True)
 
+    def halted(self, now):
+        """True while nothing may drive the base: the lock is engaged or the master is lost
+        (with no master, a node that died cannot be seen and none can take its place)."""
+        return self.master_lost or self.locked(now)
+
     def override(self, moving):
         """With joystick_override: a moving stick in autonomy switches to teleop, initiator
         operator. Returns the :class:`LevelChange`, or None."""
@@ -127,10 +134,10 @@ class Mixer:
         return self.request(Level.TELEOP, Initiator.OPERATOR, "joystick moved in autonomy")
 
     def zero_due(self, now):
-        """Whether to send zero now (the watchdog's tick): always while the lock is engaged
-        (an e-stop overrides whatever is below the mixer); while the active source is
+        """Whether to send zero now (the watchdog's tick): always while halted (an e-stop
+        or a lost master overrides whatever is below the mixer); while the active source is
         silent, with quiet_when_idle only IDLE_ZEROS times in a row."""
-        if self.locked(now):
+        if self.halted(now):
             return True
         if self.output(now) is not None:
             return False
@@ -145,8 +152,8 @@ class Mixer:
 
     def output(self, now):
         """Return the command to hold at ``now``: the active source's if fresh and the lock
-        is not engaged, else None."""
+        is not engaged and the master is there, else None."""
         name = self.active_source
-        if name is None or self.locked(now):
+        if name is None or self.halted(now):
             return None
         return self._sources[name].get(now)

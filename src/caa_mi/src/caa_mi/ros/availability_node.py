@@ -17,6 +17,7 @@ from caa_mi.availability import (AvailabilityFilter, AvailabilityParameters,
                                  AvailabilityState, load_calibration)
 from caa_mi.diagnostics import availability_report
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.ros.topics import publish_from_timer
 
@@ -72,6 +73,6 @@ class AvailabilityNode:
 def main():
     """Run the availability node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("availability")
+    init_node("availability")
     AvailabilityNode()
     rospy.spin()

@@ -16,13 +16,14 @@ from std_msgs.msg import Bool
 
 from caa_mi.camera import Camera, CameraParameters, backoff
 from caa_mi.ros.images import pinhole_camera_info, rgb_image_message
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 
 
 def main():
     """Publish frames until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("operator_camera")
+    init_node("operator_camera")
     try:
         p = read_parameters(CameraParameters)
     except ValueError as error:

@@ -23,6 +23,7 @@ from caa_mi.diagnostics import controller_report
 from caa_mi.fuzzy import RuleBaseError, load_rule_base
 from caa_mi.loa import Initiator, Level
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
@@ -161,6 +162,6 @@ class ControllerNode:
 def main():
     """Run the controller node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("mi_controller")
+    init_node("mi_controller")
     ControllerNode()
     rospy.spin()

@@ -15,6 +15,7 @@ from sensor_msgs.msg import Image
 
 from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
 from caa_mi.ros.images import image_to_rgb, rgb_image_message
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal
 from caa_mi.tflite_torch import TfliteError
 
@@ -75,6 +76,6 @@ class HeadPoseNode:
 def main():
     """Run the head pose node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("head_pose")
+    init_node("head_pose")
     HeadPoseNode()
     rospy.spin()

@@ -12,6 +12,7 @@ import rospy
 from sensor_msgs.msg import Joy
 
 from caa_mi.joystick import JoystickDevice, JoystickParameters
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 
 
@@ -69,5 +70,5 @@ class JoystickNode:
 def main():
     """Run the joystick node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("joystick")
+    init_node("joystick")
     JoystickNode().spin()

@@ -5,6 +5,8 @@ Subscribes: cmd_vel_teleop and cmd_vel_nav (geometry_msgs/Twist), loa_request
 (caa_mi_msgs/LoaState, latched), and an empty actionlib_msgs/GoalID on each of
 ~cancel_topics when the level becomes stop, which cancels every goal of a move_base;
 /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz: level, sources fresh, e-stop).
+While the ROS master is lost (noticed within a second) it commands zero at ~rate, whatever
+the sources say, until the master answers again and the mixer is registered with it.
 Parameters: see config/mixer.yaml.
 """
 import math
@@ -20,6 +22,7 @@ from caa_mi.diagnostics import mixer_report
 from caa_mi.loa import Initiator, Level, parse_level
 from caa_mi.mixer import Mixer, MixerParameters
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 
 
@@ -31,7 +34,7 @@ def _finite(twist):
 class MixerNode:
     """Forwards the active source to the base and publishes the LOA."""
 
-    def __init__(self):
+    def __init__(self, master_watch):
         p = read_parameters(MixerParameters)
         cancel_topics = rospy.get_param("~cancel_topics", ["move_base/cancel"])
         if not isinstance(cancel_topics, list):
@@ -56,6 +59,8 @@ class MixerNode:
         self._diagnostics = DiagnosticsPublisher("caa_mi mixer")
         self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
         rospy.on_shutdown(self._stop_base)
+        master_watch.on_lost.append(self._on_master_lost)
+        master_watch.on_back.append(self._on_master_back)
 
     def _on_command(self, msg, source):
         if not _finite(msg):
@@ -82,6 +87,18 @@ class MixerNode:
                           rospy.get_name(), rospy.resolve_name("e_stop"))
         elif was and not now_locked:
             rospy.loginfo("%s: e-stop released", rospy.get_name())
+
+    def _on_master_lost(self):
+        with self._lock:
+            self.mixer.master_lost = True
+        self._pub_cmd.publish(Twist())
+        rospy.logerr("%s: no ROS master: zero velocity until it is back", rospy.get_name())
+
+    def _on_master_back(self):
+        with self._lock:
+            self.mixer.master_lost = False
+        rospy.logwarn("%s: ROS master back: forwarding %s again", rospy.get_name(),
+                      self.mixer.level.name.lower())
 
     def _on_request(self, msg):
         try:
@@ -136,6 +153,5 @@ class MixerNode:
 def main():
     """Run the mixer node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("mixer")
-    MixerNode()
+    MixerNode(init_node("mixer"))
     rospy.spin()

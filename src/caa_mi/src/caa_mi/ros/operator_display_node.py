@@ -23,6 +23,7 @@ from visualization_msgs.msg import Marker
 
 from caa_mi.display import (GoalMemory, OperatorDisplayParameters, footprint_corners,
                             planar_speed, status_text)
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 
 
@@ -119,6 +120,6 @@ class OperatorDisplayNode:
 def main():
     """Run the operator display node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("operator_display")
+    init_node("operator_display")
     OperatorDisplayNode()
     rospy.spin()

@@ -13,6 +13,7 @@ from geometry_msgs.msg import Twist
 from sensor_msgs.msg import Joy
 
 from caa_mi.loa import Initiator
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi.teleop import JoyTeleop, TeleopParameters
 
@@ -65,6 +66,6 @@ class TeleopNode:
 def main():
     """Run the teleop node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("teleop")
+    init_node("teleop")
     TeleopNode()
     rospy.spin()

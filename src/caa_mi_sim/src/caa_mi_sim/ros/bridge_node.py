@@ -31,6 +31,7 @@ from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
 from caa_mi.ros.images import rgb_image_message
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.ros.topics import direct_publisher
 from caa_mi_sim.bridge import BridgeParameters, Pacer, Schedule
@@ -217,5 +218,5 @@ class BridgeNode:
 def main():
     """Run the bridge until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("sim_bridge")
+    init_node("sim_bridge")
     BridgeNode().spin()

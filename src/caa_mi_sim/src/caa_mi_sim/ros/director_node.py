@@ -27,6 +27,7 @@ from caa_mi_msgs.msg import ControllerDiagnostics, LoaState, TrialEvent, TrialIn
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Bool, Empty, Float32
 
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.validation import require_at_least, require_positive
 from caa_mi_sim.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START, SECONDARY_TASK_START,
@@ -260,6 +261,6 @@ class DirectorNode:
 def main():
     """Run the director until the trial ends."""
     exit_on_help(__doc__)
-    rospy.init_node("trial_director")
+    init_node("trial_director")
     DirectorNode()
     rospy.spin()

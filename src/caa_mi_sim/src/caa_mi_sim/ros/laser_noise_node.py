@@ -13,6 +13,7 @@ from std_msgs.msg import Bool
 from std_msgs.msg import Empty as EmptyMsg
 from std_srvs.srv import Trigger, TriggerResponse
 
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal
 from caa_mi_sim.laser_noise import LaserNoise
 
@@ -65,6 +66,6 @@ class LaserNoiseNode:
 def main():
     """Run the laser noise node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("laser_noise")
+    init_node("laser_noise")
     LaserNoiseNode()
     rospy.spin()

@@ -10,6 +10,7 @@ import rospy
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 from nav_msgs.srv import GetMap, GetMapResponse
 
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal
 from caa_mi_sim.ros.convert import occupancy_grid_message
 from caa_mi_sim.world import WorldError, load_world, rasterize, read_map_server
@@ -18,7 +19,7 @@ from caa_mi_sim.world import WorldError, load_world, rasterize, read_map_server
 def main():
     """Load the map, publish it latched and serve it until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("map_server")
+    init_node("map_server")
     map_file, world_file = rospy.get_param("~map", ""), rospy.get_param("~world", "")
     if bool(map_file) == bool(world_file):
         fatal("set exactly one of ~map (a map_server YAML) and ~world (a world YAML)")

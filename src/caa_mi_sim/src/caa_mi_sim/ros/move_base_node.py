@@ -29,6 +29,7 @@ from std_srvs.srv import Empty, EmptyResponse
 
 import numpy as np
 
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi_sim.navigation.costmap import Costmap, CostmapParameters
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
@@ -296,6 +297,6 @@ class MoveBaseNode:
 def main():
     """Run the navigation node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("move_base")
+    init_node("move_base")
     MoveBaseNode()
     rospy.spin()

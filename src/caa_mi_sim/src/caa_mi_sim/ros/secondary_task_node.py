@@ -34,6 +34,7 @@ from std_msgs.msg import Empty as EmptyMsg
 from std_msgs.msg import Float32
 from std_srvs.srv import Trigger, TriggerResponse
 
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi_sim.secondary_task import EventType, SecondaryTask, SecondaryTaskParameters
 
@@ -165,6 +166,6 @@ class SecondaryTaskNode:
 def main():
     """Run the secondary task node until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("secondary_task")
+    init_node("secondary_task")
     SecondaryTaskNode()
     rospy.spin()

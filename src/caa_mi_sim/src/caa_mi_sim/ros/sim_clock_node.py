@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import rospy
 from rosgraph_msgs.msg import Clock
 
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi.validation import require_at_least, require_positive
 
@@ -31,7 +32,7 @@ class SimClockParameters:
 def main():
     """Publish /clock until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("sim_clock")
+    init_node("sim_clock")
     p = read_parameters(SimClockParameters)
     pub = rospy.Publisher("/clock", Clock, queue_size=10)
     step, sim, wall0 = 1.0 / p.rate, 0.0, time.monotonic()

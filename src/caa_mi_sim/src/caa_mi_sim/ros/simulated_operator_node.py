@@ -32,6 +32,7 @@ from sensor_msgs.msg import Joy, LaserScan
 from std_msgs.msg import Bool
 
 from caa_mi.loa import Level
+from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.ros.topics import direct_publisher, publish_from_timer
 from caa_mi.teleop import TeleopParameters
@@ -251,6 +252,6 @@ class SimulatedOperatorNode:
 def main():
     """Run the simulated operator until shutdown."""
     exit_on_help(__doc__)
-    rospy.init_node("simulated_operator")
+    init_node("simulated_operator")
     SimulatedOperatorNode()
     rospy.spin()

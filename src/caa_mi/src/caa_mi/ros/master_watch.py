@@ -1,0 +1,120 @@
+"""Every node watches its ROS master: it logs the master's loss, and registers its topics
+and services again with a master restarted in its place (rospy does neither by itself).
+
+The mixer also stops the base while the master is lost: see mixer_node.
+"""
+import threading
+import time
+import xmlrpc.client
+
+import rosgraph
+import rospy
+from rospy.impl.registration import get_service_manager, get_topic_manager
+
+from caa_mi.master_link import MasterEvent, MasterLink
+
+#: s between polls of the master, and how long one poll may take: together under the 1 s
+#: in which the mixer must stop the base when the master is gone (a refused connection, the
+#: usual case, fails at once; a master behind a dead link takes the whole timeout).
+POLL_PERIOD = 0.25
+POLL_TIMEOUT = 0.5
+
+
+class _TimeoutTransport(xmlrpc.client.Transport):
+    """XML-RPC over HTTP with a socket timeout (the standard transport waits for ever)."""
+
+    def __init__(self, timeout):
+        super().__init__()
+        self._timeout = timeout
+
+    def make_connection(self, host):
+        connection = super().make_connection(host)
+        connection.timeout = self._timeout
+        return connection
+
+
+def _proxy(uri, timeout=POLL_TIMEOUT):
+    return xmlrpc.client.ServerProxy(uri, transport=_TimeoutTransport(timeout), allow_none=True)
+
+
+def master_pid(master_uri, caller_id, timeout=POLL_TIMEOUT):
+    """The pid of the master at ``master_uri``, or None when it does not answer in time."""
+    try:
+        code, _message, pid = _proxy(master_uri, timeout).getPid(caller_id)
+    except (OSError, xmlrpc.client.Error, ValueError):
+        return None
+    return pid if code == 1 else None
+
+
+def register_again(master_uri):
+    """Register every publication, subscription and service of this node with the master at
+    ``master_uri`` (as rospy does once at init_node), and connect the subscriptions to the
+    publishers it names. Raises OSError or xmlrpc.client.Error when the master stops
+    answering part way."""
+    caller_id, node_uri = rospy.get_caller_id(), rospy.core.get_node_uri()
+    master = _proxy(master_uri, timeout=5.0)
+    for name, data_type in get_topic_manager().get_publications():
+        master.registerPublisher(caller_id, name, data_type, node_uri)
+    for name, data_type in get_topic_manager().get_subscriptions():
+        code, _message, publishers = master.registerSubscriber(caller_id, name, data_type,
+                                                               node_uri)
+        if code == 1:
+            # The node's own slave API makes the connections, as when the master calls it.
+            _proxy(node_uri, timeout=5.0).publisherUpdate("/master", name, publishers)
+    for name, service_uri in get_service_manager().get_services():
+        master.registerService(caller_id, name, service_uri, node_uri)
+
+
+class MasterWatch:
+    """Polls the master in a daemon thread; calls ``on_lost`` when it stops answering and
+    ``on_back`` once it answers again and this node is registered with it."""
+
+    def __init__(self, on_lost=(), on_back=()):
+        self.master_uri = rosgraph.get_master_uri()
+        self.on_lost, self.on_back = list(on_lost), list(on_back)
+        self._link = MasterLink(master_pid(self.master_uri, rospy.get_caller_id()))
+        self._thread = threading.Thread(target=self._run, name="master_watch", daemon=True)
+        self._thread.start()
+
+    @property
+    def lost(self):
+        """Whether the master is lost now (as of the last poll)."""
+        return self._link.lost
+
+    def _run(self):
+        caller_id = rospy.get_caller_id()
+        while not rospy.is_shutdown():
+            time.sleep(POLL_PERIOD)
+            event = self._link.observe(master_pid(self.master_uri, caller_id))
+            if event is MasterEvent.LOST:
+                rospy.logerr("%s: lost the ROS master at %s: carrying on with the connections "
+                             "made; nothing new can connect until a master answers there",
+                             rospy.get_name(), self.master_uri)
+                self._call(self.on_lost)
+            elif event is MasterEvent.RESTARTED:
+                try:
+                    register_again(self.master_uri)
+                except (OSError, xmlrpc.client.Error) as error:
+                    rospy.logwarn("%s: a new ROS master at %s, but registering with it failed "
+                                  "(%s): trying again", rospy.get_name(), self.master_uri, error)
+                    self._link.registration_failed()
+                    continue
+                rospy.logwarn("%s: a new ROS master at %s: registered every topic and "
+                              "service with it again", rospy.get_name(), self.master_uri)
+                self._call(self.on_back)
+            elif event is MasterEvent.BACK:
+                rospy.logwarn("%s: the ROS master at %s answers again", rospy.get_name(),
+                              self.master_uri)
+                self._call(self.on_back)
+
+    @staticmethod
+    def _call(callbacks):
+        for callback in callbacks:
+            callback()
+
+
+def init_node(name, **kwargs):
+    """``rospy.init_node(name, **kwargs)``, then a :class:`MasterWatch` on this node's
+    master, returned so that a node can act on the master's loss too."""
+    rospy.init_node(name, **kwargs)
+    return MasterWatch()

@@ -1,0 +1,109 @@
+"""A dead ROS master stops the base: the mixer commands zero within 1 s while the teleop
+command still arrives over its old connection, every node logs the loss, and once a new
+master is up the nodes register with it again, so a node started after it reaches the mixer."""
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import threading
+import time
+
+import pytest
+
+from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
+
+CLIENT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "master_loss_client.py")
+
+
+class Process:
+    """A child process whose output lines are collected as they come."""
+
+    def __init__(self, args, env):
+        self.popen = subprocess.Popen(args, env=env, stdout=subprocess.PIPE,
+                                      stderr=subprocess.STDOUT, text=True,
+                                      start_new_session=True)
+        self.lines = []
+        threading.Thread(target=self._read, daemon=True).start()
+
+    def _read(self):
+        for line in self.popen.stdout:
+            self.lines.append(line.rstrip("\n"))
+
+    def text(self):
+        return "\n".join(self.lines)
+
+    def received(self):
+        """(wall time, linear.x) of every cmd_vel a client printed."""
+        samples = []
+        for line in list(self.lines):
+            parts = line.split()
+            if len(parts) == 2:
+                try:
+                    samples.append((float(parts[0]), float(parts[1])))
+                except ValueError:
+                    pass
+        return samples
+
+    def wait_for(self, predicate, timeout, what):
+        deadline = time.time() + timeout
+        while time.time() < deadline:
+            if predicate():
+                return
+            time.sleep(0.1)
+        raise AssertionError("%s within %.0f s; output:\n%s" % (what, timeout,
+                                                                self.text()[-3000:]))
+
+    def stop(self):
+        if self.popen.poll() is None:
+            os.killpg(self.popen.pid, signal.SIGINT)
+            try:
+                self.popen.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.popen.pid, signal.SIGKILL)
+
+
+def test_a_lost_master_stops_the_base_and_a_new_one_is_joined(tmp_path):
+    if shutil.which("rosmaster") is None:
+        pytest.skip("ROS is not installed: run scripts/setup.sh")
+    port = free_port()
+    env = isolated_environment(port, str(tmp_path))
+    started = []
+
+    def start(args):
+        started.append(Process(args, env))
+        return started[-1]
+
+    try:
+        master = start(["rosmaster", "--core", "-p", str(port)])
+        mixer = start(["rosrun", "caa_mi", "mixer", "_initial_level:=teleop"])
+        teleop = start(["rosrun", "caa_mi", "teleop"])
+        client = start([sys.executable, CLIENT, "0.4"])
+        client.wait_for(lambda: any(x == 0.4 for _, x in client.received()), 60,
+                        "the mixer never forwarded the teleop command")
+
+        master.popen.send_signal(signal.SIGKILL)
+        killed = time.time()
+        time.sleep(3.0)
+        after = [(t, x) for t, x in client.received() if t > killed + 1.0]
+        assert after, "the mixer fell silent: the base keeps its last command"
+        assert all(x == 0.0 for _, x in after), \
+            "the mixer forwarded %s more than 1 s after the master died" % \
+            sorted({x for _, x in after})
+        for node in (mixer, teleop):
+            assert "lost the ROS master" in node.text(), node.text()[-2000:]
+
+        start(["rosmaster", "--core", "-p", str(port)])
+        restarted = time.time()
+        client.wait_for(lambda: any(x == 0.4 for t, x in client.received() if t > restarted),
+                        20, "the mixer did not forward again after the master came back")
+        late = start([sys.executable, CLIENT, "0.2"])
+        late.wait_for(lambda: any(x == 0.2 for _, x in late.received()), 30,
+                      "a node started after the restart cannot reach the mixer")
+        for node in (mixer, teleop):
+            node.wait_for(lambda n=node: "registered every topic" in n.text(), 10,
+                          "no re-registration logged")
+    finally:
+        for process in reversed(started):
+            process.stop()
+        kill_processes_of_master(env["ROS_MASTER_URI"])
