@@ -9,6 +9,10 @@
   that the mixer decides what reaches the base. With laser_noise:=true the robot's move_base
   must observe noisy_scan (set its observation source's topic to it); the expert keeps the
   clean scan.
+  With the operator's PC as a second machine (remote_station:=true) this runs only the
+  robot's side: mixer, expert, laser noise and recorder; the PC runs operator_station.launch
+  (teleop, controller, webcam, display) on this robot's master. The mixer then stops the
+  base whenever the station's heartbeat falls silent (a lost link), in autonomy too.
 -->
 <launch>
   <arg name="map" default="" doc="map_server YAML of the site for the expert (e.g. the lab's SLAM map)"/>
@@ -35,6 +39,8 @@
   <arg name="robot_base_frame" default="base_link"/>
   <arg name="record" default="false" doc="record the session's bag"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/robot_session.bag"/>
+  <arg name="remote_station" default="false" doc="the operator station runs on another machine (operator_station.launch)"/>
+  <arg name="heartbeat_timeout" default="$(eval 0.5 if remote_station else 0.0)" doc="s of station silence that stops the base (0: off)"/>
 
   <include file="$(dirname)/controller.launch">
     <arg name="rule_base" value="$(arg rule_base)"/>
@@ -48,10 +54,13 @@
     <arg name="robot_move_base" value="$(arg robot_move_base)"/>
     <arg name="expert" value="$(arg expert)"/>
     <arg name="availability" value="$(arg availability)"/>
+    <arg name="operator_nodes" value="$(eval not remote_station)"/>
+    <arg name="heartbeat_timeout" value="$(arg heartbeat_timeout)"/>
   </include>
-  <param name="mi_controller/attention_calibration" value="$(arg attention_calibration)"/>
+  <param unless="$(arg remote_station)" name="mi_controller/attention_calibration"
+         value="$(arg attention_calibration)"/>
 
-  <include if="$(arg webcam)" file="$(dirname)/operator.launch">
+  <include if="$(eval webcam and not remote_station)" file="$(dirname)/operator.launch">
     <arg name="camera" value="$(arg webcam_device)"/>
     <arg name="attention_calibration" value="$(arg attention_calibration)"/>
   </include>

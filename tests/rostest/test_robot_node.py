@@ -44,6 +44,10 @@ class RobotTest(unittest.TestCase):
         names = {s.name for _, m in self.diagnostics.messages for s in m.status}
         self.assertIn("caa_mi: controller", names)
         self.assertIn("caa_mi: mixer", names)
+        self.assertIn("caa_mi_sim: bridge", names)  # the simulation standing in for the robot
+        bridge = [s for _, m in self.diagnostics.messages for s in m.status
+                  if s.name == "caa_mi_sim: bridge"][-1]
+        self.assertIn("real_time_factor", {v.key for v in bridge.values})
 
 
 if __name__ == "__main__":

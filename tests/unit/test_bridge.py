@@ -1,7 +1,8 @@
-"""The bridge's schedules, pacing and parameter checks (caa_mi_sim.bridge)."""
+"""The bridge's schedules, pacing, parameter checks and report (caa_mi_sim.bridge)."""
 import pytest
 
-from caa_mi_sim.bridge import BridgeParameters, Pacer, Schedule
+from caa_mi.diagnostics import Level
+from caa_mi_sim.bridge import BridgeParameters, Pacer, Schedule, bridge_report
 
 
 def fires(schedule, steps, dt):
@@ -44,3 +45,12 @@ def test_bad_parameters_are_refused_by_name(name, value):
     with pytest.raises(ValueError, match=name):
         BridgeParameters(**{name: value}).validate()
     assert BridgeParameters().validate()
+
+
+def test_bridge_report_names_a_slow_machine_and_a_pause():
+    ok = bridge_report(2.0, 1.95, False, 3, True, False)
+    assert ok.level == Level.OK and ok.values["collisions"] == "3"
+    slow = bridge_report(2.0, 1.2, False, 0, False, True)
+    assert slow.level == Level.WARN and "1.20x of the 2.00x" in slow.message
+    assert "paused" in bridge_report(1.0, 0.0, True, 0, False, True).message
+    assert bridge_report(0.0, 5.0, False, 0, False, True).level == Level.OK  # flat out

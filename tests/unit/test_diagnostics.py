@@ -17,9 +17,10 @@ def test_controller_report_names_what_stops_the_ai():
 
 def test_mixer_and_availability_reports():
     assert mixer_report("teleop", {"teleop": True, "navigation": False}, False).values == \
-        {"level": "teleop", "e_stop": "false", "teleop_fresh": "true",
-         "navigation_fresh": "false"}
+        {"level": "teleop", "e_stop": "false", "operator_station_silent": "false",
+         "teleop_fresh": "true", "navigation_fresh": "false"}
     assert mixer_report("stop", {}, True).level == Level.WARN
+    assert "operator station" in mixer_report("autonomy", {}, False, True).message
     assert "camera" in availability_report("unknown", False, False).message
     assert "no face" in availability_report("unavailable", True, False).message
     assert availability_report("available", True, True).level == Level.OK

@@ -160,3 +160,5 @@ def test_rviz_config_shows_the_display_topics():
     assert topics["rviz/Marker"] == "operator_display/status"
     assert topics["rviz/Polygon"] == "operator_display/footprint"
     assert topics["rviz/Pose"] == "move_base/current_goal"
+    plans = {d["Name"]: d["Topic"] for d in manager["Displays"] if d["Class"] == "rviz/Path"}
+    assert plans["Robot plan"] == "operator_display/plan"  # relayed from display.launch's plan

@@ -72,6 +72,22 @@ def test_a_lock_that_falls_silent_engages_when_it_has_a_timeout():
     assert not Mixer().locked(100.0)
 
 
+def test_a_silent_operator_station_stops_the_base_until_its_heartbeat_is_heard():
+    wall = [0.0]  # the heartbeat's own clock, apart from the commands' (simulated) time
+    m = Mixer(initial_level=Level.AUTONOMY, heartbeat_timeout=0.5,
+              heartbeat_clock=lambda: wall[0])
+    assert m.station_silent() and m.on_command("navigation", "go", 0.0) is None
+    wall[0] = 0.1
+    m.beat()
+    assert m.on_command("navigation", "go", 0.2) == "go" and m.output(0.3) == "go"
+    wall[0] = 0.7  # 0.6 s since the last beat, whatever the simulated clock says
+    assert m.on_command("navigation", "go", 0.25) is None
+    assert m.zero_due(0.25) and m.output(0.25) is None
+    m.beat()
+    assert m.on_command("navigation", "go", 0.3) == "go"
+    assert not Mixer().station_silent()  # no heartbeat expected
+
+
 def test_quiet_when_idle_sends_a_few_zeros_then_nothing():
     loud, quiet = Mixer(), Mixer(quiet_when_idle=True)
     assert all(loud.zero_due(0.1 * k) for k in range(10))

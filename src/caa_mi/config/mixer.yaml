@@ -7,3 +7,4 @@ cancel_topics: [move_base/cancel]  # GoalID topics cancelled when the level beco
 lock_timeout: 0.0          # s: an e_stop lock (std_msgs/Bool) silent this long after it was heard engages; 0: never
 quiet_when_idle: false     # true: after three zeros, send nothing while the level's source is silent (to sit above other inputs in twist_mux)
 joystick_override: false   # true: a moving stick (cmd_vel_teleop) in autonomy switches to teleop, initiator operator
+heartbeat_timeout: 0.0     # s: with the operator station on another machine, zero velocity while its operator_heartbeat (std_msgs/Empty) is silent this long, and before it is first heard; 0: off

@@ -10,3 +10,4 @@ button_autonomy: 0         # press: switch to autonomy (-1: none)
 button_stop: 4             # press: stop (-1: none)
 enable_button: -1          # deadman button held to move (-1: none)
 joy_timeout: 0.5           # s without Joy messages before the command is zero
+heartbeat_rate: 0.0        # Hz: publish operator_heartbeat (std_msgs/Empty) for a mixer on the robot with heartbeat_timeout set (operator_station.launch); 0: off

@@ -13,6 +13,7 @@ base_frame: base_link
 laser_frame: laser
 camera_frame: camera_link
 camera_optical_frame: camera_optical_frame   # frame of the image and camera_info (z forward, x right)
+publish_direct: true       # clock, odom, ground_truth, tf and scan written to subscribers in the stepping thread (a third of the bridge's CPU); false when subscribers sit on other machines: a dead link then costs a queue, not a stall of the simulation
 # The base (Husky-class differential drive).
 max_linear: 1.0            # m/s; faster commands are clipped
 max_angular: 2.0           # rad/s

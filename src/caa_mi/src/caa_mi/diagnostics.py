@@ -57,10 +57,13 @@ def controller_report(rule_base, uses_availability, availability_reason, expert_
                   expert_present=not expert_silent, lockout_remaining_s=lockout_remaining)
 
 
-def mixer_report(level, sources_fresh, locked):
-    """The mixer: level, which sources are fresh, the e-stop lock."""
+def mixer_report(level, sources_fresh, locked, station_silent=False):
+    """The mixer: level, which sources are fresh, the e-stop lock, the operator station."""
     problems = ["e-stop engaged: zero velocity"] if locked else []
+    if station_silent:
+        problems.append("operator station silent: zero velocity")
     return report("caa_mi: mixer", problems, "level %s" % level, level=level, e_stop=locked,
+                  operator_station_silent=station_silent,
                   **{"%s_fresh" % name: fresh for name, fresh in sources_fresh.items()})
 
 

@@ -9,8 +9,13 @@ For a twist_mux set-up: an e-stop lock (as twist_mux's locks) forces zero while 
 quiet_when_idle stops the zeros after a short burst while no source is active, so that the
 mixer can sit above other inputs; joystick_override makes a moving stick in autonomy a
 switch to teleop by the operator.
+
+With the operator station on another machine (heartbeat_timeout > 0) the mixer, on the
+robot, forces zero while the station's heartbeat is silent, and before it is first heard:
+a lost link stops the robot in autonomy too.
 """
 import math
+import time
 from dataclasses import dataclass
 
 from caa_mi.latest import LatestValue
@@ -44,11 +49,13 @@ class MixerParameters:
     lock_timeout: float = 0.0       # s: an e-stop lock silent this long engages (0: never)
     quiet_when_idle: bool = False   # after IDLE_ZEROS zeros, send nothing while idle
     joystick_override: bool = False  # a moving stick in autonomy switches to teleop
+    heartbeat_timeout: float = 0.0  # s of operator-station silence that forces zero (0: off)
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
         require_positive(self, ("teleop_timeout", "navigation_timeout", "rate"))
         require_at_least(self, ("lock_timeout",), 0, "0: the lock never expires")
+        require_at_least(self, ("heartbeat_timeout",), 0, "0: no operator-station heartbeat")
         parse_level(self.initial_level)
         return self
 
@@ -61,12 +68,17 @@ class Mixer:
     """
 
     def __init__(self, teleop_timeout=0.5, navigation_timeout=0.5, initial_level=Level.TELEOP,
-                 lock_timeout=0.0, quiet_when_idle=False, joystick_override=False):
+                 lock_timeout=0.0, quiet_when_idle=False, joystick_override=False,
+                 heartbeat_timeout=0.0, heartbeat_clock=time.monotonic):
         self.teleop_timeout, self.navigation_timeout = teleop_timeout, navigation_timeout
         require_positive(self, ("teleop_timeout", "navigation_timeout"))
         self._lock = LatestValue(lock_timeout if lock_timeout > 0 else math.inf)
         self.quiet_when_idle = quiet_when_idle
         self.joystick_override = joystick_override
+        # The heartbeat has a clock of its own (wall time): a lost link is a real-time
+        # event, and a simulation's clock may stall with it.
+        self._heartbeat = LatestValue(heartbeat_timeout) if heartbeat_timeout > 0 else None
+        self._heartbeat_clock = heartbeat_clock
         self._idle_zeros = 0
         self._sources = {"teleop": LatestValue(teleop_timeout),
                          "navigation": LatestValue(navigation_timeout)}
@@ -121,10 +133,21 @@ class Mixer:
             return False
         return self._lock.get(now, True)
 
+    def beat(self):
+        """Record the operator station's heartbeat, now on the heartbeat clock."""
+        if self._heartbeat is not None:
+            self._heartbeat.set(True, self._heartbeat_clock())
+
+    def station_silent(self):
+        """True when a heartbeat is expected and has not been heard within its timeout."""
+        return self._heartbeat is not None and \
+            not self._heartbeat.fresh(self._heartbeat_clock())
+
     def halted(self, now):
-        """True while nothing may drive the base: the lock is engaged or the master is lost
-        (with no master, a node that died cannot be seen and none can take its place)."""
-        return self.master_lost or self.locked(now)
+        """True while nothing may drive the base: the lock is engaged, the operator
+        station is silent, or the master is lost (with no master, a node that died cannot
+        be seen and none can take its place)."""
+        return self.master_lost or self.locked(now) or self.station_silent()
 
     def override(self, moving):
         """With joystick_override: a moving stick in autonomy switches to teleop, initiator

@@ -33,6 +33,7 @@ class TeleopParameters:
     enable_button: int = -1
     joy_timeout: float = 0.5       # s without Joy messages before the command is zero
     rate: float = 10.0             # Hz at which the velocity is published
+    heartbeat_rate: float = 0.0    # Hz of operator_heartbeat for a mixer on the robot (0: off)
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
@@ -40,6 +41,7 @@ class TeleopParameters:
             raise ValueError("parameter deadzone = %r is out of range: it must be in [0, 1)"
                              % self.deadzone)
         require_positive(self, ("joy_timeout", "rate"))
+        require_at_least(self, ("heartbeat_rate",), 0, "0: no heartbeat")
         for name in ("linear_scale", "angular_scale"):
             if not math.isfinite(getattr(self, name)):
                 raise ValueError("parameter %s must be finite" % name)

@@ -1,9 +1,13 @@
-"""The simulation bridge's timing and parameters, free of ROS: what fires when, and how
-simulation time is held to a real-time factor."""
+"""The simulation bridge's timing and parameters, free of ROS: what fires when, how
+simulation time is held to a real-time factor, and the bridge's status report."""
 import math
 from dataclasses import dataclass
 
+from caa_mi.diagnostics import report
 from caa_mi.validation import require_at_least, require_positive
+
+#: Below this fraction of the asked real-time factor the bridge reports the machine as slow.
+SLOW_PACE = 0.8
 
 
 @dataclass
@@ -24,6 +28,7 @@ class BridgeParameters:
     laser_frame: str = "laser"
     camera_frame: str = "camera_link"
     camera_optical_frame: str = "camera_optical_frame"  # the image's frame (z forward)
+    publish_direct: bool = True     # write clock, odom, tf, scan in the stepping thread
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
@@ -78,3 +83,18 @@ class Pacer:
             self._origin = (sim_now, wall_now)
             return 0.0
         return max(0.0, ahead)
+
+
+def bridge_report(asked_pace, pace, paused, collisions, commanded, camera):
+    """The bridge's diagnostics: real-time factor asked and achieved (sim s per wall s over
+    the last period; asked 0 means as fast as possible), paused, collisions so far, whether
+    a velocity command is in force, camera on."""
+    problems = []
+    if paused:
+        problems.append("paused")
+    elif asked_pace > 0 and pace < SLOW_PACE * asked_pace:
+        problems.append("running at %.2fx of the %.2fx asked: the machine is too slow"
+                        % (pace, asked_pace))
+    return report("caa_mi_sim: bridge", problems, "running at %.2fx" % pace,
+                  real_time_factor=pace, real_time_factor_asked=asked_pace, paused=paused,
+                  collisions=collisions, commanded=commanded, camera=camera)

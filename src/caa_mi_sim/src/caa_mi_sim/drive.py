@@ -59,6 +59,10 @@ class DifferentialDrive:
         if wall - self._wall_stamp > self.p.command_timeout:
             self._target.clear()
 
+    def commanded(self, now):
+        """Whether a command is in force at sim time ``now`` (not yet timed out)."""
+        return self._target.fresh(now)
+
     def stop(self):
         """Forget the command and stand still at once (reset, teleport)."""
         self._target.clear()

@@ -1,7 +1,9 @@
 """The command mixer node.
 
 Subscribes: cmd_vel_teleop and cmd_vel_nav (geometry_msgs/Twist), loa_request
-(caa_mi_msgs/LoaRequest), e_stop (std_msgs/Bool: true forces zero, as a twist_mux lock). Publishes: cmd_vel (geometry_msgs/Twist) to the base, loa_state
+(caa_mi_msgs/LoaRequest), e_stop (std_msgs/Bool: true forces zero, as a twist_mux lock),
+operator_heartbeat (std_msgs/Empty, from an operator station on another machine; with
+~heartbeat_timeout > 0 its silence forces zero). Publishes: cmd_vel (geometry_msgs/Twist) to the base, loa_state
 (caa_mi_msgs/LoaState, latched), and an empty actionlib_msgs/GoalID on each of
 ~cancel_topics when the level becomes stop, which cancels every goal of a move_base;
 /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz: level, sources fresh, e-stop).
@@ -11,12 +13,13 @@ Parameters: see config/mixer.yaml.
 """
 import math
 import threading
+import time
 
 import rospy
 from actionlib_msgs.msg import GoalID
 from caa_mi_msgs.msg import LoaRequest, LoaState
 from geometry_msgs.msg import Twist
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, Empty
 
 from caa_mi.diagnostics import mixer_report
 from caa_mi.loa import Initiator, Level, parse_level
@@ -41,7 +44,8 @@ class MixerNode:
             fatal("parameter ~cancel_topics = %r: expected a list of topic names" % cancel_topics)
         try:
             self.mixer = Mixer(p.teleop_timeout, p.navigation_timeout, parse_level(p.initial_level),
-                               p.lock_timeout, p.quiet_when_idle, p.joystick_override)
+                               p.lock_timeout, p.quiet_when_idle, p.joystick_override,
+                               p.heartbeat_timeout)
         except ValueError as error:
             fatal(str(error))
         self._lock = threading.Lock()
@@ -53,6 +57,13 @@ class MixerNode:
         rospy.Subscriber("cmd_vel_nav", Twist, self._on_command, "navigation")
         rospy.Subscriber("loa_request", LoaRequest, self._on_request)
         rospy.Subscriber("e_stop", Bool, self._on_lock)
+        self._station_silent = p.heartbeat_timeout > 0  # logged once heard
+        if p.heartbeat_timeout > 0:
+            rospy.Subscriber("operator_heartbeat", Empty, self._on_heartbeat)
+            rospy.loginfo("%s: zero velocity until the operator station's heartbeat on %s "
+                          "is heard", rospy.get_name(), rospy.resolve_name("operator_heartbeat"))
+            threading.Thread(target=self._guard_station, args=(1.0 / p.rate,),
+                             name="station_guard", daemon=True).start()
         self._publish_state()
         rospy.loginfo("%s: starting in %s", rospy.get_name(), self.mixer.level.name.lower())
         self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._watchdog)
@@ -87,6 +98,10 @@ class MixerNode:
                           rospy.get_name(), rospy.resolve_name("e_stop"))
         elif was and not now_locked:
             rospy.loginfo("%s: e-stop released", rospy.get_name())
+
+    def _on_heartbeat(self, _msg):
+        with self._lock:
+            self.mixer.beat()
 
     def _on_master_lost(self):
         with self._lock:
@@ -139,11 +154,30 @@ class MixerNode:
         if due:
             self._pub_cmd.publish(Twist())
 
+    def _guard_station(self, period):
+        """Zero at ``period`` in wall time while the operator station is silent: a lost link
+        is a real-time event, and the ROS clock (a simulation's) may stall with it."""
+        while not rospy.is_shutdown():
+            time.sleep(period)
+            with self._lock:
+                silent = self.mixer.station_silent()
+            if silent:
+                self._pub_cmd.publish(Twist())
+            if silent != self._station_silent:
+                self._station_silent = silent
+                if silent:
+                    rospy.logerr("%s: the operator station's heartbeat is silent: zero "
+                                 "velocity until it is back", rospy.get_name())
+                else:
+                    rospy.loginfo("%s: operator station heard: forwarding %s",
+                                  rospy.get_name(), self.mixer.level.name.lower())
+
     def _diagnose(self, _event):
         now = rospy.get_time()
         with self._lock:
             reports = [mixer_report(self.mixer.level.name.lower(),
-                                    self.mixer.fresh_sources(now), self.mixer.locked(now))]
+                                    self.mixer.fresh_sources(now), self.mixer.locked(now),
+                                    self.mixer.station_silent())]
         self._diagnostics.publish(reports)
 
     def _stop_base(self):

@@ -5,8 +5,11 @@ robot (frame-locked to ~robot_frame), coloured by the level of autonomy.
 
 Subscribes: loa_state (caa_mi_msgs/LoaState), odom (nav_msgs/Odometry: the speed),
 move_base/status (actionlib_msgs/GoalStatusArray: the newest goal's status and text, kept
-after move_base drops a finished goal from the array).
-Publishes at ~rate: ~status (visualization_msgs/Marker, TEXT_VIEW_FACING in ~robot_frame:
+after move_base drops a finished goal from the array), plan (nav_msgs/Path: the robot's
+global plan; display.launch remaps it, e.g. to move_base/GlobalPlanner/plan for a real
+move_base).
+Publishes ~plan (nav_msgs/Path, latched: the plan relayed under one name, so that one rviz
+configuration fits every planner) and, at ~rate: ~status (visualization_msgs/Marker, TEXT_VIEW_FACING in ~robot_frame:
 LOA and who switched last, speed in m/s, navigation goal status) and ~footprint
 (geometry_msgs/PolygonStamped in ~robot_frame, ~footprint_length x ~footprint_width).
 Every stamp is the current ROS time (simulation time under /use_sim_time).
@@ -18,7 +21,7 @@ import rospy
 from actionlib_msgs.msg import GoalStatusArray
 from caa_mi_msgs.msg import LoaState
 from geometry_msgs.msg import Point32, PolygonStamped
-from nav_msgs.msg import Odometry
+from nav_msgs.msg import Odometry, Path
 from visualization_msgs.msg import Marker
 
 from caa_mi.display import (GoalMemory, OperatorDisplayParameters, footprint_corners,
@@ -46,6 +49,8 @@ class OperatorDisplayNode:
         rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
         rospy.Subscriber("move_base/status", GoalStatusArray, self._on_goal_status,
                          queue_size=1)
+        plan = rospy.Publisher("~plan", Path, queue_size=1, latch=True)
+        rospy.Subscriber("plan", Path, plan.publish, queue_size=1)
         self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._tick)
 
     def _on_loa(self, msg):

@@ -3,7 +3,9 @@
 Subscribes: joy (sensor_msgs/Joy). Publishes: cmd_vel_teleop (geometry_msgs/Twist) at
 ~rate while the joystick speaks, zero a few times when it falls silent, then nothing until
 it speaks again (nothing at all before it first speaks); loa_request (caa_mi_msgs/LoaRequest) when an LOA
-button is pressed. Parameters: see config/teleop.yaml.
+button is pressed; with ~heartbeat_rate > 0, operator_heartbeat (std_msgs/Empty) at that
+rate, for a mixer on the robot that stops the base when this station falls silent.
+Parameters: see config/teleop.yaml.
 """
 import threading
 
@@ -11,10 +13,12 @@ import rospy
 from caa_mi_msgs.msg import LoaRequest
 from geometry_msgs.msg import Twist
 from sensor_msgs.msg import Joy
+from std_msgs.msg import Empty
 
 from caa_mi.loa import Initiator
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
+from caa_mi.ros.topics import publish_from_timer
 from caa_mi.teleop import JoyTeleop, TeleopParameters
 
 
@@ -30,6 +34,12 @@ class TeleopNode:
         self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
         rospy.Subscriber("joy", Joy, self._on_joy)
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
+        self._heartbeat_timer = None
+        if parameters.heartbeat_rate > 0:
+            heartbeat = rospy.Publisher("operator_heartbeat", Empty, queue_size=1)
+            self._heartbeat_timer = rospy.Timer(
+                rospy.Duration(1.0 / parameters.heartbeat_rate),
+                lambda _event: publish_from_timer(heartbeat, Empty()))
         rospy.on_shutdown(self.stop)
 
     def _on_joy(self, msg):
@@ -57,6 +67,8 @@ class TeleopNode:
     def stop(self):
         """Send a last zero command on shutdown, before rospy closes the publisher."""
         self._timer.shutdown()
+        if self._heartbeat_timer is not None:
+            self._heartbeat_timer.shutdown()
         try:
             self._pub_cmd.publish(Twist())
         except rospy.ROSException:  # already closed: nothing can be sent any more

@@ -2,6 +2,7 @@
 import warnings
 
 import rospy
+from rospy.impl.registration import get_topic_manager
 
 
 def publish_from_timer(publisher, msg):
@@ -22,9 +23,35 @@ def direct_publisher(name, data_class, **kwargs):
     costs the publisher three times the CPU of writing directly (measured in the issue
     note). rospy asks for this with ``queue_size=None`` and warns that it may block: a
     write to a local subscriber does not block unless that subscriber has stopped reading
-    for thousands of messages, and then the trial is broken anyway.
+    for thousands of messages. A subscriber behind a network link that went down stops
+    reading at once, and blocked the simulation for good: each connection's socket gets a
+    write timeout, after which rospy drops that connection (the subscriber connects again
+    once it can).
     """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "The publisher should be created with an explicit",
                                 SyntaxWarning)
-        return rospy.Publisher(name, data_class, queue_size=None, **kwargs)
+        publisher = rospy.Publisher(name, data_class, queue_size=None,
+                                    subscriber_listener=_WriteTimeout(), **kwargs)
+    return publisher
+
+
+def queued_publisher(name, data_class, **kwargs):
+    """rospy's queued publisher (a thread per subscriber connection; a full queue drops
+    messages): for subscribers that may sit behind a network link."""
+    return rospy.Publisher(name, data_class, queue_size=10, **kwargs)
+
+
+#: s a direct publisher's write may wait for a subscriber that stopped reading.
+DIRECT_WRITE_TIMEOUT = 1.0
+
+
+class _WriteTimeout(rospy.SubscribeListener):
+    """Gives every new subscriber connection of a publisher a socket write timeout."""
+
+    def peer_subscribe(self, topic_name, topic_publish, peer_publish):
+        publisher = get_topic_manager().get_publisher_impl(topic_name)
+        for connection in publisher.connections if publisher is not None else ():
+            sock = getattr(connection, "socket", None)
+            if sock is not None and sock.gettimeout() is None:
+                sock.settimeout(DIRECT_WRITE_TIMEOUT)

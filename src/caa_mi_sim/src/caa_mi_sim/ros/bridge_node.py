@@ -9,6 +9,8 @@ camera_optical_frame; waypoints (geometry_msgs/PoseArray, latched) and waypoint_
 (visualization_msgs/MarkerArray, latched); collisions (std_msgs/UInt32, latched: contacts
 of the robot with any solid so far); map_ground_truth (nav_msgs/OccupancyGrid, latched:
 every solid, debris included) and map_ground_truth_metadata (nav_msgs/MapMetaData).
+/diagnostics (diagnostic_msgs/DiagnosticArray, every wall second: real-time factor asked
+and achieved, paused, collisions, command in force, camera).
 Services: ~reset (std_srvs/Empty), ~pause (std_srvs/SetBool: true pauses, false resumes),
 ~set_pose (caa_mi_msgs/SetRobotPose), static_map_ground_truth (nav_msgs/GetMap).
 Every stamp is simulation time. Parameters: see config/sim.yaml.
@@ -30,17 +32,21 @@ from std_srvs.srv import Empty, EmptyResponse, SetBool, SetBoolResponse
 from tf2_msgs.msg import TFMessage
 from visualization_msgs.msg import MarkerArray
 
+from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.images import rgb_image_message
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi.ros.topics import direct_publisher
-from caa_mi_sim.bridge import BridgeParameters, Pacer, Schedule
+from caa_mi.ros.topics import direct_publisher, queued_publisher
+from caa_mi_sim.bridge import BridgeParameters, Pacer, Schedule, bridge_report
 from caa_mi_sim.drive import DriveParameters
 from caa_mi_sim.physics import CameraParameters, LaserParameters, Simulation
 from caa_mi_sim.ros.convert import (camera_info_message, occupancy_grid_message,
                                     odometry_messages, scan_message, transform_message,
                                     waypoint_messages)
 from caa_mi_sim.world import OCCUPIED, WorldError, default_world_path, load_world, rasterize
+
+#: wall s between two diagnostics reports
+DIAGNOSTICS_PERIOD = 1.0
 
 # camera_link (x forward, z up) -> camera_optical_frame (z forward, x right, y down)
 OPTICAL_ROTATION = Quaternion(-0.5, 0.5, -0.5, 0.5)
@@ -66,16 +72,18 @@ class BridgeNode:
         self._lock = threading.Lock()
         self._paused = False
         self._restart_pacing = True
-        self.pub_clock = direct_publisher("/clock", Clock)
-        self.pub_scan = direct_publisher("scan", LaserScan)
-        self.pub_odom = direct_publisher("odom", Odometry)
-        self.pub_truth = direct_publisher("ground_truth", Odometry)
+        stream = direct_publisher if p.publish_direct else queued_publisher
+        self.pub_clock = stream("/clock", Clock)
+        self.pub_scan = stream("scan", LaserScan)
+        self.pub_odom = stream("odom", Odometry)
+        self.pub_truth = stream("ground_truth", Odometry)
         self.pub_collisions = rospy.Publisher("collisions", UInt32, queue_size=1, latch=True)
         if p.camera:
             self.pub_image = rospy.Publisher("camera/image_raw", Image, queue_size=2)
             self.pub_info = rospy.Publisher("camera/camera_info", CameraInfo, queue_size=2)
-        self.pub_tf = direct_publisher("/tf", TFMessage)  # what tf2_ros's broadcaster sends
+        self.pub_tf = stream("/tf", TFMessage)  # what tf2_ros's broadcaster sends
         self.static_tf = tf2_ros.StaticTransformBroadcaster()
+        self._diagnostics = DiagnosticsPublisher("caa_mi_sim bridge")
         self._publish_static()
         rospy.Subscriber("cmd_vel", Twist, self._on_cmd_vel, queue_size=10)
         rospy.Service("~reset", Empty, self._on_reset)
@@ -189,10 +197,25 @@ class BridgeNode:
             rospy.logwarn("%s: collision %d at t = %.2f s with %s", rospy.get_name(),
                           sim.collisions, now, ", ".join(sim.new_contacts))
 
+    def _diagnose(self, since):
+        """Publish the bridge's report for the wall time since ``since`` = (sim, wall)."""
+        wall = time.monotonic()
+        with self._lock:
+            sim_now, paused = self.sim.time, self._paused
+            report = bridge_report(self.p.real_time_factor,
+                                   (sim_now - since[0]) / max(wall - since[1], 1e-9), paused,
+                                   self.sim.collisions, self.sim.drive.commanded(sim_now),
+                                   self.p.camera)
+        self._diagnostics.publish([report])
+        return sim_now, wall
+
     def spin(self):
         """Run until shutdown."""
         pacer = Pacer(self.p.real_time_factor)
+        reported = (self.sim.time, time.monotonic())
         while not rospy.is_shutdown():
+            if time.monotonic() - reported[1] >= DIAGNOSTICS_PERIOD:
+                reported = self._diagnose(reported)
             with self._lock:
                 if self._restart_pacing:
                     pacer.restart()
