@@ -7,8 +7,9 @@ import pytest
 import yaml
 from yaml_defaults import check_documented
 
+from caa_mi.stimuli import parse_stimulus_id, stimulus_id
 from caa_mi_sim.secondary_task import (MIRRORED, SAME, EventType, SecondaryTask,
-                                       SecondaryTaskParameters, parse_stimulus_id, stimulus_id)
+                                       SecondaryTaskParameters)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 SIM = os.path.join(ROOT, "src", "caa_mi_sim")

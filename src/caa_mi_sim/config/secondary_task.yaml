@@ -8,3 +8,4 @@ max_rotation: 180.0           # deg, at most 360
 figures: 16                   # distinct Shepard-Metzler figures (stimulus ids sm-00 ... sm-15)
 seed: -1                      # -1: different questions each run; >= 0: the same sequence every run
 session: trial                # name carried by every event (e.g. trial, baseline)
+stimuli: ""                    # a stimulus set's folder (rosrun caa_mi make_stimuli): questions drawn from its answers.csv; "": drawn freely

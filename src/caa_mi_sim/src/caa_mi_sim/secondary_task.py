@@ -25,25 +25,22 @@ gives MISSED before END.
 
 Stimulus ids encode what a presenter must draw: ``sm-07-135-mirrored`` is figure 7
 (0-based, of ``figures``), the second figure rotated by 135 degrees, mirrored
-(``sm-07-135-same`` for the same object). :func:`stimulus_id` and
-:func:`parse_stimulus_id` convert both ways.
+(``sm-07-135-same`` for the same object). caa_mi.stimuli's stimulus_id and
+parse_stimulus_id convert both ways, and draw the pictures.
 """
 import enum
 import math
 import random
-import re
 from dataclasses import dataclass
 from typing import Optional
 
+from caa_mi.stimuli import stimulus_id
 from caa_mi.validation import require_positive
 
 # Answers, as SecondaryTaskQuestion.SAME and MIRRORED.
 SAME = 0
 MIRRORED = 1
 ANSWER_NAMES = {SAME: "same", MIRRORED: "mirrored"}
-
-_STIMULUS_RE = re.compile(r"^sm-(\d+)-(\d+(?:\.\d+)?)-(same|mirrored)$")
-
 
 class EventType(enum.IntEnum):
     """What happened, numbered as SecondaryTaskEvent's constants."""
@@ -67,6 +64,7 @@ class SecondaryTaskParameters:
     figures: int = 16                     # distinct figures the stimuli are drawn from
     seed: int = -1                        # -1: different questions each run; else repeatable
     session: str = "trial"                # name carried by every event, e.g. "baseline"
+    stimuli: str = ""                     # a stimulus set (make_stimuli) to draw from; "": free
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
@@ -92,25 +90,6 @@ class SecondaryTaskParameters:
 
 def _out_of_range(name, value, why):
     raise ValueError("parameter %s = %r is out of range: %s" % (name, value, why))
-
-
-def stimulus_id(figure, rotation, mirrored):
-    """The id of a stimulus: ``sm-<figure, 2 digits>-<rotation, 3 digits>-<same|mirrored>``.
-
-    Whole-degree rotations are written as integers (``045``), others with their decimals
-    (``022.5``).
-    """
-    whole, _, decimals = ("%.6f" % rotation).rstrip("0").partition(".")
-    angle = "%03d" % int(whole) + ("." + decimals if decimals else "")
-    return "sm-%02d-%s-%s" % (figure, angle, "mirrored" if mirrored else "same")
-
-
-def parse_stimulus_id(text):
-    """Return (figure, rotation in deg, mirrored) from a stimulus id; ValueError if malformed."""
-    match = _STIMULUS_RE.match(text)
-    if match is None:
-        raise ValueError("%r is not a stimulus id like sm-07-135-mirrored" % (text,))
-    return int(match.group(1)), float(match.group(2)), match.group(3) == "mirrored"
 
 
 @dataclass(frozen=True)
@@ -162,10 +141,14 @@ class Events(list):
 class SecondaryTask:
     """Sessions of mental-rotation questions, their answers and their counts."""
 
-    def __init__(self, parameters=None):
+    def __init__(self, parameters=None, stimuli=None):
+        """``stimuli``: a stimulus set's (figure, rotation, mirrored) triples to draw the
+        questions from (caa_mi.stimuli.read_answer_key), so that a presenter has a picture
+        of every one; None draws figure, rotation and answer freely from the parameters."""
         self.parameters = (parameters or SecondaryTaskParameters()).validate()
         p = self.parameters
         self._rotations = p.rotations()
+        self._stimuli = list(stimuli) if stimuli else None
         # Draws depend only on the seed and the number of questions so far, never on timing,
         # so a seeded run asks the same questions whatever the operator does.
         self._rng = random.Random(None if p.seed < 0 else p.seed)
@@ -287,10 +270,14 @@ class SecondaryTask:
 
     def _present(self, now):
         p = self.parameters
-        figure = self._rng.randrange(p.figures)
-        rotation = self._rng.choice(self._rotations)
-        correct_answer = MIRRORED if self._rng.random() < 0.5 else SAME
-        mirrored = correct_answer == MIRRORED
+        if self._stimuli:
+            figure, rotation, mirrored = self._rng.choice(self._stimuli)
+            correct_answer = MIRRORED if mirrored else SAME
+        else:
+            figure = self._rng.randrange(p.figures)
+            rotation = self._rng.choice(self._rotations)
+            correct_answer = MIRRORED if self._rng.random() < 0.5 else SAME
+            mirrored = correct_answer == MIRRORED
         question = Question(self._next_id, stimulus_id(figure, rotation, mirrored), figure,
                             rotation, correct_answer, now, p.question_timeout)
         self._next_id += 1

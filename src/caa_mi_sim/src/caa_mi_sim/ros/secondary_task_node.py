@@ -19,7 +19,9 @@ Services:
 Parameters (defaults in config/secondary_task.yaml):
   ~duration (60.0 s), ~question_timeout (10.0 s), ~inter_question_interval (1.0 s),
   ~rotation_step (45.0 deg), ~max_rotation (180.0 deg), ~figures (16),
-  ~seed (-1: random), ~session ("trial").
+  ~seed (-1: random), ~session ("trial"), ~stimuli ("": figures, rotations and answers
+  drawn freely; a stimulus set's folder from make_stimuli: questions drawn from its answer
+  key, so that the presenter has a picture of each).
 
 Times are ROS time (sim time under /use_sim_time); timeouts and the session's end are
 checked at 10 Hz, and a response time runs from the question's stamp to the answer's receipt.
@@ -35,7 +37,8 @@ from std_msgs.msg import Float32
 from std_srvs.srv import Trigger, TriggerResponse
 
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, read_parameters
+from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.stimuli import read_answer_key
 from caa_mi_sim.secondary_task import EventType, SecondaryTask, SecondaryTaskParameters
 
 UPDATE_RATE = 10.0  # Hz: the resolution of question timeouts and of the session's end
@@ -45,7 +48,17 @@ class SecondaryTaskNode:
     """Runs the core on ROS time and turns its events into messages."""
 
     def __init__(self):
-        self.task = SecondaryTask(read_parameters(SecondaryTaskParameters))
+        parameters = read_parameters(SecondaryTaskParameters)
+        stimuli = None
+        if parameters.stimuli:
+            try:
+                key = read_answer_key(parameters.stimuli)
+            except ValueError as error:
+                fatal(str(error))
+            stimuli = [(e.figure, e.rotation, e.mirrored) for e in key]
+            rospy.loginfo("%s: questions from the %d stimuli of %s", rospy.get_name(),
+                          len(stimuli), parameters.stimuli)
+        self.task = SecondaryTask(parameters, stimuli)
         # Callbacks and the timer run in different threads; one lock keeps the core's state
         # and the order of published events consistent.
         self._lock = threading.Lock()
