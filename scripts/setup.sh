@@ -18,7 +18,7 @@ APT_PACKAGES=(
   libstd-srvs-dev python3-std-srvs libsensor-msgs-dev python3-sensor-msgs
   libnav-msgs-dev python3-nav-msgs libgeometry-msgs-dev python3-geometry-msgs
   libvisualization-msgs-dev python3-visualization-msgs rviz fuzzylite python3-diagnostic-msgs
-  xvfb imagemagick
+  xvfb imagemagick chromium chromium-driver tmux
 )
 
 install_apt_packages() {

@@ -177,6 +177,16 @@ def test_correct_and_incorrect_answers_with_response_times_and_counts():
     assert t.mean_response_time == pytest.approx((2.5 + 0.75) / 2)
 
 
+def test_a_response_time_measured_by_the_presenter_counts_when_believable():
+    t = task(inter_question_interval=0.0)
+    t.start(0.0)
+    (e,) = t.answer(t.current.id, t.current.correct_answer, 2.5, response_time=1.9)
+    assert e.response_time == pytest.approx(1.9)  # the picture appeared late on the screen
+    t.update(2.5)
+    (e,) = t.answer(t.current.id, t.current.correct_answer, 3.0, response_time=40.0)
+    assert e.response_time == pytest.approx(0.5)  # older than the question: ROS time counts
+
+
 def test_late_update_presents_when_noticed():
     t = task(inter_question_interval=1.0)
     t.start(0.0)

@@ -40,6 +40,8 @@ from collections import OrderedDict
 import numpy as np
 from scipy import stats
 
+from caa_mi import tlx
+
 #: The columns of trials.csv, in order.
 TRIAL_COLUMNS = (
     "participant", "controller", "order", "seed", "completion_time_s", "timed_out",
@@ -87,7 +89,7 @@ TLX_METRICS = OrderedDict([
 #: The metrics the baseline session has (with a TLX file that rates it: the TLX ones too).
 BASELINE_METRICS = ("secondary_correct", "secondary_accuracy")
 
-TLX_SUBSCALES = ("mental", "physical", "temporal", "performance", "effort", "frustration")
+TLX_SUBSCALES = tuple(tlx.SCALES)
 TLX_COLUMNS = ("participant", "controller") + TLX_SUBSCALES
 
 #: The paper's published figures: controller -> metric -> (mean, SD), in the units of

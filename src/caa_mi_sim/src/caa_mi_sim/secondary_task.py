@@ -207,8 +207,10 @@ class SecondaryTask:
         events.append(self._end(now, "stopped"))
         return events
 
-    def answer(self, question_id, answer, now):
-        """The operator answered ``answer`` (SAME or MIRRORED) to question ``question_id``.
+    def answer(self, question_id, answer, now, response_time=None):
+        """The operator answered ``answer`` (SAME or MIRRORED) to question ``question_id``;
+        ``response_time`` (s) as a presenter measured it on its screen, or None to count
+        from the question's presentation to ``now``.
 
         Time first catches up (a deadline already passed gives MISSED, and the answer is then
         stale); an answer that is not for the current question is rejected with the reason.
@@ -231,8 +233,11 @@ class SecondaryTask:
             return events
         question = self.current
         correct = answer == question.correct_answer
-        # A clock that jumped back (a restarted simulation) must not give a negative time.
-        response_time = max(0.0, now - question.presented)
+        if response_time is None or not 0.0 < response_time <= now - question.presented + 1.0:
+            # Unmeasured, or not believable (beyond the question's age plus a second of
+            # clock difference): ROS time counts. A clock that jumped back (a restarted
+            # simulation) must not give a negative time.
+            response_time = max(0.0, now - question.presented)
         self.answers += 1
         self.correct_answers += int(correct)
         self.response_time_total += response_time

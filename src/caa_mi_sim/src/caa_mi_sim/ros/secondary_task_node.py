@@ -103,7 +103,8 @@ class SecondaryTaskNode:
 
     def _on_answer(self, msg):
         with self._lock:
-            events = self.task.answer(msg.question_id, msg.answer, rospy.get_time())
+            events = self.task.answer(msg.question_id, msg.answer, rospy.get_time(),
+                                      msg.response_time if msg.response_time > 0 else None)
             self._handle(events)
         if events.rejected:
             rospy.logwarn("%s: answer %d to question %d rejected: %s", rospy.get_name(),

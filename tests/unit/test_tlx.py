@@ -1,0 +1,64 @@
+"""The NASA-TLX form's checks and its CSV file, read back by analyze's reader."""
+import threading
+
+import pytest
+
+from caa_mi import tlx
+from caa_mi_sim.analysis import read_tlx_csv
+
+GOOD = {"participant": "P01", "controller": "caa_mi", "mental": "55", "physical": "10",
+        "temporal": "40", "performance": "30", "effort": "50", "frustration": "35"}
+
+
+def test_a_submission_becomes_a_row_analyze_reads(tmp_path):
+    path = str(tmp_path / "tlx" / "tlx.csv")
+    tlx.append_rating(path, tlx.parse_submission(GOOD))
+    tlx.append_rating(path, tlx.parse_submission(dict(GOOD, controller="MI", mental="80")))
+    rows = read_tlx_csv(path)
+    assert [(r["controller"], r["mental"]) for r in rows] == [("caa_mi", 55.0), ("mi", 80.0)]
+    assert rows[0]["tlx_raw"] == pytest.approx((55 + 10 + 40 + 30 + 50 + 35) / 6)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"frustration": ""}, "Frustration: every scale needs a rating"),
+    ({"effort": "52"}, "not one of 0, 5"),
+    ({"mental": "120"}, "not one of 0, 5"),
+    ({"mental": "high"}, "not a rating"),
+    ({"participant": ""}, "participant"),
+    ({"participant": "P,1"}, "participant"),
+    ({"controller": "joystick"}, "controller"),
+])
+def test_bad_submissions_are_refused_with_the_field(change, message):
+    with pytest.raises(tlx.TlxError, match=message):
+        tlx.parse_submission(dict(GOOD, **change))
+
+
+def test_a_second_rating_of_the_same_participant_and_controller_is_refused(tmp_path):
+    path = str(tmp_path / "tlx.csv")
+    tlx.append_rating(path, tlx.parse_submission(GOOD))
+    with pytest.raises(tlx.DuplicateRating, match="P01 already rated caa_mi"):
+        tlx.append_rating(path, tlx.parse_submission(dict(GOOD, mental="0")))
+    assert len(read_tlx_csv(path)) == 1
+
+
+def test_concurrent_submissions_leave_one_line_each(tmp_path):
+    path = str(tmp_path / "tlx.csv")
+    rows = [tlx.parse_submission(dict(GOOD, participant="P%02d" % i)) for i in range(20)]
+    threads = [threading.Thread(target=tlx.append_rating, args=(path, r)) for r in rows]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert sorted(r["participant"] for r in read_tlx_csv(path)) == \
+        sorted(r["participant"] for r in rows)
+
+
+def test_a_hand_made_file_keeps_its_column_order(tmp_path):
+    path = tmp_path / "tlx.csv"
+    path.write_text("notes,participant,controller,mental,physical,temporal,performance,"
+                    "effort,frustration\nfirst,P02,mi,5,5,5,5,5,5")
+    tlx.append_rating(str(path), tlx.parse_submission(GOOD))
+    assert [r["participant"] for r in read_tlx_csv(str(path))] == ["P02", "P01"]
+    (tmp_path / "other.csv").write_text("a,b\n1,2\n")
+    with pytest.raises(tlx.TlxError, match="not a TLX file"):
+        tlx.append_rating(str(tmp_path / "other.csv"), tlx.parse_submission(GOOD))
