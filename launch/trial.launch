@@ -39,6 +39,9 @@
   <arg name="webcam_device" default="0"/>
   <arg name="attention_calibration" default=""/>
   <arg name="rviz" default="false" doc="the operator's display"/>
+  <arg name="stimuli" default="" doc="a stimulus set (make_stimuli) the secondary task draws from; empty: drawn freely"/>
+  <arg name="start_on_request" default="false" doc="trial_start waits for trial/start (the experimenter's console)"/>
+  <arg name="experimenter_degradations" default="false" doc="the experimenter fires the drawn schedule from the console"/>
 
   <include file="$(dirname)/navigation.launch">
     <arg name="world" value="$(arg world)"/>
@@ -84,6 +87,7 @@
     <rosparam command="load" file="$(find caa_mi_sim)/config/secondary_task.yaml"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="duration" value="$(arg secondary_duration)"/>
+    <param name="stimuli" value="$(arg stimuli)"/>
   </node>
 
   <node pkg="caa_mi_sim" type="trial_director" name="trial_director" output="screen" required="true">
@@ -101,6 +105,8 @@
     <param name="secondary_earliest" value="$(arg secondary_earliest)"/>
     <param name="secondary_latest" value="$(arg secondary_latest)"/>
     <param name="noise_period" value="$(arg noise_period)"/>
+    <param name="start_on_request" value="$(arg start_on_request)"/>
+    <param name="experimenter_degradations" value="$(arg experimenter_degradations)"/>
   </node>
 
   <node if="$(arg record)" pkg="caa_mi_sim" type="trial_recorder" name="trial_recorder"

@@ -25,3 +25,5 @@ secondary_duration: 60.0     # s of the secondary task
 noise_period: 15.0           # s of laser noise (laser_noise's noise_period: the same value)
 noise_offset_min: 3.0        # s after the secondary task's start
 noise_offset_max: 12.0
+experimenter_degradations: false  # true: the schedule is drawn and published in trial/info, but the experimenter fires it (experimenter_console)
+start_on_request: false      # true: trial_start waits for trial/start (std_msgs/Empty, the console's start key)

@@ -9,8 +9,11 @@ after that, so the two overlap while the robot drives; it tracks the waypoints v
 trial when every waypoint is visited (completed) or at ~timeout s of sim time (timed_out).
 It then exits, which ends a launch that marks it required. With ~session baseline (the
 paper's secondary-task-only session, no robot) it starts the secondary task at once and
-ends the session when the task ends.
-Subscribes: ground_truth (nav_msgs/Odometry), loa_state (caa_mi_msgs/LoaState),
+ends the session when the task ends. With a person at the controls and an experimenter at
+the console (caa_mi's experimenter_console): ~start_on_request waits for trial/start before
+trial_start, and ~experimenter_degradations leaves firing the schedule (still drawn and
+published in trial/info) to the experimenter; trial/stop ends the trial as interrupted.
+Subscribes: trial/start and trial/stop (std_msgs/Empty), ground_truth (nav_msgs/Odometry), loa_state (caa_mi_msgs/LoaState),
 move_base/status and mi_controller/diagnostics (to know they are up).
 Publishes: trial/info (caa_mi_msgs/TrialInfo, latched), trial/events (caa_mi_msgs/TrialEvent),
 trial/status (caa_mi_msgs/TrialStatus, at ~status_rate), laser_noise/trigger
@@ -53,6 +56,8 @@ class DirectorParameters:
     timeout: float = 600.0        # s of sim time; 0: none
     start_delay: float = 2.0      # s of sim time between everything up and trial_start
     degradations: bool = True     # false: no laser noise and no secondary task
+    experimenter_degradations: bool = False  # the schedule is the experimenter's to fire
+    start_on_request: bool = False  # trial_start waits for trial/start (the console's)
     rate: float = 10.0            # Hz of the director's checks
     status_rate: float = 1.0      # Hz of trial/status
 
@@ -121,6 +126,9 @@ class DirectorNode:
         rospy.Subscriber("mi_controller/diagnostics", ControllerDiagnostics,
                          lambda _m: self._seen.add("controller"), queue_size=1)
         rospy.Subscriber("secondary_task/active", Bool, self._on_secondary_active)
+        self._start_requested = not p.start_on_request
+        rospy.Subscriber("trial/start", Empty, self._on_start_request)
+        rospy.Subscriber("trial/stop", Empty, self._on_stop_request)
         rospy.on_shutdown(self._on_shutdown)
         self._timer = rospy.Timer(rospy.Duration(1.0 / p.rate), self._tick)
         self._status_timer = rospy.Timer(rospy.Duration(1.0 / p.status_rate), self._status)
@@ -152,6 +160,18 @@ class DirectorNode:
                 self._finish(COMPLETED)  # the baseline session is the secondary task
             self._secondary_active = bool(msg.data)
 
+    def _on_start_request(self, _msg):
+        with self._lock:
+            if self.start is None:
+                self._start_requested = True
+                rospy.loginfo("%s: start requested", rospy.get_name())
+
+    def _on_stop_request(self, _msg):
+        with self._lock:
+            if self.start is not None and not self.outcome:
+                rospy.logwarn("%s: stopped by the experimenter", rospy.get_name())
+                self._finish(INTERRUPTED)
+
     def _on_loa(self, msg):
         self._seen.add("mixer")
         self._level = msg.level
@@ -172,7 +192,8 @@ class DirectorNode:
                 self._wait_for_start(now)
                 return
             elapsed = now - self.start
-            if self._pose is not None and self.p.degradations:
+            if self._pose is not None and self.p.degradations and \
+                    not self.p.experimenter_degradations:
                 self._degrade(elapsed)
             if self.p.session == "trial" and self.tracker.done:
                 self._finish(COMPLETED)
@@ -190,7 +211,10 @@ class DirectorNode:
             return
         if self._ready_at is None:
             self._ready_at = now
-        if now - self._ready_at >= self.p.start_delay:
+            if not self._start_requested:
+                rospy.loginfo("%s: ready; waiting for trial/start (the experimenter's "
+                              "console)", rospy.get_name())
+        if now - self._ready_at >= self.p.start_delay and self._start_requested:
             self.start = now
             self.info.header.stamp = rospy.Time.from_sec(now)
             self.pub_info.publish(self.info)

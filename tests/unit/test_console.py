@@ -1,0 +1,54 @@
+"""The experimenter console's model: keys, schedule prompts, the screen."""
+import pytest
+
+from caa_mi.console import ConsoleModel, read_schedule
+
+PLAN = "noise_period: 15.0\nnoise_start: 70.0\nseed: 3\nsecondary_duration: 60.0\n" \
+       "secondary_start: 62.5\n"
+
+
+def test_keys_give_actions_and_stop_needs_a_confirmation():
+    model = ConsoleModel()
+    assert model.key("s", 0.0) == (["start_trial"], "start the trial")
+    assert model.key("n", 1.0)[0] == ["trigger_noise"]
+    assert model.key("x", 2.0) == ([], "stop the trial? press y to confirm")
+    assert model.key("n", 2.5) == ([], "stop cancelled")  # anything but y cancels
+    model.key("x", 3.0)
+    assert model.key("y", 3.5)[0] == ["stop_trial"]
+    assert model.key("?", 4.0)[0] == []
+    assert model.key("q", 5.0)[0] == ["quit"]
+
+
+def test_the_schedule_is_prompted_before_each_event_and_marked_when_fired():
+    model = ConsoleModel(read_schedule(PLAN))
+    assert model.next_prompt(0.0).startswith("planned at 62 s: start the secondary task")
+    model.trial_start = 100.0
+    assert "in 62 s" in model.next_prompt(100.5)
+    assert model.next_prompt(155.0).startswith(">>> in 8 s: start the secondary task")
+    assert model.next_prompt(165.0).startswith(">>> NOW (2 s late)")
+    assert model.secondary_task_duration() == 60.0
+    model.key("t", 165.0)
+    assert "trigger the laser noise" in model.next_prompt(165.0)
+    model.key("n", 170.0)
+    assert "end the secondary task" in model.next_prompt(170.0)
+
+
+@pytest.mark.parametrize("text, message", [
+    ("[1, 2]", "mapping"), ("secondary_start: 10\n", "secondary_duration"),
+    (PLAN.replace("70.0", "-1"), "noise_start"), ("a: [", "not YAML")])
+def test_a_bad_schedule_is_refused_with_the_reason(text, message):
+    with pytest.raises(ValueError, match=message):
+        read_schedule(text)
+
+
+def test_the_screen_shows_what_the_experimenter_needs():
+    model = ConsoleModel(read_schedule(PLAN))
+    model.trial_start, model.level, model.initiator = 10.0, 2, 2
+    model.availability, model.waypoints, model.next_waypoint = (2, 48.0), (2, 6), "C"
+    model.secondary.update(active=True, answers=4, correct=3, missed=1)
+    model.note("n: trigger the laser noise")
+    text = "\n".join(model.lines(85.0))
+    for shown in ("1:15.0 elapsed", "autonomy (last switch: ai)", "unavailable, yaw 48 deg",
+                  "2 of 6 visited, next C", "running, 4 answered (3 correct), 1 missed",
+                  "n: trigger the laser noise", ">>> NOW"):
+        assert shown in text
