@@ -1,7 +1,7 @@
 <!--
   The paper's baseline: a secondary-task-only session, no robot. The secondary task runs
   for secondary_duration; the operator (simulated, or a person at the presenter) answers.
-    roslaunch launch/baseline.launch operator:=human record:=true
+    roslaunch launch/baseline.launch operator:=human record:=true presenter:=true stimuli:=$HOME/caa_mi_stimuli
   run_trial with its baseline option does it with the simulated operator, bag and metrics.
 -->
 <launch>
@@ -15,6 +15,9 @@
   <arg name="record" default="false"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_baseline.bag"/>
   <arg name="attention_calibration" default=""/>
+  <arg name="stimuli" default="" doc="a stimulus set (make_stimuli) the secondary task draws from"/>
+  <arg name="presenter" default="false" doc="serve the pairs to a person (needs stimuli)"/>
+  <arg name="port" default="8080" doc="the presenter's port"/>
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="caa_mi_sim" type="sim_clock" name="sim_clock" required="true">
@@ -41,6 +44,15 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="duration" value="$(arg secondary_duration)"/>
     <param name="session" value="baseline"/>
+    <param name="stimuli" value="$(arg stimuli)"/>
+  </node>
+
+  <node if="$(arg presenter)" pkg="caa_mi" type="secondary_task_presenter"
+        name="secondary_task_presenter" output="screen" required="true">
+    <param name="stimuli" value="$(arg stimuli)"/>
+    <param name="port" value="$(arg port)"/>
+    <param name="participant" value="$(arg participant)"/>
+    <param name="controller" value="baseline"/>
   </node>
 
   <node pkg="caa_mi_sim" type="trial_director" name="trial_director" output="screen" required="true">
