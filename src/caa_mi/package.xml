@@ -6,8 +6,10 @@
     mobile robot, the part that runs with a real robot: the fuzzy MI / CAA-MI level-of-autonomy
     controller, the command mixer, joystick teleoperation and a Linux joystick driver, the
     operator's webcam, head pose (MediaPipe's networks in torch) and cognitive availability, the
-    operator's rviz display, offline replay of recorded trials, and the workspace's launch files
-    and rviz configuration.</description>
+    operator's rviz display, the human trial's tools (mental-rotation stimuli, the
+    secondary-task presenter and NASA-TLX form as a web page, the experimenter's console),
+    offline replay of recorded trials, and the workspace's launch files and rviz
+    configuration.</description>
   <maintainer email="caa-mi@example.org">CAA-MI developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -28,6 +30,7 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
   <!-- pip, in the workspace's virtual environment (requirements.txt, scripts/setup.sh):
        pyfuzzylite (module fuzzylite), torch, tflite; and opencv-python-headless pinned over
        python3-opencv -->

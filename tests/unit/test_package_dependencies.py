@@ -12,7 +12,8 @@ import pytest
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 ROSDEP_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "cv2": "python3-opencv",
                "scipy": "python3-scipy", "skimage": "python3-skimage",
-               "matplotlib": "python3-matplotlib", "tqdm": "python3-tqdm",
+               "matplotlib": "python3-matplotlib", "mpl_toolkits": "python3-matplotlib",
+               "tqdm": "python3-tqdm",
                "rospkg": "python3-rospkg"}
 PIP_ONLY = {"fuzzylite", "torch", "tflite", "pybullet", "pybullet_data", "dask", "distributed"}
 
