@@ -1,9 +1,50 @@
-"""Child processes for the integration tests, their output collected line by line."""
+"""Child processes for the integration tests, their output collected line by line, and a
+ROS master of a test's own."""
+import contextlib
 import os
+import shutil
 import signal
 import subprocess
 import threading
 import time
+
+import pytest
+
+from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
+
+
+def wait_until(predicate, timeout, what, shows=lambda: ""):
+    """The first truthy value of ``predicate()`` within ``timeout`` s, else AssertionError
+    saying ``what`` did not happen, with ``shows()`` (what there was to see)."""
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(0.1)
+    raise AssertionError("%s within %.0f s%s" % (what, timeout,
+                                                 "; output:\n" + shows() if shows() else ""))
+
+
+@contextlib.contextmanager
+def own_master(home):
+    """A ROS master on a free port for this test: yields (environment for its processes,
+    the list of started :class:`Process` es, the master's first); stops them all and
+    whatever else that master's clients started when done."""
+    if shutil.which("rosmaster") is None:
+        pytest.skip("ROS is not installed: run scripts/setup.sh")
+    env = isolated_environment(free_port(), home)
+    port = env["ROS_MASTER_URI"].rsplit(":", 1)[1]
+    started = [Process(["rosmaster", "--core", "-p", port], env)]
+    try:
+        yield env, started
+    finally:
+        for process in started:
+            if process.popen.poll() is None:
+                os.killpg(process.popen.pid, signal.SIGCONT)  # a test may have frozen one
+        for process in reversed(started):
+            process.stop()
+        kill_processes_of_master(env["ROS_MASTER_URI"])
 
 
 class Process:
@@ -36,13 +77,8 @@ class Process:
         return samples
 
     def wait_for(self, predicate, timeout, what):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            if predicate():
-                return
-            time.sleep(0.1)
-        raise AssertionError("%s within %.0f s; output:\n%s" % (what, timeout,
-                                                                self.text()[-3000:]))
+        """:func:`wait_until`, showing this process's output when it fails."""
+        return wait_until(predicate, timeout, what, lambda: self.text()[-3000:])
 
     def stop(self):
         if self.popen.poll() is None:

@@ -5,10 +5,9 @@ key s starts the trial and n triggers the laser noise, and the screen and the to
 import os
 import shutil
 import subprocess
-import time
 
 import pytest
-from processes import Process
+from processes import Process, wait_until
 
 from caa_mi.stimuli_cli import main as make_stimuli
 from caa_mi_sim.run_trial import (free_port, isolated_environment, kill_processes_of_master,
@@ -32,13 +31,7 @@ def test_console_starts_the_trial_and_triggers_the_noise(tmp_path):
         return tmux("capture-pane", "-p", "-t", "console").stdout
 
     def wait(predicate, timeout, what):
-        deadline = time.time() + timeout
-        while time.time() < deadline:
-            if predicate():
-                return
-            time.sleep(0.2)
-        raise AssertionError("%s within %.0f s; the console shows:\n%s" % (what, timeout,
-                                                                            screen()))
+        wait_until(predicate, timeout, what, screen)
 
     started = []
     try:

@@ -2,32 +2,24 @@
 command still arrives over its old connection, every node logs the loss, and once a new
 master is up the nodes register with it again, so a node started after it reaches the mixer."""
 import os
-import shutil
 import signal
 import sys
 import time
 
-import pytest
-from processes import Process
-
-from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
+from processes import Process, own_master
 
 CLIENT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "master_loss_client.py")
 
 
 def test_a_lost_master_stops_the_base_and_a_new_one_is_joined(tmp_path):
-    if shutil.which("rosmaster") is None:
-        pytest.skip("ROS is not installed: run scripts/setup.sh")
-    port = free_port()
-    env = isolated_environment(port, str(tmp_path))
-    started = []
+    with own_master(str(tmp_path)) as (env, started):
+        port = env["ROS_MASTER_URI"].rsplit(":", 1)[1]
+        master = started[0]
 
-    def start(args):
-        started.append(Process(args, env))
-        return started[-1]
+        def start(args):
+            started.append(Process(args, env))
+            return started[-1]
 
-    try:
-        master = start(["rosmaster", "--core", "-p", str(port)])
         mixer = start(["rosrun", "caa_mi", "mixer", "_initial_level:=teleop"])
         teleop = start(["rosrun", "caa_mi", "teleop"])
         client = start([sys.executable, CLIENT, "0.4"])
@@ -45,7 +37,7 @@ def test_a_lost_master_stops_the_base_and_a_new_one_is_joined(tmp_path):
         for node in (mixer, teleop):
             assert "lost the ROS master" in node.text(), node.text()[-2000:]
 
-        start(["rosmaster", "--core", "-p", str(port)])
+        start(["rosmaster", "--core", "-p", port])
         restarted = time.time()
         client.wait_for(lambda: any(x == 0.4 for t, x in client.received() if t > restarted),
                         20, "the mixer did not forward again after the master came back")
@@ -55,7 +47,3 @@ def test_a_lost_master_stops_the_base_and_a_new_one_is_joined(tmp_path):
         for node in (mixer, teleop):
             node.wait_for(lambda n=node: "registered every topic" in n.text(), 10,
                           "no re-registration logged")
-    finally:
-        for process in reversed(started):
-            process.stop()
-        kill_processes_of_master(env["ROS_MASTER_URI"])

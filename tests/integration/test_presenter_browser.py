@@ -10,11 +10,11 @@ import subprocess
 import time
 
 import pytest
-from processes import Process
+from processes import Process, own_master, wait_until
 
 from caa_mi.stimuli_cli import main as make_stimuli
 from caa_mi_sim.analysis import read_tlx_csv
-from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
+from caa_mi_sim.run_trial import free_port
 
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium: run scripts/setup.sh")
 from selenium.webdriver.common.by import By  # noqa: E402
@@ -42,16 +42,6 @@ def events(echo):
             if len(line.split(",")) == len(names)]
 
 
-def wait(predicate, timeout, what):
-    deadline = time.time() + timeout
-    while time.time() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(0.1)
-    raise AssertionError("%s within %.0f s" % (what, timeout))
-
-
 def shown_question(driver, after=0):
     """(question id, stimulus picture URL) once the page shows a question past ``after``."""
     def showing():
@@ -60,19 +50,23 @@ def shown_question(driver, after=0):
                 and driver.execute_script("return arguments[0].complete", pair):
             return int(pair.get_attribute("data-question")), pair.get_attribute("src")
         return None
-    return wait(showing, 30, "a question on the page")
+    return wait_until(showing, 30, "a question on the page")
 
 
-def test_presenter_and_tlx_form_in_chromium(tmp_path):
+@pytest.fixture
+def driver():
+    """Headless Chromium, closed after the test."""
+    chromium = browser()
+    yield chromium
+    chromium.quit()
+
+
+def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
     stimuli = str(tmp_path / "stimuli")
     make_stimuli(["--n", "8", "--seed", "2", "--out", stimuli])
     tlx_file = str(tmp_path / "tlx.csv")
-    port, web_port = free_port(), free_port()
-    env = isolated_environment(port, str(tmp_path))
-    started = []
-    driver = None
-    try:
-        started.append(Process(["rosmaster", "--core", "-p", str(port)], env))
+    web_port = free_port()
+    with own_master(str(tmp_path)) as (env, started):
         started.append(Process(["rosrun", "caa_mi_sim", "secondary_task", "_stimuli:=" + stimuli,
                                 "_duration:=300", "_question_timeout:=60", "_seed:=3",
                                 "_inter_question_interval:=0.5"], env))
@@ -85,10 +79,9 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path):
         echo = Process(["rostopic", "echo", "-p", "/secondary_task/events"], env)
         started.append(echo)
         url = "http://127.0.0.1:%d/" % web_port
-        driver = browser()
         driver.get(url)
-        wait(lambda: "Attend to the robot" in driver.find_element(By.ID, "message").text, 20,
-             "the page between sessions")
+        wait_until(lambda: "Attend to the robot" in driver.find_element(By.ID, "message").text,
+                   20, "the page between sessions")
 
         subprocess.run(["rosservice", "call", "/secondary_task/start_session"], env=env,
                        check=True, capture_output=True, timeout=30)
@@ -114,9 +107,9 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path):
                     "an answer got through an offline connection"
                 driver.delete_network_conditions()
                 driver.refresh()
-        answers = wait(lambda: [e for e in events(echo) if e["type"] == "3"] if
-                       len([e for e in events(echo) if e["type"] == "3"]) >= 3 else None,
-                       30, "three answers on secondary_task/events")
+        answers = wait_until(lambda: [e for e in events(echo) if e["type"] == "3"] if
+                             len([e for e in events(echo) if e["type"] == "3"]) >= 3 else None,
+                             30, "three answers on secondary_task/events")
         assert [a["correct"] == "1" for a in answers] == given, answers
         assert all(0.0 < float(a["response_time"]) < 60.0 for a in answers)
         time.sleep(1.0)
@@ -135,7 +128,7 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path):
         assert not os.path.exists(tlx_file)
         driver.find_element(By.CSS_SELECTOR, "input[name=frustration][value='35']").click()
         driver.find_element(By.ID, "submit").click()
-        wait(lambda: driver.find_elements(By.ID, "saved"), 20, "the saved page")
+        wait_until(lambda: driver.find_elements(By.ID, "saved"), 20, "the saved page")
         (row,) = read_tlx_csv(tlx_file)
         assert (row["participant"], row["controller"]) == ("P07", "caa_mi")
         assert {s: row[s] for s in ratings} == ratings
@@ -145,12 +138,6 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path):
             driver.find_element(By.CSS_SELECTOR, "input[name=%s][value='%d']"
                                 % (scale, value)).click()
         driver.find_element(By.ID, "submit").click()
-        error = wait(lambda: driver.find_elements(By.ID, "error"), 20, "a refusal")
+        error = wait_until(lambda: driver.find_elements(By.ID, "error"), 20, "a refusal")
         assert "already rated" in error[0].text
         assert len(read_tlx_csv(tlx_file)) == 1
-    finally:
-        if driver is not None:
-            driver.quit()
-        for process in reversed(started):
-            process.stop()
-        kill_processes_of_master(env["ROS_MASTER_URI"])
