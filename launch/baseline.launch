@@ -16,8 +16,10 @@
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_baseline.bag"/>
   <arg name="attention_calibration" default=""/>
   <arg name="stimuli" default="" doc="a stimulus set (make_stimuli) the secondary task draws from"/>
-  <arg name="presenter" default="false" doc="serve the pairs to a person (needs stimuli)"/>
+  <arg name="presenter" default="false" doc="serve the pairs to a person (needs stimuli); the session then starts from the experimenter's console"/>
   <arg name="port" default="8080" doc="the presenter's port"/>
+  <arg name="bind" default="127.0.0.1" doc="the presenter's address: loopback, or a LAN address for a tablet"/>
+  <arg name="tlx_file" default="$(optenv HOME /tmp)/caa_mi_trials/tlx.csv" doc="where the TLX form appends ratings"/>
 
   <param name="/use_sim_time" value="true"/>
   <node pkg="caa_mi_sim" type="sim_clock" name="sim_clock" required="true">
@@ -51,6 +53,8 @@
         name="secondary_task_presenter" output="screen" required="true">
     <param name="stimuli" value="$(arg stimuli)"/>
     <param name="port" value="$(arg port)"/>
+    <param name="bind" value="$(arg bind)"/>
+    <param name="tlx_file" value="$(arg tlx_file)"/>
     <param name="participant" value="$(arg participant)"/>
     <param name="controller" value="baseline"/>
   </node>
@@ -64,6 +68,7 @@
     <param name="seed" value="$(arg seed)"/>
     <param name="participant_file" value="$(arg participant_file)"/>
     <param name="secondary_duration" value="$(arg secondary_duration)"/>
+    <param name="start_on_request" value="$(arg presenter)"/>
   </node>
 
   <node if="$(arg record)" pkg="caa_mi_sim" type="trial_recorder" name="trial_recorder"

@@ -50,13 +50,15 @@ def test_console_starts_the_trial_and_triggers_the_noise(tmp_path):
                       "rosrun caa_mi experimenter_console")
         assert result.returncode == 0, result.stderr
         wait(lambda: "waiting to start" in screen(), 60, "the console's first screen")
-        wait(lambda: "start the secondary task" in screen(), 30,
-             "the trial's schedule on the console")
+        wait(lambda: "director yes  laser noise yes  secondary task yes" in screen(), 30,
+             "the console connected to the trial's nodes")
 
         tmux("send-keys", "-t", "console", "s")
         events.wait_for(lambda: "trial_start" in events.text(), 60, "no trial_start")
         wait(lambda: "elapsed" in screen() and "trial_start" in screen(), 30,
              "the running trial on the console")
+        wait(lambda: "Schedule:     next at" in screen(), 30,
+             "the trial's schedule (from trial/info) on the console")
 
         tmux("send-keys", "-t", "console", "n")
         noise.wait_for(lambda: any(line.endswith(",1") for line in noise.lines), 30,

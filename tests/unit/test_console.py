@@ -7,12 +7,28 @@ PLAN = "noise_period: 15.0\nnoise_start: 70.0\nseed: 3\nsecondary_duration: 60.0
        "secondary_start: 62.5\n"
 
 
-def test_keys_give_actions_and_stop_needs_a_confirmation():
+def connected(model):
+    model.listening = dict.fromkeys(model.listening, True)
+    return model
+
+
+def test_a_key_is_refused_while_nothing_listens_to_it():
     model = ConsoleModel()
+    actions, what = model.key("s", 0.0)
+    assert actions == [] and "nothing listens yet" in what
+    assert "director NO" in "\n".join(model.lines(0.0))
+
+
+def test_keys_give_actions_and_stop_needs_a_confirmation():
+    model = connected(ConsoleModel())
     assert model.key("s", 0.0) == (["start_trial"], "start the trial")
     assert model.key("n", 1.0)[0] == ["trigger_noise"]
     assert model.key("x", 2.0) == ([], "stop the trial? press y to confirm")
-    assert model.key("n", 2.5) == ([], "stop cancelled")  # anything but y cancels
+    assert model.key("y", 2.2) == ([], "nothing to stop: the trial has not started")
+    model.trial_start = 2.3
+    model.key("x", 2.4)
+    # Any other key cancels the stop, and still does what it does.
+    assert model.key("n", 2.5) == (["trigger_noise"], "stop cancelled; trigger the laser noise")
     model.key("x", 3.0)
     assert model.key("y", 3.5)[0] == ["stop_trial"]
     assert model.key("?", 4.0)[0] == []
@@ -20,7 +36,7 @@ def test_keys_give_actions_and_stop_needs_a_confirmation():
 
 
 def test_the_schedule_is_prompted_before_each_event_and_marked_when_fired():
-    model = ConsoleModel(read_schedule(PLAN))
+    model = connected(ConsoleModel(read_schedule(PLAN)))
     assert model.next_prompt(0.0).startswith("planned at 62 s: start the secondary task")
     model.trial_start = 100.0
     assert "in 62 s" in model.next_prompt(100.5)

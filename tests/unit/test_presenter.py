@@ -60,18 +60,38 @@ def test_state_and_pictures(served):
 def test_each_answer_is_forwarded_once_and_only_in_its_session(served):
     server, state, forwarded, _ = served
     state.session_started("trial")
-    answer = {"client_id": "a1", "token": 1, "question_id": 1, "answer": "same",
+    answer = {"client_id": "a1", "token": state.token, "question_id": 1, "answer": "same",
               "response_time": 1.25}
     assert post(server, "/answer", json.dumps(answer))[0] == 200
     assert post(server, "/answer", json.dumps(answer))[0] == 200  # resent after a reload
     assert forwarded == [(1, "same", 1.25)]
-    state.session_started("trial")  # token 2: ids start again
+    state.session_started("trial")  # a new token: ids start again
     stale = dict(answer, client_id="a2")
     assert "earlier session" in post(server, "/answer", json.dumps(stale))[1]
     assert len(forwarded) == 1
     assert post(server, "/answer", json.dumps(dict(answer, answer="maybe",
                                                    client_id="a3")))[0] == 400
     assert post(server, "/answer", "not json")[0] == 400
+    assert post(server, "/answer", "[1, 2]")[0] == 400
+    # Another run of the presenter (a relaunch) never takes this run's tokens.
+    assert PresenterState().instance != state.instance
+
+
+def test_an_answer_whose_forwarding_failed_is_taken_when_resent(tmp_path):
+    state, tries = PresenterState(), []
+
+    def flaky(*answer):
+        tries.append(answer)
+        if len(tries) == 1:
+            raise RuntimeError("publisher closed")
+    state.session_started("trial")
+    answer = {"client_id": "b1", "token": state.token, "question_id": 2, "answer": "mirrored",
+              "response_time": 0.8}
+    with pytest.raises(RuntimeError):
+        state.accept(answer, flaky)
+    assert state.accept(answer, flaky) == "forwarded"
+    assert state.accept(answer, flaky) == "already received"
+    assert len(tries) == 2
 
 
 def test_the_tlx_form_posts_a_row_and_refuses_gaps_and_duplicates(served):

@@ -107,6 +107,14 @@ def test_bad_sets_and_arguments_are_refused_with_the_reason(tmp_path, capsys):
         csv.writer(stream).writerows(rows)
     with pytest.raises(ValueError, match="line 2: answer .* disagrees"):
         stimuli.read_answer_key(str(tmp_path))
+    for bad_row, message in ((["sm-0-45-same", "same", "0", "45", "vertical", "x.png"],
+                              "standard form"),
+                             (rows[1][:3], "missing|must be named"),
+                             (rows[1][:5] + ["other.png"], "must be named")):
+        with open(tmp_path / "answers.csv", "w", newline="") as stream:
+            csv.writer(stream).writerows([rows[0], bad_row])
+        with pytest.raises(ValueError, match=message):
+            stimuli.read_answer_key(str(tmp_path))
     with pytest.raises(SystemExit):
         make_stimuli(["--n", "500", "--out", str(tmp_path / "x")])
     assert "between 1 and 160" in capsys.readouterr().err

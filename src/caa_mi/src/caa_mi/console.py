@@ -83,6 +83,10 @@ class ConsoleModel:
         self.secondary = {"active": False, "answers": 0, "correct": 0, "missed": 0}
         self.log: List[str] = []
         self.pending = None         # an action waiting for y (stop)
+        # Whether anyone subscribes to each action's topic: a key pressed before the trial's
+        # nodes have connected would be lost, so the console says and refuses it.
+        self.listening = {"start_trial": False, "trigger_noise": False,
+                          "start_secondary": False}
 
     def set_schedule(self, schedule):
         """Plan ``schedule`` (from trial/info) unless one was given already."""
@@ -104,11 +108,18 @@ class ConsoleModel:
         if self.pending == "stop_trial":
             self.pending = None
             if key == "y":
+                if self.trial_start is None:
+                    return [], "nothing to stop: the trial has not started"
                 return ["stop_trial"], "stop the trial (confirmed)"
-            return [], "stop cancelled"
+            if key not in KEYS:
+                return [], "stop cancelled"
+            actions, what = self.key(key, now)  # cancelled by another key, which counts
+            return actions, "stop cancelled; " + what
         if key not in KEYS:
             return [], "key %r does nothing (s n t e k x q)" % key
         action, what = KEYS[key]
+        if not self.listening.get(action, True):
+            return [], "%s: nothing listens yet (is the trial's launch running?)" % what
         if action == "stop_trial":
             self.pending = "stop_trial"
             return [], "stop the trial? press y to confirm"
@@ -159,7 +170,12 @@ class ConsoleModel:
         s = self.secondary
         secondary = ("running" if s["active"] else "idle") + \
             ", %d answered (%d correct), %d missed" % (s["answers"], s["correct"], s["missed"])
+        links = "  ".join("%s %s" % (name, "yes" if self.listening[action] else "NO")
+                          for action, name in (("start_trial", "director"),
+                                               ("trigger_noise", "laser noise"),
+                                               ("start_secondary", "secondary task")))
         out = ["CAA-MI experimenter console", "",
+               "Connected:    " + links,
                "Trial:        " + clock,
                "LOA:          " + level + who,
                "Operator:     " + available,

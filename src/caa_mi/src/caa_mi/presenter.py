@@ -16,6 +16,7 @@ import os
 import re
 import threading
 import urllib.parse
+import uuid
 from collections import deque
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 
@@ -35,7 +36,11 @@ class PresenterState:
         self._lock = threading.Lock()
         self.active = False
         self.session = ""
-        self.token = 0            # counts sessions: question ids restart in each
+        # Question ids restart in each session, and a page's storage outlives this process:
+        # a token names the session in this server's run, so an old answer never counts.
+        self.instance = uuid.uuid4().hex[:12]
+        self._sessions = 0
+        self.token = "%s:0" % self.instance
         self.question = None      # {"id", "stimulus_id", "timeout"} or None
         self.progress = {"answers": 0, "correct": 0, "missed": 0}
         self._seen = deque(maxlen=_REMEMBERED)
@@ -44,7 +49,8 @@ class PresenterState:
         """A session began: question ids start again."""
         with self._lock:
             self.active, self.session = True, session
-            self.token += 1
+            self._sessions += 1
+            self.token = "%s:%d" % (self.instance, self._sessions)
             self.progress = {"answers": 0, "correct": 0, "missed": 0}
 
     def session_ended(self):
@@ -70,16 +76,18 @@ class PresenterState:
             if question:
                 question["image"] = "/stimulus/%s.png" % question["stimulus_id"]
             return {"active": self.active, "session": self.session, "token": self.token,
-                    "question": question, "progress": dict(self.progress)}
+                    "instance": self.instance, "question": question,
+                    "progress": dict(self.progress)}
 
-    def accept(self, answer):
-        """Check one answer from the page: (True, reason) to forward it, (False, reason) for
-        one already received or from an earlier session (acknowledged, not forwarded).
-        ValueError for a malformed one."""
+    def accept(self, answer, forward):
+        """Take one answer from the page: call ``forward(question_id, answer,
+        response_time)`` unless it was received already or is from an earlier session, and
+        return why (it is then acknowledged, not forwarded); ValueError for a malformed one.
+        An answer counts as received only once forward returned, so one whose forwarding
+        failed is taken again when the page resends it."""
         try:
-            client_id = str(answer["client_id"])
-            token = int(answer["token"])
-            int(answer["question_id"])
+            client_id, token = str(answer["client_id"]), str(answer["token"])
+            question_id = int(answer["question_id"])
             kind = answer["answer"]
             response_time = float(answer["response_time"])
         except (KeyError, TypeError, ValueError):
@@ -89,11 +97,13 @@ class PresenterState:
             raise ValueError("answer %r with response time %r" % (kind, response_time))
         with self._lock:
             if client_id in self._seen:
-                return False, "already received"
-            self._seen.append(client_id)
+                return "already received"
             if token != self.token:
-                return False, "from an earlier session"
-        return True, "forwarded"
+                self._seen.append(client_id)
+                return "from an earlier session"
+            forward(question_id, kind, response_time)
+            self._seen.append(client_id)
+        return "forwarded"
 
 
 class PresenterServer:
@@ -179,13 +189,15 @@ class _Handler(BaseHTTPRequestHandler):
         if path == "/answer":
             try:
                 answer = json.loads(self._body())
-                forward, reason = p.state.accept(answer)
-            except (ValueError, AttributeError) as error:
+                if not isinstance(answer, dict):
+                    raise ValueError("an answer is a JSON object")
+                reason = p.state.accept(answer, p.on_answer)
+            except ValueError as error:
                 self._json(400, {"ok": False, "error": str(error)})
                 return
-            if forward:
-                p.on_answer(int(answer["question_id"]), answer["answer"],
-                            float(answer["response_time"]))
+            except Exception as error:  # forwarding failed: the page keeps it and retries
+                self._json(503, {"ok": False, "error": str(error)})
+                return
             self._json(200, {"ok": True, "status": reason})
         elif path == "/tlx":
             fields = {k: v[0] for k, v in urllib.parse.parse_qs(self._body()).items()}
@@ -256,6 +268,10 @@ function save() {
 function say(text) { pair.style.display = 'none'; buttons.style.display = 'none';
                      message.style.display = 'block'; message.textContent = text; shown = null; }
 function render(state) {
+  if (store.getItem('caa_mi_instance') !== state.instance) {
+    // A new presenter run: what this page kept belongs to sessions that are over.
+    outbox = []; answered = []; store.setItem('caa_mi_instance', state.instance); save();
+  }
   const q = state.question;
   const key = q ? state.token + ':' + q.id : null;
   if (!state.active) { say('Attend to the robot.'); return; }
@@ -263,6 +279,7 @@ function render(state) {
   if (shown === key) return;
   shown = key; shownAt = null;
   pair.onload = () => requestAnimationFrame(() => { if (shown === key) shownAt = performance.now(); });
+  pair.onerror = () => { say('Picture ' + q.stimulus_id + ' is missing: tell the experimenter.'); shown = key; };
   pair.src = q.image;
   pair.dataset.question = q.id; pair.dataset.token = state.token;
   message.style.display = 'none'; pair.style.display = 'block'; buttons.style.display = 'flex';
@@ -271,7 +288,7 @@ function answer(kind) {
   if (shown === null || shownAt === null) return;
   const rt = (performance.now() - shownAt) / 1000.0;
   outbox.push({client_id: Date.now() + '-' + Math.random().toString(36).slice(2),
-               token: Number(pair.dataset.token), question_id: Number(pair.dataset.question),
+               token: pair.dataset.token, question_id: Number(pair.dataset.question),
                answer: kind, response_time: rt});
   answered.push(shown); save(); say('+'); flush();
 }

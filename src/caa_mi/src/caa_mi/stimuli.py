@@ -275,8 +275,9 @@ class KeyEntry:
 
 def read_answer_key(directory):
     """The entries of ``directory``/answers.csv; ValueError naming the file and line of
-    anything malformed (a missing column, an unknown answer, an id that disagrees with its
-    answer, a picture that is not there)."""
+    anything malformed (a missing column or value, an unknown answer, an id that is not in
+    its standard form or disagrees with its answer, a picture that is not <id>.png or is
+    not there: the presenter serves each question's picture by its id)."""
     path = os.path.join(directory, ANSWER_KEY)
     try:
         stream = open(path, newline="")
@@ -290,8 +291,16 @@ def read_answer_key(directory):
         if missing:
             raise ValueError("%s: missing column(s) %s" % (path, ", ".join(missing)))
         for line, row in enumerate(reader, start=2):
+            row = {k: (v or "").strip() if isinstance(v, str) or v is None else ""
+                   for k, v in row.items() if k is not None}
             try:
                 figure, rotation, mirrored = parse_stimulus_id(row["stimulus_id"])
+                if stimulus_id(figure, rotation, mirrored) != row["stimulus_id"]:
+                    raise ValueError("stimulus id %r is not in its standard form %r" % (
+                        row["stimulus_id"], stimulus_id(figure, rotation, mirrored)))
+                if row["file"] != row["stimulus_id"] + ".png":
+                    raise ValueError("picture %r must be named %s.png" % (row["file"],
+                                                                          row["stimulus_id"]))
                 if row["answer"] not in ("same", "mirrored"):
                     raise ValueError("answer %r: use same or mirrored" % row["answer"])
                 if (row["answer"] == "mirrored") != mirrored:

@@ -57,6 +57,10 @@ class ConsoleNode:
             self.model.availability = (msg.state, msg.yaw)
 
     def _on_info(self, msg):
+        # Latched and stamped at the trial's start: a console started late learns it here.
+        with self.lock:
+            if self.model.trial_start is None and not msg.header.stamp.is_zero():
+                self.model.trial_start = msg.header.stamp.to_sec()
         if not msg.schedule_yaml:
             return
         try:
@@ -90,6 +94,14 @@ class ConsoleNode:
         with self.lock:
             self.model.secondary["active"] = msg.data
 
+    def update_links(self):
+        """Record which action topics have a subscriber now."""
+        with self.lock:
+            self.model.listening = {
+                "start_trial": self.pub["start_trial"].get_num_connections() > 0,
+                "trigger_noise": self.pub["trigger_noise"].get_num_connections() > 0,
+                "start_secondary": self.pub_secondary.get_num_connections() > 0}
+
     def press(self, key, note=""):
         """Carry out ``key`` (and log it, with ``note`` for a mark); return the log line."""
         with self.lock:
@@ -113,6 +125,7 @@ def _run(screen, node):
     curses.curs_set(0)
     screen.timeout(int(REFRESH * 1000))
     while not rospy.is_shutdown():
+        node.update_links()
         with node.lock:
             lines = node.model.lines(rospy.get_time())
         screen.erase()

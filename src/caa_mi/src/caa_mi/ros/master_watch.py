@@ -1,5 +1,6 @@
-"""Every node watches its ROS master: it logs the master's loss, and registers its topics
-and services again with a master restarted in its place (rospy does neither by itself).
+"""Every caa_mi and caa_mi_sim node watches its ROS master: it logs the master's loss, and
+registers its topics and services again with a master restarted in its place (rospy does
+neither by itself; the recorder's rosbag record and run_trial's client do not either).
 
 The mixer also stops the base while the master is lost: see mixer_node.
 """
@@ -38,12 +39,23 @@ def _proxy(uri, timeout=POLL_TIMEOUT):
 
 
 def master_pid(master_uri, caller_id, timeout=POLL_TIMEOUT):
-    """The pid of the master at ``master_uri``, or None when it does not answer in time."""
+    """The pid of the master at ``master_uri``, or None when it does not answer in time
+    (or answers what a master would not)."""
     try:
         code, _message, pid = _proxy(master_uri, timeout).getPid(caller_id)
-    except (OSError, xmlrpc.client.Error, ValueError):
+    except Exception:  # refused, timed out, a broken reply: all mean no master here
         return None
     return pid if code == 1 else None
+
+
+def knows_this_node(master_uri, caller_id):
+    """Whether the master at ``master_uri`` has this node registered (a master restarted
+    with the same pid, as in a container, answers like the old one but knows nothing)."""
+    try:
+        code, _message, _uri = _proxy(master_uri).lookupNode(caller_id, caller_id)
+    except Exception:
+        return False
+    return code == 1
 
 
 def register_again(master_uri):
@@ -86,6 +98,8 @@ class MasterWatch:
         while not rospy.is_shutdown():
             time.sleep(POLL_PERIOD)
             event = self._link.observe(master_pid(self.master_uri, caller_id))
+            if event is MasterEvent.BACK and not knows_this_node(self.master_uri, caller_id):
+                event = MasterEvent.RESTARTED
             if event is MasterEvent.LOST:
                 rospy.logerr("%s: lost the ROS master at %s: carrying on with the connections "
                              "made; nothing new can connect until a master answers there",
@@ -94,7 +108,7 @@ class MasterWatch:
             elif event is MasterEvent.RESTARTED:
                 try:
                     register_again(self.master_uri)
-                except (OSError, xmlrpc.client.Error) as error:
+                except Exception as error:  # the master went again part way, or answered oddly
                     rospy.logwarn("%s: a new ROS master at %s, but registering with it failed "
                                   "(%s): trying again", rospy.get_name(), self.master_uri, error)
                     self._link.registration_failed()
@@ -109,8 +123,13 @@ class MasterWatch:
 
     @staticmethod
     def _call(callbacks):
+        # A failing callback must not end the watch: the mixer's safety depends on it.
         for callback in callbacks:
-            callback()
+            try:
+                callback()
+            except Exception as error:
+                rospy.logerr("%s: master watch callback %r failed: %s", rospy.get_name(),
+                             callback, error)
 
 
 def init_node(name, **kwargs):

@@ -72,6 +72,8 @@ class MixerNode:
         rospy.on_shutdown(self._stop_base)
         master_watch.on_lost.append(self._on_master_lost)
         master_watch.on_back.append(self._on_master_back)
+        with self._lock:  # a loss between the watch's start and now has no callback
+            self.mixer.master_lost = master_watch.lost
 
     def _on_command(self, msg, source):
         if not _finite(msg):

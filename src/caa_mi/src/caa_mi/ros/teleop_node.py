@@ -4,10 +4,12 @@ Subscribes: joy (sensor_msgs/Joy). Publishes: cmd_vel_teleop (geometry_msgs/Twis
 ~rate while the joystick speaks, zero a few times when it falls silent, then nothing until
 it speaks again (nothing at all before it first speaks); loa_request (caa_mi_msgs/LoaRequest) when an LOA
 button is pressed; with ~heartbeat_rate > 0, operator_heartbeat (std_msgs/Empty) at that
-rate, for a mixer on the robot that stops the base when this station falls silent.
+rate in wall time, for a mixer on the robot that stops the base when this station falls
+silent.
 Parameters: see config/teleop.yaml.
 """
 import threading
+import time
 
 import rospy
 from caa_mi_msgs.msg import LoaRequest
@@ -34,12 +36,11 @@ class TeleopNode:
         self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
         rospy.Subscriber("joy", Joy, self._on_joy)
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
-        self._heartbeat_timer = None
         if parameters.heartbeat_rate > 0:
-            heartbeat = rospy.Publisher("operator_heartbeat", Empty, queue_size=1)
-            self._heartbeat_timer = rospy.Timer(
-                rospy.Duration(1.0 / parameters.heartbeat_rate),
-                lambda _event: publish_from_timer(heartbeat, Empty()))
+            # Wall time, as the mixer times it: a paused or slow simulation's clock must
+            # not make a live station look silent.
+            threading.Thread(target=self._beat, args=(1.0 / parameters.heartbeat_rate,),
+                             name="heartbeat", daemon=True).start()
         rospy.on_shutdown(self.stop)
 
     def _on_joy(self, msg):
@@ -64,11 +65,16 @@ class TeleopNode:
         twist.linear.x, twist.angular.z = command
         self._pub_cmd.publish(twist)
 
+    @staticmethod
+    def _beat(period):
+        heartbeat = rospy.Publisher("operator_heartbeat", Empty, queue_size=1)
+        while not rospy.is_shutdown():
+            publish_from_timer(heartbeat, Empty())
+            time.sleep(period)
+
     def stop(self):
         """Send a last zero command on shutdown, before rospy closes the publisher."""
         self._timer.shutdown()
-        if self._heartbeat_timer is not None:
-            self._heartbeat_timer.shutdown()
         try:
             self._pub_cmd.publish(Twist())
         except rospy.ROSException:  # already closed: nothing can be sent any more

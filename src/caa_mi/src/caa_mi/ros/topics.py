@@ -25,8 +25,10 @@ def direct_publisher(name, data_class, **kwargs):
     write to a local subscriber does not block unless that subscriber has stopped reading
     for thousands of messages. A subscriber behind a network link that went down stops
     reading at once, and blocked the simulation for good: each connection's socket gets a
-    write timeout, after which rospy drops that connection (the subscriber connects again
-    once it can).
+    write timeout, after which rospy drops that connection. That subscriber then receives
+    nothing more from this publisher until it subscribes again (rospy and roscpp do not
+    reconnect a dropped connection by themselves): one stuck subscriber lost instead of a
+    simulation frozen for all.
     """
     with warnings.catch_warnings():
         warnings.filterwarnings("ignore", "The publisher should be created with an explicit",

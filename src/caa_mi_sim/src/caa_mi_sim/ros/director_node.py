@@ -168,7 +168,10 @@ class DirectorNode:
 
     def _on_stop_request(self, _msg):
         with self._lock:
-            if self.start is not None and not self.outcome:
+            if self.start is None:
+                rospy.logwarn("%s: trial/stop before the trial started: nothing to stop",
+                              rospy.get_name())
+            elif not self.outcome:
                 rospy.logwarn("%s: stopped by the experimenter", rospy.get_name())
                 self._finish(INTERRUPTED)
 
