@@ -51,6 +51,7 @@ class Process:
     """A child process whose output lines are collected as they come."""
 
     def __init__(self, args, env):
+        env = dict(env, PYTHONUNBUFFERED="1")  # lines as they are printed, not at exit
         self.popen = subprocess.Popen(args, env=env, stdout=subprocess.PIPE,
                                       stderr=subprocess.STDOUT, text=True,
                                       start_new_session=True)

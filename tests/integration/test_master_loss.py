@@ -5,8 +5,9 @@ import os
 import signal
 import sys
 import time
+import xmlrpc.client
 
-from processes import Process, own_master
+from processes import Process, own_master, wait_until
 
 CLIENT = os.path.join(os.path.dirname(os.path.abspath(__file__)), "master_loss_client.py")
 
@@ -25,6 +26,11 @@ def test_a_lost_master_stops_the_base_and_a_new_one_is_joined(tmp_path):
         client = start([sys.executable, CLIENT, "0.4"])
         client.wait_for(lambda: any(x == 0.4 for _, x in client.received()), 60,
                         "the mixer never forwarded the teleop command")
+        master_api = xmlrpc.client.ServerProxy(env["ROS_MASTER_URI"])
+        wait_until(lambda: all(master_api.lookupNode("/test", name)[0] == 1
+                               for name in ("/mixer", "/teleop")), 30,
+                   "mixer and teleop registered")  # a node still starting cannot notice
+        time.sleep(0.5)
 
         master.popen.send_signal(signal.SIGKILL)
         killed = time.time()
@@ -34,8 +40,9 @@ def test_a_lost_master_stops_the_base_and_a_new_one_is_joined(tmp_path):
         assert all(x == 0.0 for _, x in after), \
             "the mixer forwarded %s more than 1 s after the master died" % \
             sorted({x for _, x in after})
-        for node in (mixer, teleop):
-            assert "lost the ROS master" in node.text(), node.text()[-2000:]
+        for node in (mixer, teleop):  # teleop polls once a second
+            node.wait_for(lambda n=node: "lost the ROS master" in n.text(), 5,
+                          "no loss logged")
 
         start(["rosmaster", "--core", "-p", port])
         restarted = time.time()

@@ -14,11 +14,15 @@ from rospy.impl.registration import get_service_manager, get_topic_manager
 
 from caa_mi.master_link import MasterEvent, MasterLink
 
-#: s between polls of the master, and how long one poll may take: together under the 1 s
-#: in which the mixer must stop the base when the master is gone (a refused connection, the
-#: usual case, fails at once; a master behind a dead link takes the whole timeout).
-POLL_PERIOD = 0.25
+#: s between polls of the master for a node that acts on its loss (the mixer), and how long
+#: one poll may take: together under the 1 s in which the mixer must stop the base when the
+#: master is gone (a refused connection, the usual case, fails at once; a master behind a
+#: dead link takes the whole timeout).
+SAFETY_POLL_PERIOD = 0.25
 POLL_TIMEOUT = 0.5
+#: s between polls for every other node, which only logs the loss and registers again: a
+#: dozen nodes polling four times a second cost the master a few percent of a core.
+POLL_PERIOD = 1.0
 
 
 class _TimeoutTransport(xmlrpc.client.Transport):
@@ -81,8 +85,9 @@ class MasterWatch:
     """Polls the master in a daemon thread; calls ``on_lost`` when it stops answering and
     ``on_back`` once it answers again and this node is registered with it."""
 
-    def __init__(self, on_lost=(), on_back=()):
+    def __init__(self, on_lost=(), on_back=(), period=POLL_PERIOD):
         self.master_uri = rosgraph.get_master_uri()
+        self.period = period
         self.on_lost, self.on_back = list(on_lost), list(on_back)
         self._link = MasterLink(master_pid(self.master_uri, rospy.get_caller_id()))
         self._thread = threading.Thread(target=self._run, name="master_watch", daemon=True)
@@ -96,7 +101,7 @@ class MasterWatch:
     def _run(self):
         caller_id = rospy.get_caller_id()
         while not rospy.is_shutdown():
-            time.sleep(POLL_PERIOD)
+            time.sleep(self.period)
             event = self._link.observe(master_pid(self.master_uri, caller_id))
             if event is MasterEvent.BACK and not knows_this_node(self.master_uri, caller_id):
                 event = MasterEvent.RESTARTED
@@ -132,8 +137,9 @@ class MasterWatch:
                              callback, error)
 
 
-def init_node(name, **kwargs):
+def init_node(name, watch_period=POLL_PERIOD, **kwargs):
     """``rospy.init_node(name, **kwargs)``, then a :class:`MasterWatch` on this node's
-    master, returned so that a node can act on the master's loss too."""
+    master polling every ``watch_period`` s, returned so that a node can act on the
+    master's loss too."""
     rospy.init_node(name, **kwargs)
-    return MasterWatch()
+    return MasterWatch(period=watch_period)

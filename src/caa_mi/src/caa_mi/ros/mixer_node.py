@@ -25,7 +25,7 @@ from caa_mi.diagnostics import mixer_report
 from caa_mi.loa import Initiator, Level, parse_level
 from caa_mi.mixer import Mixer, MixerParameters
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
-from caa_mi.ros.master_watch import init_node
+from caa_mi.ros.master_watch import SAFETY_POLL_PERIOD, init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 
 
@@ -189,5 +189,5 @@ class MixerNode:
 def main():
     """Run the mixer node until shutdown."""
     exit_on_help(__doc__)
-    MixerNode(init_node("mixer"))
+    MixerNode(init_node("mixer", watch_period=SAFETY_POLL_PERIOD))
     rospy.spin()
