@@ -92,7 +92,9 @@ class NavigationTest(unittest.TestCase):
         robot_mean, expert_mean = sum(robot) / len(robot), sum(expert) / len(expert)
         rospy.loginfo("with noise from (%.1f, %.1f): robot %.3f m/s, expert %.3f m/s",
                       start.x, start.y, robot_mean, expert_mean)
-        self.assertGreater(expert_mean, 0.2)
+        # The expert keeps driving (a stalled one averages near 0; turning toward the far
+        # waypoint first, a loaded machine measured 0.198 once), and the robot is slower.
+        self.assertGreater(expert_mean, 0.15)
         self.assertLess(robot_mean, 0.75 * expert_mean)
 
 
