@@ -99,6 +99,9 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
             if k == 2:  # the connection drops; the answer waits in the page; reload
                 driver.set_network_conditions(offline=True, latency=0,
                                               download_throughput=1, upload_throughput=1)
+                # The page has seen the connection drop; the pair must stay answerable.
+                wait_until(lambda: "connection lost" in
+                           driver.find_element(By.ID, "status").text, 10, "the page offline")
             driver.find_element(By.TAG_NAME, "body").send_keys("s" if answer == "same" else "m")
             given.append(answer == right)
             if k == 2:

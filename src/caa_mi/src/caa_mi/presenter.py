@@ -311,7 +311,11 @@ async function poll() {
     status.textContent = state.active ? state.progress.answers + ' answered' : '';
     render(state);
     flush();
-  } catch (e) { say('Connection lost: reconnecting...'); }
+  } catch (e) {
+    // A pair on screen stays answerable: its answer waits in the outbox.
+    status.textContent = 'connection lost: reconnecting';
+    if (shown === null) say('Connection lost: reconnecting...');
+  }
   setTimeout(poll, 200);
 }
 document.addEventListener('keydown', (e) => {
