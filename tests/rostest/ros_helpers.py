@@ -1,9 +1,12 @@
-"""What the rostest nodes share: waiting for messages that satisfy a condition."""
+"""What the rostest nodes share: waiting for messages that satisfy a condition, and goals
+for the robot's move_base."""
 import threading
 import time
 
+import actionlib
 import rospy
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseArray, Twist
+from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 
 
 class Recorder:
@@ -73,3 +76,20 @@ def twist(linear_x):
     msg = Twist()
     msg.linear.x = linear_x
     return msg
+
+
+def goal_at(x, y):
+    """A move_base goal at (x, y) in the map frame, facing yaw 0, stamped now."""
+    goal = MoveBaseGoal()
+    goal.target_pose.header.frame_id = "map"
+    goal.target_pose.header.stamp = rospy.Time.now()
+    goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = x, y
+    goal.target_pose.pose.orientation.w = 1.0
+    return goal
+
+
+def navigation_client(timeout=60.0):
+    """move_base's action client once its server is up, and the world's waypoints."""
+    client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
+    assert client.wait_for_server(rospy.Duration(timeout)), "no move_base action server"
+    return client, rospy.wait_for_message("waypoints", PoseArray, 30.0)

@@ -4,35 +4,23 @@ abort with a reason; with laser noise the robot slows while the expert does not.
 import time
 import unittest
 
-import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import PoseArray, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseActionResult, MoveBaseGoal
+from geometry_msgs.msg import Twist
+from move_base_msgs.msg import MoveBaseActionResult
 from nav_msgs.msg import Odometry
 from std_msgs.msg import UInt32
 from std_srvs.srv import Trigger
 
-from ros_helpers import Recorder
-
-
-def goal_at(x, y):
-    goal = MoveBaseGoal()
-    goal.target_pose.header.frame_id = "map"
-    goal.target_pose.header.stamp = rospy.Time.now()
-    goal.target_pose.pose.position.x, goal.target_pose.pose.position.y = x, y
-    goal.target_pose.pose.orientation.w = 1.0
-    return goal
+from ros_helpers import Recorder, goal_at, navigation_client
 
 
 class NavigationTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_navigation")
-        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-        assert cls.client.wait_for_server(rospy.Duration(60.0))
-        cls.waypoints = rospy.wait_for_message("waypoints", PoseArray, 30.0)
+        cls.client, cls.waypoints = navigation_client()
         cls.robot_cmd = Recorder("cmd_vel", Twist)
         cls.expert_cmd = Recorder("cmd_vel_expert", Twist)
         cls.expert_results = Recorder("expert_move_base/result", MoveBaseActionResult)

@@ -3,15 +3,13 @@
 every goal sent to it; controller and mixer report on /diagnostics."""
 import unittest
 
-import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import PoseArray, Twist
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+from geometry_msgs.msg import Twist
 
-from ros_helpers import Recorder
+from ros_helpers import Recorder, goal_at, navigation_client
 
 
 class RobotTest(unittest.TestCase):
@@ -21,17 +19,12 @@ class RobotTest(unittest.TestCase):
         cls.base = Recorder("cmd_vel", Twist)
         cls.expert = Recorder("expert_move_base/status", GoalStatusArray)
         cls.diagnostics = Recorder("/diagnostics", DiagnosticArray)
-        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-        assert cls.client.wait_for_server(rospy.Duration(60.0))
-        cls.waypoints = rospy.wait_for_message("waypoints", PoseArray, 30.0)
+        cls.client, cls.waypoints = navigation_client()
         rospy.sleep(2.0)
 
     def test_1_a_goal_to_the_robots_move_base_is_reached_through_the_mixer(self):
-        goal = MoveBaseGoal()
-        goal.target_pose.header.frame_id = "map"
-        goal.target_pose.pose.position = self.waypoints.poses[0].position
-        goal.target_pose.pose.orientation.w = 1.0
-        self.client.send_goal(goal)
+        a = self.waypoints.poses[0].position
+        self.client.send_goal(goal_at(a.x, a.y))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(150.0)), "not reached")
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
                          self.client.get_goal_status_text())

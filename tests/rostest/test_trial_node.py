@@ -4,16 +4,13 @@ autonomy is driven to through the mixer, the expert shadows it, the controller e
 (the MI rules, with no webcam), and stop cancels the goal on both navigations."""
 import unittest
 
-import actionlib
 import rospy
 import rostest
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
 from caa_mi_msgs.msg import ControllerDiagnostics, LoaRequest, LoaState
-from geometry_msgs.msg import PoseArray
-from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
 from std_msgs.msg import UInt32
 
-from ros_helpers import Recorder
+from ros_helpers import Recorder, goal_at, navigation_client
 
 
 class TrialTest(unittest.TestCase):
@@ -23,19 +20,14 @@ class TrialTest(unittest.TestCase):
         cls.diagnostics = Recorder("mi_controller/diagnostics", ControllerDiagnostics)
         cls.expert_status = Recorder("expert_move_base/status", GoalStatusArray)
         cls.loa = Recorder("loa_state", LoaState)
-        cls.client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-        assert cls.client.wait_for_server(rospy.Duration(60.0))
-        cls.waypoints = rospy.wait_for_message("waypoints", PoseArray, 30.0)
+        cls.client, cls.waypoints = navigation_client()
         rospy.sleep(2.0)
 
     def test_1_drives_to_a_goal_through_the_mixer(self):
         state = self.loa.wait_for(lambda m: True, 10.0)
         self.assertEqual(state.level, LoaState.AUTONOMY)
-        goal = MoveBaseGoal()
-        goal.target_pose.header.frame_id = "map"
-        goal.target_pose.pose.position = self.waypoints.poses[0].position
-        goal.target_pose.pose.orientation.w = 1.0
-        self.client.send_goal(goal)
+        a = self.waypoints.poses[0].position
+        self.client.send_goal(goal_at(a.x, a.y))
         self.assertTrue(self.client.wait_for_result(rospy.Duration(150.0)))
         self.assertEqual(self.client.get_state(), GoalStatus.SUCCEEDED,
                          self.client.get_goal_status_text())
@@ -48,11 +40,8 @@ class TrialTest(unittest.TestCase):
         self.assertEqual(rospy.wait_for_message("collisions", UInt32, 5.0).data, 0)
 
     def test_2_stop_cancels_both_navigations(self):
-        goal = MoveBaseGoal()
-        goal.target_pose.header.frame_id = "map"
-        goal.target_pose.pose.position = self.waypoints.poses[2].position
-        goal.target_pose.pose.orientation.w = 1.0
-        self.client.send_goal(goal)
+        c = self.waypoints.poses[2].position
+        self.client.send_goal(goal_at(c.x, c.y))
         rospy.sleep(3.0)
         rospy.Publisher("loa_request", LoaRequest, queue_size=1, latch=True).publish(
             LoaRequest(level=LoaState.STOP, initiator=LoaState.INITIATOR_OPERATOR))

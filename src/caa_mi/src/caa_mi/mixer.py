@@ -174,8 +174,8 @@ class Mixer:
         return {name: source.fresh(now) for name, source in self._sources.items()}
 
     def output(self, now):
-        """Return the command to hold at ``now``: the active source's if fresh and the lock
-        is not engaged and the master is there, else None."""
+        """Return the command to hold at ``now``: the active source's if fresh and the mixer
+        is not :meth:`halted`, else None."""
         name = self.active_source
         if name is None or self.halted(now):
             return None

@@ -13,7 +13,6 @@ secondary_task node's topics and publishes the answers :class:`PresenterServer` 
 import html
 import json
 import os
-import re
 import threading
 import urllib.parse
 import uuid
@@ -24,7 +23,6 @@ from caa_mi import tlx
 from caa_mi.stimuli import parse_stimulus_id
 
 ANSWERS = ("same", "mirrored")
-_PICTURE = re.compile(r"^/stimulus/(sm-\d+-\d+(?:\.\d+)?-(?:same|mirrored))\.png$")
 #: Answer ids remembered for de-duplication (far more than a session's answers).
 _REMEMBERED = 4096
 
@@ -163,13 +161,17 @@ class _Handler(BaseHTTPRequestHandler):
             self._json(200, p.state.snapshot())
         elif path == "/tlx":
             self._send(200, tlx_page(dict(p.tlx_defaults)))
-        elif _PICTURE.match(path):
-            self._picture(_PICTURE.match(path).group(1))
+        elif path.startswith("/stimulus/") and path.endswith(".png"):
+            self._picture(path[len("/stimulus/"):-len(".png")])
         else:
             self._send(404, "<p>Nothing here: the presenter is at / and the TLX form at /tlx.")
 
     def _picture(self, stimulus):
-        parse_stimulus_id(stimulus)  # the pattern already guarantees it parses
+        try:
+            parse_stimulus_id(stimulus)  # only a stimulus id names a file, never a path
+        except ValueError as error:
+            self._send(404, str(error), "text/plain; charset=utf-8")
+            return
         try:
             with open(os.path.join(self.presenter.stimuli_dir, stimulus + ".png"), "rb") as f:
                 data = f.read()
@@ -278,8 +280,12 @@ function render(state) {
   if (!q || answered.includes(key)) { say('+'); return; }
   if (shown === key) return;
   shown = key; shownAt = null;
-  pair.onload = () => requestAnimationFrame(() => { if (shown === key) shownAt = performance.now(); });
-  pair.onerror = () => { say('Picture ' + q.stimulus_id + ' is missing: tell the experimenter.'); shown = key; };
+  pair.onload = () => requestAnimationFrame(() => {
+    if (shown === key) shownAt = performance.now();
+  });
+  pair.onerror = () => {
+    say('Picture ' + q.stimulus_id + ' is missing: tell the experimenter.'); shown = key;
+  };
   pair.src = q.image;
   pair.dataset.question = q.id; pair.dataset.token = state.token;
   message.style.display = 'none'; pair.style.display = 'block'; buttons.style.display = 'flex';

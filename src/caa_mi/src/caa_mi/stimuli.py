@@ -83,6 +83,10 @@ def mirror(cells):
     return np.asarray(cells) * np.array([-1, 1, 1])
 
 
+_UNIT_STEPS = [np.array(v) for v in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0),
+                                     (0, 0, 1), (0, 0, -1))]
+
+
 def draw_figure(rng, cubes=CUBES):
     """A chiral chain of ``cubes`` lattice cubes (rows of integer centres, in chain order)
     with three or four right-angle bends, drawn with ``rng`` (random.Random)."""
@@ -100,10 +104,6 @@ def draw_figure(rng, cubes=CUBES):
         cells = np.array(cells)
         if len(set(map(tuple, cells))) == cubes and not is_rotation_of(mirror(cells), cells):
             return cells
-
-
-_UNIT_STEPS = [np.array(v) for v in ((1, 0, 0), (-1, 0, 0), (0, 1, 0), (0, -1, 0),
-                                     (0, 0, 1), (0, 0, -1))]
 
 
 def _arm_lengths(rng, steps, arms):
@@ -286,13 +286,12 @@ def read_answer_key(directory):
                          % (directory, error.strerror)) from None
     entries = []
     with stream:
-        reader = csv.DictReader(stream)
+        reader = csv.DictReader(stream, restval="")  # a short row: its missing values ""
         missing = [c for c in KEY_COLUMNS if c not in (reader.fieldnames or [])]
         if missing:
             raise ValueError("%s: missing column(s) %s" % (path, ", ".join(missing)))
         for line, row in enumerate(reader, start=2):
-            row = {k: (v or "").strip() if isinstance(v, str) or v is None else ""
-                   for k, v in row.items() if k is not None}
+            row = {k: v.strip() for k, v in row.items() if k is not None}  # None: extras
             try:
                 figure, rotation, mirrored = parse_stimulus_id(row["stimulus_id"])
                 if stimulus_id(figure, rotation, mirrored) != row["stimulus_id"]:

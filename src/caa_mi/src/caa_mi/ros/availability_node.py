@@ -61,7 +61,6 @@ class AvailabilityNode:
         msg.header.stamp = rospy.Time.from_sec(now)
         publish_from_timer(self.pub, msg)
 
-
     def _diagnose(self, _event):
         now = rospy.get_time()
         with self._lock:

@@ -35,11 +35,12 @@ class ConsoleNode:
         self.model = model
         self.lock = threading.Lock()
         self.pub_event = rospy.Publisher("trial/events", TrialEvent, queue_size=10)
-        self.pub = {"start_trial": rospy.Publisher("trial/start", Empty, queue_size=1),
-                    "stop_trial": rospy.Publisher("trial/stop", Empty, queue_size=1),
-                    "trigger_noise": rospy.Publisher("laser_noise/trigger", Empty, queue_size=1),
-                    "end_secondary": rospy.Publisher("secondary_task/stop", Empty, queue_size=1)}
-        self.pub_secondary = rospy.Publisher("secondary_task/start", Float32, queue_size=1)
+        # action -> its topic (every message Empty, but the secondary task's duration)
+        self.pub = {action: rospy.Publisher(topic, kind, queue_size=1) for action, topic, kind in (
+            ("start_trial", "trial/start", Empty), ("stop_trial", "trial/stop", Empty),
+            ("trigger_noise", "laser_noise/trigger", Empty),
+            ("start_secondary", "secondary_task/start", Float32),
+            ("end_secondary", "secondary_task/stop", Empty))}
         rospy.Subscriber("loa_state", LoaState, self._on_loa)
         rospy.Subscriber("availability", Availability, self._on_availability)
         rospy.Subscriber("trial/info", TrialInfo, self._on_info)
@@ -97,10 +98,8 @@ class ConsoleNode:
     def update_links(self):
         """Record which action topics have a subscriber now."""
         with self.lock:
-            self.model.listening = {
-                "start_trial": self.pub["start_trial"].get_num_connections() > 0,
-                "trigger_noise": self.pub["trigger_noise"].get_num_connections() > 0,
-                "start_secondary": self.pub_secondary.get_num_connections() > 0}
+            self.model.listening = {action: self.pub[action].get_num_connections() > 0
+                                    for action in self.model.listening}
 
     def press(self, key, note=""):
         """Carry out ``key`` (and log it, with ``note`` for a mark); return the log line."""
@@ -112,10 +111,9 @@ class ConsoleNode:
         event.header.stamp = rospy.Time.now()
         self.pub_event.publish(event)
         for action in actions:
-            if action == "start_secondary":
-                self.pub_secondary.publish(Float32(duration))
-            elif action in self.pub:
-                self.pub[action].publish(Empty())
+            if action in self.pub:
+                self.pub[action].publish(Float32(duration) if action == "start_secondary"
+                                         else Empty())
         with self.lock:
             self.model.note(detail)
         return actions

@@ -40,16 +40,15 @@ class PresenterNode:
         if not isinstance(port, int) or not 0 <= port <= 65535:
             fatal("parameter ~port = %r: a TCP port 0-65535 (0: any free one)" % port)
         tlx_file = os.path.expanduser(rospy.get_param("~tlx_file", "~/caa_mi_trials/tlx.csv"))
+        bind = rospy.get_param("~bind", "127.0.0.1")
         self.state = PresenterState()
         self._pub = rospy.Publisher("secondary_task/answer", SecondaryTaskAnswer, queue_size=10)
         try:
             self.server = PresenterServer(
-                self.state, stimuli, self._forward, tlx_file, rospy.get_param("~bind", "127.0.0.1"),
-                port, keys, str(rospy.get_param("~participant", "")),
-                str(rospy.get_param("~controller", "")))
+                self.state, stimuli, self._forward, tlx_file, bind, port, keys,
+                str(rospy.get_param("~participant", "")), str(rospy.get_param("~controller", "")))
         except OSError as error:
-            fatal("cannot serve on %s:%s: %s (set ~port or ~bind)"
-                  % (rospy.get_param("~bind", "127.0.0.1"), port, error.strerror))
+            fatal("cannot serve on %s:%s: %s (set ~port or ~bind)" % (bind, port, error.strerror))
         rospy.Subscriber("secondary_task/question", SecondaryTaskQuestion, self._on_question)
         rospy.Subscriber("secondary_task/events", SecondaryTaskEvent, self._on_event)
         self.server.start()
