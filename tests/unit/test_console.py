@@ -14,25 +14,25 @@ def connected(model):
 
 def test_a_key_is_refused_while_nothing_listens_to_it():
     model = ConsoleModel()
-    actions, what = model.key("s", 0.0)
+    actions, what = model.key("s")
     assert actions == [] and "nothing listens yet" in what
     assert "director NO" in "\n".join(model.lines(0.0))
 
 
 def test_keys_give_actions_and_stop_needs_a_confirmation():
     model = connected(ConsoleModel())
-    assert model.key("s", 0.0) == (["start_trial"], "start the trial")
-    assert model.key("n", 1.0)[0] == ["trigger_noise"]
-    assert model.key("x", 2.0) == ([], "stop the trial? press y to confirm")
-    assert model.key("y", 2.2) == ([], "nothing to stop: the trial has not started")
+    assert model.key("s") == (["start_trial"], "start the trial")
+    assert model.key("n")[0] == ["trigger_noise"]
+    assert model.key("x") == ([], "stop the trial? press y to confirm")
+    assert model.key("y") == ([], "nothing to stop: the trial has not started")
     model.trial_start = 2.3
-    model.key("x", 2.4)
+    model.key("x")
     # Any other key cancels the stop, and still does what it does.
-    assert model.key("n", 2.5) == (["trigger_noise"], "stop cancelled; trigger the laser noise")
-    model.key("x", 3.0)
-    assert model.key("y", 3.5)[0] == ["stop_trial"]
-    assert model.key("?", 4.0)[0] == []
-    assert model.key("q", 5.0)[0] == ["quit"]
+    assert model.key("n") == (["trigger_noise"], "stop cancelled; trigger the laser noise")
+    model.key("x")
+    assert model.key("y")[0] == ["stop_trial"]
+    assert model.key("?")[0] == []
+    assert model.key("q")[0] == ["quit"]
 
 
 def test_the_schedule_is_prompted_before_each_event_and_marked_when_fired():
@@ -43,9 +43,9 @@ def test_the_schedule_is_prompted_before_each_event_and_marked_when_fired():
     assert model.next_prompt(155.0).startswith(">>> in 8 s: start the secondary task")
     assert model.next_prompt(165.0).startswith(">>> NOW (2 s late)")
     assert model.secondary_task_duration() == 60.0
-    model.key("t", 165.0)
+    model.key("t")
     assert "trigger the laser noise" in model.next_prompt(165.0)
-    model.key("n", 170.0)
+    model.key("n")
     assert "end the secondary task" in model.next_prompt(170.0)
 
 

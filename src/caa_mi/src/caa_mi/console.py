@@ -102,9 +102,9 @@ class ConsoleModel:
         """s since the trial's start, or None before it."""
         return None if self.trial_start is None else now - self.trial_start
 
-    def key(self, key, now):
-        """Handle a key press at ROS time ``now``: the actions to carry out (names of
-        KEYS' actions; "confirm_stop" after x then y) and the line logged for the bag."""
+    def key(self, key):
+        """Handle a key press: the actions to carry out (names of KEYS' actions; stop_trial
+        only after x then y) and the line logged for the bag."""
         if self.pending == "stop_trial":
             self.pending = None
             if key == "y":
@@ -113,7 +113,7 @@ class ConsoleModel:
                 return ["stop_trial"], "stop the trial (confirmed)"
             if key not in KEYS:
                 return [], "stop cancelled"
-            actions, what = self.key(key, now)  # cancelled by another key, which counts
+            actions, what = self.key(key)  # cancelled by another key, which counts
             return actions, "stop cancelled; " + what
         if key not in KEYS:
             return [], "key %r does nothing (s n t e k x q)" % key

@@ -104,7 +104,7 @@ class ConsoleNode:
     def press(self, key, note=""):
         """Carry out ``key`` (and log it, with ``note`` for a mark); return the log line."""
         with self.lock:
-            actions, what = self.model.key(key, rospy.get_time())
+            actions, what = self.model.key(key)
             duration = self.model.secondary_task_duration()
         detail = "%s: %s" % (key, what) + (": " + note if note else "")
         event = TrialEvent(name="experimenter_key", detail=detail)
