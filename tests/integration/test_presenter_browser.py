@@ -83,7 +83,7 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
         wait_until(lambda: "Attend to the robot" in driver.find_element(By.ID, "message").text,
                    20, "the page between sessions")
 
-        subprocess.run(["rosservice", "call", "/secondary_task/start_session"], env=env,
+        subprocess.run(["rosservice", "call", "--wait", "/secondary_task/start_session"], env=env,
                        check=True, capture_output=True, timeout=30)
         given, question = [], 0
         for k in range(3):
