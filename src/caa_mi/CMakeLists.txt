@@ -20,6 +20,10 @@ install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../launch/
 install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../rviz/
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/rviz)
 
-# Nodes started by rosrun or roslaunch find the workspace's pip packages (numpy, OpenCV,
-# torch, pyfuzzylite) whichever Python their shebang names.
+# Nodes started by rosrun or roslaunch find the clone's pip packages (numpy, OpenCV, torch,
+# pyfuzzylite) whichever Python their shebang names. The clone's root is two folders above
+# this package: in a lab's workspace it is neither CMAKE_SOURCE_DIR (catkin_make: the
+# workspace's src/) nor this folder (catkin build), and scripts/setup.sh makes .venv there.
+get_filename_component(CAA_MI_REPOSITORY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." REALPATH)
+set(CAA_MI_PYTHON_VERSION "${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}")
 catkin_add_env_hooks(50.caa_mi_venv SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)

@@ -1,0 +1,149 @@
+"""The clone dropped into a lab's own catkin workspace (``lab_ws/src/caa_mi_repo`` beside
+another package) and built with each of catkin's tools, as a lab would: every node runs from
+the devel space and from the install space, finding its pip packages through the clone's
+virtual environment (scripts/setup.sh), or, on a robot without one, through the Python the
+workspace was built for."""
+import os
+import shutil
+import subprocess
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+VENV = os.path.join(ROOT, ".venv")
+# One node of each kind: a core-heavy script (numpy, rosbag), a ROS-layer node of each
+# package (caa_mi.ros, caa_mi_sim.ros) and one from a nested subpackage (navigation).
+NODES = [("caa_mi", "mi_replay"), ("caa_mi", "mixer"), ("caa_mi", "mi_controller"),
+         ("caa_mi_sim", "move_base"), ("caa_mi_sim", "run_trial")]
+LAB_PACKAGE_XML = """<?xml version="1.0"?>
+<package format="3">
+  <name>lab_robot</name>
+  <version>1.0.0</version>
+  <description>The lab's own package, beside caa_mi in its workspace.</description>
+  <maintainer email="lab@example.org">lab</maintainer>
+  <license>BSD</license>
+  <buildtool_depend>catkin</buildtool_depend>
+  <exec_depend>caa_mi</exec_depend>
+</package>
+"""
+LAB_CMAKELISTS = """cmake_minimum_required(VERSION 3.0.2)
+project(lab_robot)
+find_package(catkin REQUIRED)
+catkin_package()
+"""
+
+
+def _clean_environment(python_bin="/usr/bin"):
+    """The environment of a lab's shell that has sourced nothing: no ROS, and ``python3``
+    on PATH from ``python_bin``, as on a robot (this machine's own PATH starts with another
+    interpreter; installed nodes run ``/usr/bin/env python3``, as catkin writes them)."""
+    env = {k: v for k, v in os.environ.items()
+           if not k.startswith(("ROS_", "CMAKE_PREFIX", "PYTHONPATH", "LD_LIBRARY",
+                                "PKG_CONFIG", "CATKIN", "VIRTUAL_ENV", "CAA_MI_VENV"))}
+    env["PATH"] = ":".join([python_bin] + [p for p in env.get("PATH", "/bin").split(":")
+                                           if not p.startswith(VENV)])
+    # Only genpy: the lab's C++, Lisp and JavaScript messages change nothing tested here.
+    env["ROS_LANG_DISABLE"] = "gencpp:geneus:genlisp:gennodejs"
+    return env
+
+
+def _run(command, cwd, env, timeout=900):
+    proc = subprocess.run(["bash", "-c", command], cwd=cwd, env=env, capture_output=True,
+                          text=True, timeout=timeout)
+    assert proc.returncode == 0, "%s in %s failed:\n%s\n%s" % (
+        command, cwd, proc.stdout[-4000:], proc.stderr[-4000:])
+    return proc
+
+
+def _lab_workspace(tmp_path, with_venv=True):
+    """lab_ws/src/{caa_mi_repo, lab_robot}: the clone's working tree (as git sees it) and a
+    package of the lab's. The clone's .venv is this checkout's (made by scripts/setup.sh)."""
+    if shutil.which("catkin_make") is None or not os.path.isfile(
+            os.path.join(VENV, "bin", "python3")):
+        pytest.skip("catkin or the virtual environment is missing: run scripts/setup.sh")
+    lab = tmp_path / "lab_ws"
+    clone = lab / "src" / "caa_mi_repo"
+    files = subprocess.run(["git", "ls-files", "-z", "--cached", "--others",
+                            "--exclude-standard"], cwd=ROOT, capture_output=True,
+                           check=True).stdout.decode().split("\0")
+    for name in filter(None, files):
+        source = os.path.join(ROOT, name)
+        if not os.path.lexists(source):
+            continue  # deleted in the work tree, not yet committed
+        target = clone / name
+        target.parent.mkdir(parents=True, exist_ok=True)
+        if os.path.islink(source):
+            os.symlink(os.readlink(source), target)
+        else:
+            shutil.copy2(source, target)
+    if with_venv:
+        os.symlink(VENV, clone / ".venv")
+    package = lab / "src" / "lab_robot"
+    package.mkdir(parents=True)
+    (package / "package.xml").write_text(LAB_PACKAGE_XML)
+    (package / "CMakeLists.txt").write_text(LAB_CMAKELISTS)
+    return lab
+
+
+def _nodes_run(lab, setup, env):
+    """Every node's --help from a fresh shell that sourced only ``setup``."""
+    for package, node in NODES:
+        proc = subprocess.run(["bash", "-c", "source %s && rosrun %s %s --help"
+                               % (lab / setup, package, node)], cwd=str(lab), env=env,
+                              capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, "%s: rosrun %s %s --help:\n%s" % (
+            setup, package, node, proc.stderr[-3000:])
+        assert proc.stdout.strip(), "rosrun %s %s --help printed nothing" % (package, node)
+        assert "has no site-packages" not in proc.stderr, proc.stderr
+
+
+def _installed_copy(lab, install, env):
+    """The installed caa_mi package is the one imported from the install space, with every
+    subpackage (setup.py installs them all)."""
+    probe = ("import caa_mi.ros.mixer_node, caa_mi_sim.ros.move_base_node, "
+             "caa_mi_sim.navigation.navigator, caa_mi; print(caa_mi.__file__)")
+    proc = _run("source %s/setup.bash && python3 -c '%s'" % (install, probe), str(lab), env)
+    assert str(lab / install) in proc.stdout, proc.stdout
+
+
+def test_catkin_make_devel_and_install(tmp_path):
+    lab = _lab_workspace(tmp_path)
+    env = _clean_environment()
+    _run("catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 && catkin_make install",
+         str(lab), env)
+    _nodes_run(lab, "devel/setup.bash", env)
+    _nodes_run(lab, "install/setup.bash", env)
+    _installed_copy(lab, "install", env)
+
+
+def test_catkin_make_isolated_install(tmp_path):
+    lab = _lab_workspace(tmp_path)
+    env = _clean_environment()
+    _run("catkin_make_isolated --install -DPYTHON_EXECUTABLE=/usr/bin/python3", str(lab), env)
+    _nodes_run(lab, "devel_isolated/setup.bash", env)
+    _nodes_run(lab, "install_isolated/setup.bash", env)
+    _installed_copy(lab, "install_isolated", env)
+
+
+def test_catkin_build_devel_and_install(tmp_path):
+    if shutil.which("catkin") is None:
+        pytest.skip("catkin_tools is missing: run scripts/setup.sh")
+    lab = _lab_workspace(tmp_path)
+    env = _clean_environment()
+    _run("catkin init && catkin config --install --cmake-args "
+         "-DPYTHON_EXECUTABLE=/usr/bin/python3 && catkin build --no-status --no-notify",
+         str(lab), env)
+    _nodes_run(lab, "devel/setup.bash", env)
+    _nodes_run(lab, "install/setup.bash", env)
+    _installed_copy(lab, "install", env)
+
+
+def test_a_robot_without_a_venv_uses_the_python_it_was_built_for(tmp_path):
+    """pip against the system's Python: a python3 that has the packages in its own
+    site-packages (the venv's interpreter stands for it here), and no .venv in the clone."""
+    lab = _lab_workspace(tmp_path, with_venv=False)
+    env = _clean_environment(python_bin=os.path.join(VENV, "bin"))
+    _run("catkin_make -DPYTHON_EXECUTABLE=%s/bin/python3 && catkin_make install" % VENV,
+         str(lab), env)
+    _nodes_run(lab, "devel/setup.bash", env)
+    _nodes_run(lab, "install/setup.bash", env)
