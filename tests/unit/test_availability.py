@@ -117,3 +117,24 @@ def test_the_node_crosses_over_where_the_rule_base_does():
         config = yaml.safe_load(stream)
     assert thresholds == (config["available_max"], config["unavailable_min"])
     assert load_rule_base("mi").availability_thresholds() is None
+
+
+def test_thresholds_changed_while_running_change_the_state():
+    f = AvailabilityFilter()
+    t = feed(f, [21.0] * 60, 30.0)
+    assert f.estimate(t).state == State.UNAVAILABLE  # above the 20 deg crossover
+    f.set_parameters(AvailabilityParameters(available_max=24.0, unavailable_min=28.0))
+    assert f.estimate(t).state == State.AVAILABLE
+    with pytest.raises(ValueError):
+        f.set_parameters(AvailabilityParameters(available_max=30.0, unavailable_min=28.0))
+    assert f.p.available_max == 24.0
+
+
+def test_a_new_yaw_offset_shifts_the_running_average_as_if_measured_against_it():
+    yaws = [10.0] * 20 + [14.0] * 40  # through the initial window into the exponential filter
+    shifted, fresh = AvailabilityFilter(), AvailabilityFilter(AvailabilityParameters(yaw_offset=4.0))
+    feed(shifted, yaws[:10], 30.0)
+    shifted.set_parameters(AvailabilityParameters(yaw_offset=4.0))
+    t = feed(shifted, yaws[10:], 30.0, start=10 / 30.0)
+    feed(fresh, yaws, 30.0)
+    assert shifted.estimate(t).yaw == pytest.approx(fresh.estimate(t).yaw, abs=1e-9)

@@ -57,6 +57,40 @@ def test_move_base_yaml_equals_code_defaults():
     check_documented(_sim_config("move_base.yaml"), defaults)
 
 
+def test_laser_noise_yaml_equals_code_defaults():
+    from caa_mi_sim.laser_noise import LaserNoiseParameters
+    check_documented(_sim_config("laser_noise.yaml"),
+                     {f.name: f.default for f in dataclasses.fields(LaserNoiseParameters)})
+    LaserNoiseParameters().validate()
+
+
+RECONFIGURABLE = [("caa_mi.cfg.MixerConfig", "caa_mi.mixer", "MixerParameters"),
+                  ("caa_mi.cfg.AvailabilityConfig", "caa_mi.availability",
+                   "AvailabilityParameters"),
+                  ("caa_mi.cfg.ControllerConfig", "caa_mi.controller", "ControllerParameters"),
+                  ("caa_mi_sim.cfg.LaserNoiseConfig", "caa_mi_sim.laser_noise",
+                   "LaserNoiseParameters")]
+
+
+@pytest.mark.parametrize("config,module,name", RECONFIGURABLE,
+                         ids=[r[0].rsplit(".", 1)[1] for r in RECONFIGURABLE])
+def test_reconfigure_defaults_equal_code_defaults_and_their_ranges_validate(config, module,
+                                                                            name):
+    """cfg/*.cfg (generated into <pkg>.cfg by the build) start where the node does, and
+    every value in their ranges is one the parameters accept."""
+    import importlib
+    generated = pytest.importorskip(config, reason="not built: run scripts/setup.sh and "
+                                    "source devel/setup.bash")
+    cls = getattr(importlib.import_module(module), name)
+    defaults = {f.name: f.default for f in dataclasses.fields(cls)}
+    assert generated.defaults == {k: defaults[k] for k in generated.defaults}
+    for bound in (generated.min, generated.max):
+        values = {k: v for k, v in bound.items() if not isinstance(v, bool)}
+        if name == "AvailabilityParameters":  # available_max <= unavailable_min is checked
+            values["available_max"] = min(values["available_max"], values["unavailable_min"])
+        dataclasses.replace(cls(), **values).validate()
+
+
 def test_sim_yaml_equals_code_defaults():
     pytest.importorskip("caa_mi_msgs.srv", reason="caa_mi_msgs is not built: run "
                         "scripts/setup.sh and source devel/setup.bash")

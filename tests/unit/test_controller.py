@@ -153,4 +153,26 @@ def test_states_are_numbered_as_the_diagnostics_message():
                                "run scripts/setup.sh and source devel/setup.bash")
     d = msgs.ControllerDiagnostics
     assert tuple(ControllerState) == (d.STATE_IDLE, d.STATE_WARMUP, d.STATE_DECIDING,
-                                      d.STATE_LOCKOUT, d.STATE_NO_LOA)
+                                      d.STATE_LOCKOUT, d.STATE_NO_LOA, d.STATE_DISABLED)
+
+
+def test_disabled_never_switches_and_restarts_its_average_when_enabled_again(rule_bases):
+    c = make(rule_bases)
+    c.set_parameters(ControllerParameters(enabled=False))
+    results = run(c, 60, v_cmd=0.0)  # an error that switches an enabled controller
+    assert {r.state for r in results} == {ControllerState.DISABLED}
+    assert not any(r.switch for r in results) and c.switches == 0
+    c.set_parameters(ControllerParameters(enabled=True))
+    again = run(c, 60, start=60, v_cmd=0.0)
+    assert again[0].state == ControllerState.WARMUP and again[0].ticks_in_average == 1
+    assert any(r.switch for r in again)
+
+
+def test_a_new_lockout_applies_from_the_next_switch(rule_bases):
+    c = make(rule_bases)
+    c.set_parameters(ControllerParameters(lockout_duration=2.0))
+    switch = next(r for r in run(c, 100, v_cmd=0.0) if r.switch)
+    assert switch.lockout_remaining == 2.0
+    with pytest.raises(ValueError, match="lockout_duration"):
+        c.set_parameters(ControllerParameters(lockout_duration=-1.0))
+    assert c.parameters.lockout_duration == 2.0

@@ -106,3 +106,25 @@ def test_joystick_override_of_autonomy():
     assert change.level == Level.TELEOP and change.initiator == Initiator.OPERATOR
     assert m.override(True) is None  # already in teleop
     assert Mixer(initial_level=Level.AUTONOMY).override(True) is None  # off by default
+
+
+def test_timeouts_changed_while_running():
+    m = Mixer(teleop_timeout=0.5)
+    m.on_command("teleop", "T", 1.0)
+    m.set_timeouts(2.0, 0.5, 0.0)
+    assert m.output(2.5) == "T"  # stale under the old 0.5 s
+    m.set_timeouts(0.2, 0.5, 0.0)
+    assert m.output(2.5) is None
+    with pytest.raises(ValueError, match="teleop_timeout"):
+        m.set_timeouts(0.0, 0.5, 0.0)
+    with pytest.raises(ValueError, match="lock_timeout"):
+        m.set_timeouts(0.5, 0.5, -1.0)
+
+
+def test_a_lock_timeout_set_while_running_engages_a_silent_lock():
+    m = Mixer()
+    m.set_lock(False, 0.0)
+    m.on_command("teleop", "T", 5.0)
+    assert m.output(5.0) == "T"
+    m.set_timeouts(0.5, 0.5, 1.0)
+    assert m.output(5.0) is None

@@ -163,6 +163,20 @@ def test_laser_noise():
         LaserNoise(noise_period=0)
 
 
+def test_laser_noise_reconfigured_while_running():
+    noise = LaserNoise(sigma_fraction=0.3, noise_period=15.0, seed=1)
+    noise.trigger(0.0)
+    noise.configure(0.0, 5.0)
+    ranges = np.full(100, 5.0)
+    assert np.array_equal(noise.apply(ranges, 0.1, 30.0, 1.0), ranges)  # sigma 0: clean
+    assert noise.active(14.0)  # the running period keeps its end
+    noise.trigger(20.0)
+    assert not noise.active(25.0)  # the new period from the next trigger
+    with pytest.raises(ValueError, match="noise_period"):
+        noise.configure(0.3, 0.0)
+    assert noise.noise_period == 5.0
+
+
 def test_corridor_search_falls_back_when_the_coarse_plan_misleads():
     # A one-cell wall vanishes in the coarse grid (each coarse cell is as cheap as its
     # cheapest fine cell), so the coarse plan goes straight through it; the only gap is

@@ -5,6 +5,7 @@ uint8 STATE_WARMUP=1      # building the first average over warmup_ticks ticks, 
 uint8 STATE_DECIDING=2    # the rule base was evaluated this tick
 uint8 STATE_LOCKOUT=3     # after a switch: no decision, nothing accumulates
 uint8 STATE_NO_LOA=4      # the LOA is stop or unknown: the AI does not switch
+uint8 STATE_DISABLED=5    # ~enabled is false: the AI does not switch
 
 Header header
 uint8 state

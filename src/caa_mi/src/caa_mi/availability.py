@@ -103,6 +103,15 @@ class AvailabilityFilter:
             self._smoothed += alpha * (yaw - self._smoothed)
         self._last_sample = now
 
+    def set_parameters(self, parameters):
+        """Use ``parameters`` from now on (a lab's dynamic_reconfigure). A new yaw_offset
+        shifts the running average with it, as if every frame had been measured against
+        it; raises ValueError when out of range."""
+        shift = self.p.yaw_offset - parameters.validate().yaw_offset
+        self.p = parameters
+        self._smoothed += shift
+        self._init_sum += shift * self._init_count
+
     def inputs(self, now):
         """(frames arriving, face seen) at ``now``, as the state's timeouts judge them."""
         return (now - self._last_frame <= self.p.frame_timeout,

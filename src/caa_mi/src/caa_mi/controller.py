@@ -33,6 +33,7 @@ class ControllerState(enum.IntEnum):
     DECIDING = 2
     LOCKOUT = 3
     NO_LOA = 4
+    DISABLED = 5
 
 # Tick times are sums of 1/rate steps; a lockout ends within this of its nominal end.
 _TIME_EPSILON = 1e-6
@@ -47,6 +48,7 @@ class ControllerParameters:
     warmup_ticks: int = 16       # ticks averaged before the first decision
     ema_alpha: float = 0.06      # weight of the new error in the running average
     lockout_duration: float = 10.0  # s without decisions after an AI switch
+    enabled: bool = True         # false: the AI never switches (its average restarts)
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
@@ -125,6 +127,11 @@ class MixedInitiativeController:
         self._count = 0
         self.average = 0.0
 
+    def set_parameters(self, parameters):
+        """Use ``parameters`` from the next tick on (a lab's dynamic_reconfigure); a new
+        lockout_duration applies from the next switch. Raises ValueError when out of range."""
+        self.parameters = parameters.validate()
+
     def tick(self, inp):
         """Advance one tick with ``inp`` (a :class:`TickInput`); return a :class:`TickResult`."""
         p = self.parameters
@@ -135,6 +142,12 @@ class MixedInitiativeController:
             return TickResult(t=inp.t, state=state, error=error, error_average=self.average,
                               ticks_in_average=self._count,
                               availability_known=availability_known, **extra)
+
+        if not p.enabled:
+            # Re-enabled, the AI decides on what happens from then on, after a fresh warm-up.
+            self._lockout_end = None
+            self._restart_average()
+            return result(ControllerState.DISABLED)
 
         if self._lockout_end is not None:
             remaining = self._lockout_end - inp.t

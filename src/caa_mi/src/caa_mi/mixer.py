@@ -70,9 +70,9 @@ class Mixer:
     def __init__(self, teleop_timeout=0.5, navigation_timeout=0.5, initial_level=Level.TELEOP,
                  lock_timeout=0.0, quiet_when_idle=False, joystick_override=False,
                  heartbeat_timeout=0.0, heartbeat_clock=time.monotonic):
-        self.teleop_timeout, self.navigation_timeout = teleop_timeout, navigation_timeout
-        require_positive(self, ("teleop_timeout", "navigation_timeout"))
-        self._lock = LatestValue(lock_timeout if lock_timeout > 0 else math.inf)
+        self._lock = LatestValue()
+        self._sources = {"teleop": LatestValue(), "navigation": LatestValue()}
+        self.set_timeouts(teleop_timeout, navigation_timeout, lock_timeout)
         self.quiet_when_idle = quiet_when_idle
         self.joystick_override = joystick_override
         # The heartbeat has a clock of its own (wall time): a lost link is a real-time
@@ -80,8 +80,6 @@ class Mixer:
         self._heartbeat = LatestValue(heartbeat_timeout) if heartbeat_timeout > 0 else None
         self._heartbeat_clock = heartbeat_clock
         self._idle_zeros = 0
-        self._sources = {"teleop": LatestValue(teleop_timeout),
-                         "navigation": LatestValue(navigation_timeout)}
         self.level = Level(initial_level)
         self.previous_level = self.level
         self.initiator = Initiator.SYSTEM
@@ -89,6 +87,18 @@ class Mixer:
         self.switch_counts = {initiator: 0 for initiator in Initiator}
         #: Set while the ROS master is lost: nothing may drive the base until it is back.
         self.master_lost = False
+
+    def set_timeouts(self, teleop_timeout, navigation_timeout, lock_timeout):
+        """Set the sources' and the e-stop lock's timeouts (s; lock 0: never), at start or
+        while running (a lab's dynamic_reconfigure); raises ValueError when out of range."""
+        self.teleop_timeout, self.navigation_timeout = teleop_timeout, navigation_timeout
+        require_positive(self, ("teleop_timeout", "navigation_timeout"))
+        if not lock_timeout >= 0:
+            raise ValueError("parameter lock_timeout = %r is out of range: it must be >= 0"
+                             % lock_timeout)
+        self._sources["teleop"].timeout = teleop_timeout
+        self._sources["navigation"].timeout = navigation_timeout
+        self._lock.timeout = lock_timeout if lock_timeout > 0 else math.inf
 
     @property
     def active_source(self):

@@ -6,22 +6,43 @@ range_max; below range_min the beam keeps its original range. Beams without a re
 trigger.
 """
 import math
+from dataclasses import dataclass
 
 import numpy as np
+
+
+@dataclass
+class LaserNoiseParameters:
+    """The noise node's tunables (config/laser_noise.yaml)."""
+
+    sigma_fraction: float = 0.3  # the noise's standard deviation, as a fraction of the range
+    noise_period: float = 15.0   # s of noise per trigger
+    seed: int = -1               # -1: a different noise each run
+
+    def validate(self):
+        """Raise ValueError naming the first parameter out of range."""
+        if not (self.sigma_fraction >= 0 and math.isfinite(self.sigma_fraction)):
+            raise ValueError("parameter sigma_fraction = %r must be >= 0" % self.sigma_fraction)
+        if not (self.noise_period > 0 and math.isfinite(self.noise_period)):
+            raise ValueError("parameter noise_period = %r must be > 0" % self.noise_period)
+        return self
 
 
 class LaserNoise:
     """Triggers, times out and applies the noise."""
 
     def __init__(self, sigma_fraction=0.3, noise_period=15.0, seed=None):
-        if not (sigma_fraction >= 0 and math.isfinite(sigma_fraction)):
-            raise ValueError("parameter sigma_fraction = %r must be >= 0" % sigma_fraction)
-        if not (noise_period > 0 and math.isfinite(noise_period)):
-            raise ValueError("parameter noise_period = %r must be > 0" % noise_period)
-        self.sigma_fraction = sigma_fraction
-        self.noise_period = noise_period
+        self.configure(sigma_fraction, noise_period)
         self._rng = np.random.default_rng(seed)
         self._until = -math.inf
+
+    def configure(self, sigma_fraction, noise_period):
+        """Set the noise's sigma fraction and period, at start or while running (a lab's
+        dynamic_reconfigure: a new period applies from the next trigger). Raises ValueError
+        when out of range."""
+        LaserNoiseParameters(sigma_fraction, noise_period).validate()
+        self.sigma_fraction = sigma_fraction
+        self.noise_period = noise_period
 
     def trigger(self, now):
         """Start (or restart) noise for noise_period from ``now``."""

@@ -5,7 +5,8 @@ Subscribes: head_pose (caa_mi_msgs/HeadPose). Publishes: availability
 yaw and the controller's input (smoothed |yaw|, or unavailable_value when no face is seen);
 /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz: camera frames arriving, face found).
 Parameters: see config/availability.yaml; ~attention_calibration (a calibrate_attention
-YAML) sets yaw_offset, available_max and unavailable_min.
+YAML) sets yaw_offset, available_max and unavailable_min, which dynamic_reconfigure
+(rqt_reconfigure) also changes during a session.
 """
 import math
 import threading
@@ -16,9 +17,11 @@ from caa_mi_msgs.msg import Availability, HeadPose
 from caa_mi.availability import (AvailabilityFilter, AvailabilityParameters,
                                  AvailabilityState, load_calibration)
 from caa_mi.diagnostics import availability_report
+from caa_mi.cfg import AvailabilityConfig
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.ros.params import exit_on_help, fatal, private_param, read_parameters
+from caa_mi.ros.reconfigure import serve_reconfigure
 from caa_mi.ros.topics import publish_from_timer
 
 
@@ -27,7 +30,7 @@ class AvailabilityNode:
     """Filters head yaw and publishes availability at a fixed rate."""
 
     def __init__(self):
-        calibration = rospy.get_param("~attention_calibration", "")
+        calibration = private_param("attention_calibration", "")
         try:
             overrides = load_calibration(calibration) if calibration else {}
             parameters = read_parameters(AvailabilityParameters, **overrides)
@@ -41,6 +44,12 @@ class AvailabilityNode:
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._publish)
         self._diagnostics = DiagnosticsPublisher("caa_mi availability")
         self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
+        self._reconfigure = serve_reconfigure(AvailabilityConfig, lambda: self.filter.p,
+                                              self._reconfigured)
+
+    def _reconfigured(self, parameters):
+        with self._lock:
+            self.filter.set_parameters(parameters)
 
     def _on_pose(self, msg):
         stamp = msg.header.stamp.to_sec() or rospy.get_time()

@@ -7,7 +7,8 @@ Publishes: loa_request (caa_mi_msgs/LoaRequest) when the AI switches,
 ~diagnostics (caa_mi_msgs/ControllerDiagnostics) every tick; /diagnostics
 (diagnostic_msgs/DiagnosticArray, 1 Hz: rule base in use, availability known, expert present,
 lockout).
-Parameters: see config/controller.yaml.
+Parameters: see config/controller.yaml; enabled and lockout_duration also by
+dynamic_reconfigure (rqt_reconfigure).
 """
 import math
 import threading
@@ -18,13 +19,15 @@ from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaRequest, Loa
 from geometry_msgs.msg import Twist
 
 from caa_mi.availability import load_calibration
+from caa_mi.cfg import ControllerConfig
 from caa_mi.controller import ControllerParameters, MixedInitiativeController
 from caa_mi.diagnostics import controller_report
 from caa_mi.fuzzy import RuleBaseError, load_rule_base
 from caa_mi.loa import Initiator, Level
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.ros.params import exit_on_help, fatal, private_param, read_parameters
+from caa_mi.ros.reconfigure import serve_reconfigure
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
 
@@ -38,9 +41,9 @@ class ControllerNode:
     def __init__(self):
         parameters = read_parameters(ControllerParameters)
         timeouts = read_parameters(SamplerTimeouts)
-        names = (rospy.get_param("~rule_base", "caa_mi"),
-                 rospy.get_param("~fallback_rule_base", "mi"))
-        calibration = rospy.get_param("~attention_calibration", "")
+        names = (private_param("rule_base", "caa_mi"),
+                 private_param("fallback_rule_base", "mi"))
+        calibration = private_param("attention_calibration", "")
         try:
             rule_base, fallback = (load_rule_base(n) for n in names)
             if calibration:
@@ -70,6 +73,13 @@ class ControllerNode:
         self._lab_diagnostics = DiagnosticsPublisher("caa_mi controller")
         self._timer = rospy.Timer(rospy.Duration(1.0 / parameters.rate), self._tick)
         self._diagnostics_timer = rospy.Timer(rospy.Duration(1.0), self._diagnose)
+        self._reconfigure = serve_reconfigure(ControllerConfig,
+                                              lambda: self.controller.parameters,
+                                              self._reconfigured)
+
+    def _reconfigured(self, parameters):
+        with self._lock:
+            self.controller.set_parameters(parameters)
 
     def _on_twist(self, msg, latest):
         with self._lock:

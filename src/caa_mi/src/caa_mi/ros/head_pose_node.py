@@ -16,7 +16,7 @@ from sensor_msgs.msg import Image
 from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
 from caa_mi.ros.images import image_to_rgb, rgb_image_message
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, fatal
+from caa_mi.ros.params import exit_on_help, fatal, private_param
 from caa_mi.tflite_torch import TfliteError
 
 
@@ -24,16 +24,16 @@ class HeadPoseNode:
     """One estimate per image; frames that arrive while one is being processed are dropped."""
 
     def __init__(self):
-        device = rospy.get_param("~device", "cpu")
+        device = private_param("device", "cpu")
         try:
-            self.estimator = HeadPoseEstimator(rospy.get_param("~model_dir", "") or None,
-                                               device, tracking=rospy.get_param("~tracking",
+            self.estimator = HeadPoseEstimator(private_param("model_dir", "") or None,
+                                               device, tracking=private_param("tracking",
                                                                                 True))
         except (ModelMissingError, TfliteError) as error:
             fatal(str(error))
         self._busy = threading.Lock()
         self.pub = rospy.Publisher("head_pose", HeadPose, queue_size=10)
-        self.debug = rospy.get_param("~debug_image", False)
+        self.debug = private_param("debug_image", False)
         if self.debug:
             self.pub_debug = rospy.Publisher("~debug_image", Image, queue_size=1)
         rospy.Subscriber("image", Image, self._on_image, queue_size=1, buff_size=2 ** 24)

@@ -9,7 +9,8 @@ operator_heartbeat (std_msgs/Empty, from an operator station on another machine;
 /diagnostics (diagnostic_msgs/DiagnosticArray, 1 Hz: level, sources fresh, e-stop).
 While the ROS master is lost (noticed within a second) it commands zero at ~rate, whatever
 the sources say, until the master answers again and the mixer is registered with it.
-Parameters: see config/mixer.yaml.
+Parameters: see config/mixer.yaml; teleop_timeout, navigation_timeout and lock_timeout
+also by dynamic_reconfigure (rqt_reconfigure).
 """
 import math
 import threading
@@ -26,7 +27,9 @@ from caa_mi.loa import Initiator, Level, parse_level
 from caa_mi.mixer import Mixer, MixerParameters
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import SAFETY_POLL_PERIOD, init_node
-from caa_mi.ros.params import exit_on_help, fatal, read_parameters
+from caa_mi.cfg import MixerConfig
+from caa_mi.ros.params import exit_on_help, fatal, private_param, read_parameters
+from caa_mi.ros.reconfigure import serve_reconfigure
 
 
 def _finite(twist):
@@ -39,7 +42,7 @@ class MixerNode:
 
     def __init__(self, master_watch):
         p = read_parameters(MixerParameters)
-        cancel_topics = rospy.get_param("~cancel_topics", ["move_base/cancel"])
+        cancel_topics = private_param("cancel_topics", ["move_base/cancel"])
         if not isinstance(cancel_topics, list):
             fatal("parameter ~cancel_topics = %r: expected a list of topic names" % cancel_topics)
         try:
@@ -48,6 +51,7 @@ class MixerNode:
                                p.heartbeat_timeout)
         except ValueError as error:
             fatal(str(error))
+        self.parameters = p
         self._lock = threading.Lock()
         self._pub_cmd = rospy.Publisher("cmd_vel", Twist, queue_size=10)
         self._pub_state = rospy.Publisher("loa_state", LoaState, queue_size=1, latch=True)
@@ -74,6 +78,13 @@ class MixerNode:
         master_watch.on_back.append(self._on_master_back)
         with self._lock:  # a loss between the watch's start and now has no callback
             self.mixer.master_lost = master_watch.lost
+        self._reconfigure = serve_reconfigure(MixerConfig, lambda: self.parameters,
+                                              self._reconfigured)
+
+    def _reconfigured(self, p):
+        with self._lock:
+            self.mixer.set_timeouts(p.teleop_timeout, p.navigation_timeout, p.lock_timeout)
+            self.parameters = p
 
     def _on_command(self, msg, source):
         if not _finite(msg):

@@ -12,7 +12,8 @@ def read_parameters(cls, prefix="", **overrides):
 
     Each field's default is the dataclass default (equal to config/*.yaml). A value of the
     wrong type or out of range ends the node with a message naming the parameter: a robot
-    must not run on a mistyped configuration.
+    must not run on a mistyped configuration. The effective values (``overrides``
+    included) go back on the parameter server, so that ``rosparam`` shows what runs.
     """
     values = {}
     for f in dataclasses.fields(cls):
@@ -37,7 +38,17 @@ def read_parameters(cls, prefix="", **overrides):
             validate()
         except ValueError as error:
             fatal(str(error).replace("parameter ", "parameter ~" + prefix, 1))
+    for f in dataclasses.fields(cls):
+        rospy.set_param("~" + prefix + f.name, getattr(instance, f.name))
     return instance
+
+
+def private_param(name, default):
+    """The private parameter ``~name`` (``default`` when unset), put back on the parameter
+    server as the node uses it, so that ``rosparam`` shows every effective value."""
+    value = rospy.get_param("~" + name, default)
+    rospy.set_param("~" + name, value)
+    return value
 
 
 def fatal(message):

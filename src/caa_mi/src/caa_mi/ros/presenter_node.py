@@ -17,7 +17,7 @@ from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTa
 
 from caa_mi.presenter import PresenterServer, PresenterState
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, fatal
+from caa_mi.ros.params import exit_on_help, fatal, private_param
 from caa_mi.stimuli import read_answer_key
 
 _ANSWER_CODES = {"same": SecondaryTaskQuestion.SAME, "mirrored": SecondaryTaskQuestion.MIRRORED}
@@ -27,26 +27,26 @@ class PresenterNode:
     """Topics in, web page out; answers from the page onto the topic."""
 
     def __init__(self):
-        stimuli = os.path.expanduser(rospy.get_param("~stimuli", ""))
+        stimuli = os.path.expanduser(private_param("stimuli", ""))
         try:
             count = len(read_answer_key(stimuli))
         except ValueError as error:
             fatal("parameter ~stimuli: %s" % error)
-        keys = tuple(str(rospy.get_param(k, d)).lower() for k, d in
-                     (("~key_same", "s"), ("~key_mirrored", "m")))
+        keys = tuple(str(private_param(k, d)).lower() for k, d in
+                     (("key_same", "s"), ("key_mirrored", "m")))
         if any(len(k) != 1 for k in keys) or keys[0] == keys[1]:
             fatal("parameters ~key_same, ~key_mirrored = %r: two different single keys" % (keys,))
-        port = rospy.get_param("~port", 8080)
+        port = private_param("port", 8080)
         if not isinstance(port, int) or not 0 <= port <= 65535:
             fatal("parameter ~port = %r: a TCP port 0-65535 (0: any free one)" % port)
-        tlx_file = os.path.expanduser(rospy.get_param("~tlx_file", "~/caa_mi_trials/tlx.csv"))
-        bind = rospy.get_param("~bind", "127.0.0.1")
+        tlx_file = os.path.expanduser(private_param("tlx_file", "~/caa_mi_trials/tlx.csv"))
+        bind = private_param("bind", "127.0.0.1")
         self.state = PresenterState()
         self._pub = rospy.Publisher("secondary_task/answer", SecondaryTaskAnswer, queue_size=10)
         try:
             self.server = PresenterServer(
                 self.state, stimuli, self._forward, tlx_file, bind, port, keys,
-                str(rospy.get_param("~participant", "")), str(rospy.get_param("~controller", "")))
+                str(private_param("participant", "")), str(private_param("controller", "")))
         except OSError as error:
             fatal("cannot serve on %s:%s: %s (set ~port or ~bind)" % (bind, port, error.strerror))
         rospy.Subscriber("secondary_task/question", SecondaryTaskQuestion, self._on_question)

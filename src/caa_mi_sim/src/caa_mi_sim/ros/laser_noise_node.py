@@ -3,7 +3,8 @@
 Subscribes: scan (sensor_msgs/LaserScan); ~trigger (std_msgs/Empty) starts noise.
 Publishes: scan_with_noise (sensor_msgs/LaserScan), ~active (std_msgs/Bool, latched).
 Service: ~trigger (std_srvs/Trigger) starts noise for ~noise_period (15 s).
-Parameters: ~sigma_fraction (0.3), ~noise_period (15.0), ~seed (-1: random).
+Parameters: see config/laser_noise.yaml; sigma_fraction and noise_period also by
+dynamic_reconfigure.
 """
 import threading
 
@@ -14,21 +15,19 @@ from std_msgs.msg import Empty as EmptyMsg
 from std_srvs.srv import Trigger, TriggerResponse
 
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, fatal
-from caa_mi_sim.laser_noise import LaserNoise
+from caa_mi.ros.params import exit_on_help, read_parameters
+from caa_mi.ros.reconfigure import serve_reconfigure
+from caa_mi_sim.cfg import LaserNoiseConfig
+from caa_mi_sim.laser_noise import LaserNoise, LaserNoiseParameters
 
 
 class LaserNoiseNode:
     """Passes scans through, noisy while triggered."""
 
     def __init__(self):
-        seed = rospy.get_param("~seed", -1)
-        try:
-            self.noise = LaserNoise(float(rospy.get_param("~sigma_fraction", 0.3)),
-                                    float(rospy.get_param("~noise_period", 15.0)),
-                                    None if seed < 0 else int(seed))
-        except (TypeError, ValueError) as error:
-            fatal(str(error))
+        p = self.parameters = read_parameters(LaserNoiseParameters)
+        self.noise = LaserNoise(p.sigma_fraction, p.noise_period,
+                                None if p.seed < 0 else p.seed)
         self._lock = threading.Lock()
         self._was_active = None
         self.pub = rospy.Publisher("scan_with_noise", LaserScan, queue_size=5)
@@ -37,6 +36,13 @@ class LaserNoiseNode:
         rospy.Subscriber("~trigger", EmptyMsg, lambda _msg: self._trigger())
         rospy.Service("~trigger", Trigger, lambda _req: TriggerResponse(True, self._trigger()))
         self._report(rospy.get_time())
+        self._reconfigure = serve_reconfigure(LaserNoiseConfig, lambda: self.parameters,
+                                              self._reconfigured)
+
+    def _reconfigured(self, p):
+        with self._lock:
+            self.noise.configure(p.sigma_fraction, p.noise_period)
+            self.parameters = p
 
     def _trigger(self):
         now = rospy.get_time()

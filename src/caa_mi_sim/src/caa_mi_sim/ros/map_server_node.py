@@ -11,7 +11,7 @@ from nav_msgs.msg import MapMetaData, OccupancyGrid
 from nav_msgs.srv import GetMap, GetMapResponse
 
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, fatal
+from caa_mi.ros.params import exit_on_help, fatal, private_param
 from caa_mi_sim.ros.convert import occupancy_grid_message
 from caa_mi_sim.world import WorldError, load_world, rasterize, read_map_server
 
@@ -20,19 +20,19 @@ def main():
     """Load the map, publish it latched and serve it until shutdown."""
     exit_on_help(__doc__)
     init_node("map_server")
-    map_file, world_file = rospy.get_param("~map", ""), rospy.get_param("~world", "")
+    map_file, world_file = private_param("map", ""), private_param("world", "")
     if bool(map_file) == bool(world_file):
         fatal("set exactly one of ~map (a map_server YAML) and ~world (a world YAML)")
     try:
         if map_file:
             grid, source = read_map_server(map_file), map_file
         else:
-            ground_truth = rospy.get_param("~ground_truth", False)
+            ground_truth = private_param("ground_truth", False)
             grid = rasterize(load_world(world_file), include_unmapped=bool(ground_truth))
             source = "%s (%s)" % (world_file, "ground truth" if ground_truth else "static map")
     except WorldError as error:
         fatal(str(error))
-    msg = occupancy_grid_message(grid, rospy.Time.now(), rospy.get_param("~frame_id", "map"))
+    msg = occupancy_grid_message(grid, rospy.Time.now(), private_param("frame_id", "map"))
     pub_map = rospy.Publisher("map", OccupancyGrid, queue_size=1, latch=True)
     pub_meta = rospy.Publisher("map_metadata", MapMetaData, queue_size=1, latch=True)
     pub_map.publish(msg)

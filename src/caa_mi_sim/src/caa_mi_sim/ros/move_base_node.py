@@ -30,7 +30,7 @@ from std_srvs.srv import Empty, EmptyResponse
 import numpy as np
 
 from caa_mi.ros.master_watch import init_node
-from caa_mi.ros.params import exit_on_help, read_parameters
+from caa_mi.ros.params import exit_on_help, private_param, read_parameters
 from caa_mi_sim.navigation.costmap import Costmap, CostmapParameters
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
 from caa_mi_sim.navigation.navigator import (GoalState, Navigator, NavigatorParameters,
@@ -45,8 +45,8 @@ class MoveBaseNode:
         self.nav_p = read_parameters(NavigatorParameters)
         self.local_p = read_parameters(LocalPlannerParameters)
         self.costmap_p = read_parameters(CostmapParameters)
-        self.global_frame = rospy.get_param("~global_frame", "map")
-        self.base_frame = rospy.get_param("~robot_base_frame", "base_link")
+        self.global_frame = private_param("global_frame", "map")
+        self.base_frame = private_param("robot_base_frame", "base_link")
         self._lock = threading.RLock()
         self.navigator = None
         self._map_problem = None  # why the last map was rejected
@@ -55,7 +55,7 @@ class MoveBaseNode:
         self._commanded = (0.0, 0.0)
         # The expert, which never drives, takes its own last command as its velocity: it
         # shows what an ideal robot would do, not a window around the real robot's stall.
-        self.window_from_command = bool(rospy.get_param("~window_from_command", False))
+        self.window_from_command = bool(private_param("window_from_command", False))
         self._was_active = False
         self.tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self.tf)
@@ -75,9 +75,9 @@ class MoveBaseNode:
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
         rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
-        if rospy.get_param("~subscribe_simple_goal", True):
+        if private_param("subscribe_simple_goal", True):
             rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal)
-        follow = rospy.get_param("~follow", "")
+        follow = private_param("follow", "")
         if follow:
             rospy.Subscriber(follow + "/goal", MoveBaseActionGoal, self.pub_own_goal.publish)
             rospy.Subscriber(follow + "/cancel", GoalID, self.pub_own_cancel.publish)
