@@ -1,5 +1,6 @@
 <?xml version="1.0"?>
-<package format="2">
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
   <name>caa_mi</name>
   <version>0.1.0</version>
   <description>Cognitive Availability Aware Mixed-Initiative (CAA-MI) control of a remotely operated
@@ -15,6 +16,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>caa_mi_msgs</depend>
+  <depend>dynamic_reconfigure</depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rosgraph</exec_depend>
@@ -31,8 +33,13 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <!-- pip, in the workspace's virtual environment (requirements.txt, scripts/setup.sh):
-       pyfuzzylite (module fuzzylite), torch, tflite; and opencv-python-headless pinned over
+  <!-- rosdep's pip key for torch; scripts/setup.sh skips it and pins torch in
+       requirements.txt / requirements-noetic.txt (the key installs it unpinned) -->
+  <exec_depend>python3-pytorch-pip</exec_depend>
+  <!-- pip only, no rosdep key exists (requirements.txt, requirements-noetic.txt):
+       pyfuzzylite (module fuzzylite), tflite; and opencv-python-headless pinned over
        python3-opencv -->
   <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-selenium</test_depend>
 </package>

@@ -1,5 +1,6 @@
 <?xml version="1.0"?>
-<package format="2">
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
   <name>caa_mi_msgs</name>
   <version>0.1.0</version>
   <description>Messages of the Cognitive Availability Aware Mixed-Initiative (CAA-MI) controller:

@@ -1,5 +1,6 @@
 <?xml version="1.0"?>
-<package format="2">
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
   <name>caa_mi_sim</name>
   <version>0.1.0</version>
   <description>The simulation of CAA-MI's experiment without Gazebo: the pybullet bridge (laser,
@@ -12,6 +13,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>caa_mi_msgs</depend>
+  <depend>dynamic_reconfigure</depend>
   <exec_depend>caa_mi</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
@@ -37,7 +39,11 @@
   <exec_depend>python3-skimage</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-tqdm</exec_depend>
-  <!-- pip, in the workspace's virtual environment (requirements.txt, scripts/setup.sh):
-       pybullet (modules pybullet, pybullet_data), dask, distributed -->
+  <!-- rosdep's pip key for pybullet (modules pybullet, pybullet_data); scripts/setup.sh skips
+       it and pins pybullet in requirements.txt / requirements-noetic.txt -->
+  <exec_depend>python3-pybullet-pip</exec_depend>
+  <!-- pip only, no rosdep key exists (requirements.txt, requirements-noetic.txt): dask,
+       distributed -->
   <test_depend>rostest</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>
