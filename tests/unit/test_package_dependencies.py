@@ -14,8 +14,12 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "cv2": "python3
                "scipy": "python3-scipy", "skimage": "python3-skimage",
                "matplotlib": "python3-matplotlib", "mpl_toolkits": "python3-matplotlib",
                "tqdm": "python3-tqdm",
-               "rospkg": "python3-rospkg"}
-PIP_ONLY = {"fuzzylite", "torch", "tflite", "pybullet", "pybullet_data", "dask", "distributed"}
+               "rospkg": "python3-rospkg",
+               # rosdep's pip keys (scripts/setup.sh skips them: requirements pin them)
+               "torch": "python3-pytorch-pip", "pybullet": "python3-pybullet-pip",
+               "pybullet_data": "python3-pybullet-pip"}
+# No rosdep key exists for these: the package.xml names them in a comment.
+PIP_ONLY = {"fuzzylite", "tflite", "dask", "distributed"}
 
 
 def imports_of(package):
@@ -63,3 +67,10 @@ def test_every_import_is_declared(package):
 def test_the_check_sees_imports():
     assert {"rospy", "numpy", "fuzzylite"} <= imports_of("caa_mi")
     assert {"pybullet", "actionlib", "scipy"} <= imports_of("caa_mi_sim")
+
+
+@pytest.mark.parametrize("package", ["caa_mi", "caa_mi_sim", "caa_mi_msgs", "tests"])
+def test_package_format_3(package):
+    folder = os.path.join(ROOT, package if package == "tests" else os.path.join("src", package))
+    root = ElementTree.parse(os.path.join(folder, "package.xml")).getroot()
+    assert root.get("format") == "3"
