@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from caa_mi.camera import Camera, CameraParameters, backoff
-from caa_mi.head_pose_cli import frames_of
 
 
 def write_video(path, frames, fps=10.0):
@@ -42,6 +41,9 @@ def test_backoff_doubles_up_to_the_limit():
 
 
 def test_frames_of_files(tmp_path):
+    # head_pose_cli imports the torch networks.
+    pytest.importorskip("torch", reason="no torch (the Python 3.8 lane has none)")
+    from caa_mi.head_pose_cli import frames_of
     path = tmp_path / "clip.avi"
     write_video(path, [50, 60])
     assert [i for i, _ in frames_of(str(path))] == [0, 1]

@@ -2,12 +2,15 @@
 import math
 import os
 import random
+import re
 import shutil
 import subprocess
 
+import fuzzylite as fl
 import pytest
 
-from caa_mi.fuzzy import RuleBase, RuleBaseError, _membership_function, config_dir, load_rule_base
+from caa_mi.fuzzy import (RuleBase, RuleBaseError, _membership_function, _readiness_checks,
+                          config_dir, load_rule_base)
 
 
 @pytest.fixture(scope="module")
@@ -18,6 +21,11 @@ def caa():
 @pytest.fixture(scope="module")
 def mi():
     return load_rule_base("mi")
+
+
+#: The tolerance of pyfuzzylite's own Largest of Maximum: 8 compares exactly, 7 (the newest
+#: for Python 3.8) within its lib.abs_tolerance (1e-5).
+LIBRARY_TIE_TOLERANCE = fl.lib.abs_tolerance if hasattr(fl, "lib") else 0.0
 
 
 def inputs(error, speed, loa, availability=None):
@@ -169,10 +177,10 @@ def fuzzylite6_outputs(tmp_path, name, rows):
 
 
 @pytest.mark.parametrize("name", ["caa_mi", "mi"])
-def test_compiled_with_exact_ties_equals_pyfuzzylite(name):
-    """pyfuzzylite compares exactly in Largest of Maximum: with a tie tolerance of 0 the
-    compiled evaluator equals it bit for bit on every input."""
-    rb = RuleBase(load_rule_base(name).engine, tie_tolerance=0.0)
+def test_compiled_with_the_library_tolerance_equals_pyfuzzylite(name):
+    """With pyfuzzylite's own tie tolerance in Largest of Maximum (none in 8) the compiled
+    evaluator equals it bit for bit on every input."""
+    rb = RuleBase(load_rule_base(name).engine, tie_tolerance=LIBRARY_TIE_TOLERANCE)
     assert rb.compiled
     for values in held_out_inputs():
         fast, slow = rb.evaluate(values), rb.evaluate_reference(values)
@@ -243,3 +251,47 @@ def test_lab_rule_base_file(tmp_path):
     rb = load_rule_base(str(path))
     assert not rb.compiled
     assert rb.evaluate(inputs(0.1, 0.3, 1)).switch
+
+
+# (text of mi.fll, its replacement, what pyfuzzylite 8's is_ready says): rule bases that
+# parse; those with problems cannot run.
+READINESS = [
+    ("  defuzzifier: LargestOfMaximum 200\n", "",
+     ["Output variable 'change_LOA' does not have any defuzzifier"]),
+    ("  aggregation: Maximum\n", "  aggregation: none\n",
+     ["Output variable 'change_LOA' does not have any aggregation operator"]),
+    ("  conjunction: Minimum\n  disjunction: Maximum\n",
+     "  conjunction: none\n  disjunction: none\n",
+     ["Rule block 'mi' does not have any conjunction operator and is needed by 2 rules",
+      "Rule block 'mi' does not have any disjunction operator and is needed by 1 rule"]),
+    ("  implication: Minimum\n", "  implication: none\n",
+     ["Rule block 'mi' does not have any implication operator and is needed by 3 rules"]),
+    # pyfuzzylite 8 asks for a disjunction only when the conjunction is missing too.
+    ("  disjunction: Maximum\n", "  disjunction: none\n", []),
+]
+
+
+@pytest.mark.parametrize("old,new,problems", READINESS)
+def test_a_rule_base_that_cannot_run_is_refused(tmp_path, old, new, problems):
+    """As pyfuzzylite 8's is_ready says; pyfuzzylite 7 has none, and _readiness_checks
+    says the same in its place."""
+    text = open(os.path.join(config_dir(), "mi.fll")).read()
+    assert old in text
+    path = tmp_path / "lab.fll"
+    path.write_text(text.replace(old, new))
+    if problems:
+        with pytest.raises(RuleBaseError, match=re.escape("is not ready: " + "; ".join(problems))):
+            load_rule_base(str(path))
+    else:
+        load_rule_base(str(path))
+    assert _readiness_checks(fl.FllImporter().from_string(path.read_text())) == problems
+
+
+def test_a_rule_block_without_rules_is_refused(tmp_path):
+    text = open(os.path.join(config_dir(), "mi.fll")).read()
+    path = tmp_path / "lab.fll"
+    path.write_text(text[:text.index("  rule:")])
+    with pytest.raises(RuleBaseError, match="Rule block 'mi' does not have any rules"):
+        load_rule_base(str(path))
+    assert _readiness_checks(fl.FllImporter().from_string(path.read_text())) == [
+        "Rule block 'mi' does not have any rules"]

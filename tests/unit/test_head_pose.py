@@ -7,9 +7,11 @@ import cv2
 import numpy as np
 import pytest
 
-from caa_mi.head_pose import (DETECTOR_FILE, LANDMARK_FILE, HeadPoseEstimator,
+pytest.importorskip("torch", reason="no torch (the Python 3.8 lane has none)")
+
+from caa_mi.head_pose import (DETECTOR_FILE, LANDMARK_FILE, HeadPoseEstimator,  # noqa: E402
                               ModelMissingError, model_dir, model_path, ssd_anchors)
-from caa_mi.tflite_torch import TfliteError, TfliteModel
+from caa_mi.tflite_torch import TfliteError, TfliteModel  # noqa: E402
 
 FACES = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "testdata", "faces")
 MODELS_PRESENT = all(os.path.isfile(os.path.join(model_dir(), f))

@@ -2,9 +2,11 @@
 library by its rosdep key, a pip-only one in the package.xml's pip comment."""
 import ast
 import glob
+import importlib.util
 import os
 import re
 import sys
+import sysconfig
 import xml.etree.ElementTree as ElementTree
 
 import pytest
@@ -22,9 +24,38 @@ ROSDEP_KEYS = {"numpy": "python3-numpy", "yaml": "python3-yaml", "cv2": "python3
 PIP_ONLY = {"fuzzylite", "tflite", "dask", "distributed"}
 
 
+def is_stdlib(module):
+    """Whether the top-level ``module`` is the standard library's: sys.stdlib_module_names
+    where there is one (Python 3.10+), else where the module is found (Python 3.8)."""
+    names = getattr(sys, "stdlib_module_names", None)
+    if names is not None:
+        return module in names
+    return stdlib_by_location(module)
+
+
+def stdlib_by_location(module):
+    """Whether ``module`` is built in, frozen, or found under the standard library's
+    directory and not in a site-packages below it."""
+    if module in sys.builtin_module_names:
+        return True
+    spec = importlib.util.find_spec(module)
+    if spec is None or not spec.origin:
+        return False
+    if spec.origin == "frozen":
+        return True
+    stdlib = os.path.realpath(sysconfig.get_paths()["stdlib"])
+    parts = os.path.relpath(os.path.realpath(spec.origin), stdlib).split(os.sep)
+    return parts[0] != os.pardir and not {"site-packages", "dist-packages"} & set(parts)
+
+
 def imports_of(package):
     """Top-level modules the package's library, nodes and scripts import (not the stdlib,
     not itself)."""
+    return {m for m in all_imports_of(package) if not is_stdlib(m) and m != package}
+
+
+def all_imports_of(package):
+    """Top-level modules the package's library, nodes and scripts import."""
     base = os.path.join(ROOT, "src", package)
     files = (glob.glob(os.path.join(base, "src", "**", "*.py"), recursive=True)
              + glob.glob(os.path.join(base, "nodes", "*"))
@@ -38,7 +69,7 @@ def imports_of(package):
                 modules.update(a.name.split(".")[0] for a in node.names)
             elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
                 modules.add(node.module.split(".")[0])
-    return {m for m in modules if m not in sys.stdlib_module_names and m != package}
+    return modules
 
 
 def declared(package):
@@ -74,3 +105,16 @@ def test_package_format_3(package):
     folder = os.path.join(ROOT, package if package == "tests" else os.path.join("src", package))
     root = ElementTree.parse(os.path.join(folder, "package.xml")).getroot()
     assert root.get("format") == "3"
+
+
+@pytest.mark.skipif(not hasattr(sys, "stdlib_module_names"),
+                    reason="no sys.stdlib_module_names (Python < 3.10) to check against")
+def test_the_stdlib_by_location_agrees_with_sys_stdlib_module_names():
+    # Where the list is missing (Python 3.8) the check goes by location: both must agree on
+    # every module the packages import.
+    stdlib = sys.stdlib_module_names  # novm (Python 3.10+: the test skips without it)
+    modules = set()
+    for package in ("caa_mi", "caa_mi_sim"):
+        modules |= all_imports_of(package)
+    assert {m for m in modules if m in stdlib} >= {"os", "math", "json"}
+    assert [m for m in sorted(modules) if stdlib_by_location(m) != (m in stdlib)] == []

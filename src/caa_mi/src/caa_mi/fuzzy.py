@@ -10,6 +10,7 @@ pyfuzzylite evaluates one sample in about 0.3-0.8 ms, too slow to replay a one-h
 that Mamdani rule bases like these use; anything else falls back to pyfuzzylite, which stays
 the reference (:meth:`RuleBase.evaluate_reference`) that the tests compare against.
 """
+import inspect
 import math
 import os
 from dataclasses import dataclass
@@ -88,6 +89,63 @@ def load_rule_base(name_or_path):
     return RuleBase(engine, path)
 
 
+def _readiness_problems(engine):
+    """Why pyfuzzylite cannot run ``engine``, as a list of sentences (empty when it can).
+
+    pyfuzzylite 8's ``is_ready(errors)`` says; pyfuzzylite 7 (the newest for Python 3.8)
+    has an ``is_ready()`` without that argument, which raises NotImplementedError, so
+    :func:`_readiness_checks` makes 8's checks instead.
+    """
+    if not inspect.signature(engine.is_ready).parameters:
+        return _readiness_checks(engine)
+    problems = []
+    engine.is_ready(problems)
+    return problems
+
+
+def _readiness_checks(engine):
+    """pyfuzzylite 8's ``Engine.is_ready`` checks, in its words, on any pyfuzzylite.
+
+    As in 8, a missing disjunction counts only when the conjunction is missing too, so that
+    a rule base loads, or not, alike on both.
+    """
+    problems = []
+    if not engine.input_variables:
+        problems.append("Engine '%s' does not have any input variables" % engine.name)
+    if not engine.output_variables:
+        problems.append("Engine '%s' does not have any output variables" % engine.name)
+    for variable in engine.output_variables:
+        if not variable.terms:
+            problems.append("Output variable '%s' does not have any terms" % variable.name)
+        if not variable.defuzzifier:
+            problems.append("Output variable '%s' does not have any defuzzifier"
+                            % variable.name)
+        if not variable.aggregation and isinstance(variable.defuzzifier,
+                                                   fl.IntegralDefuzzifier):
+            problems.append("Output variable '%s' does not have any aggregation operator"
+                            % variable.name)
+    if not engine.rule_blocks:
+        problems.append("Engine '%s' does not have any rule blocks" % engine.name)
+    for index, block in enumerate(engine.rule_blocks):
+        name = "'%s'" % block.name if block.name else "[%d]" % index
+        if not block.rules:
+            problems.append("Rule block %s does not have any rules" % name)
+        texts = [rule.antecedent.text for rule in block.rules]
+        needs = {"conjunction": sum(" %s " % fl.Rule.AND in text for text in texts),
+                 "disjunction": sum(" %s " % fl.Rule.OR in text for text in texts),
+                 "implication": sum(rule.is_loaded() and any(
+                     isinstance(c.variable, fl.OutputVariable)
+                     and isinstance(c.variable.defuzzifier, fl.IntegralDefuzzifier)
+                     for c in rule.consequent.conclusions) for rule in block.rules)}
+        if block.conjunction:
+            del needs["disjunction"]
+        for operator, needed in needs.items():
+            if needed and not getattr(block, operator):
+                problems.append("Rule block %s does not have any %s operator and is needed "
+                                "by %d rule%s" % (name, operator, needed, "s"[:needed ^ 1]))
+    return problems
+
+
 class RuleBase:
     """One FLL engine with one output variable and one rule block.
 
@@ -101,8 +159,8 @@ class RuleBase:
                                 "found %d and %d" % (path or engine.name,
                                                      len(engine.output_variables),
                                                      len(engine.rule_blocks)))
-        problems = []
-        if not engine.is_ready(problems):
+        problems = _readiness_problems(engine)
+        if problems:
             raise RuleBaseError("rule base %s is not ready: %s"
                                 % (path or engine.name, "; ".join(problems)))
         for variable in engine.input_variables:
@@ -286,10 +344,15 @@ class _CompiledEngine:
             self._first_n = None
         self._default = float(output.default_value)
         # The library's own term memberships at the defuzzifier's midpoints, so that the
-        # aggregate and its maximum are bit-for-bit the library's.
-        self._x = fl.Op.midpoints(output.minimum, output.maximum, output.defuzzifier.resolution)
+        # aggregate and its maximum are bit-for-bit the library's. The midpoints as both
+        # pyfuzzylite 8 (Op.midpoints) and 7 (its defuzzifiers' loop) compute them; one
+        # float at a time, as 7's terms take no arrays.
+        minimum, maximum = float(output.minimum), float(output.maximum)
+        resolution = output.defuzzifier.resolution
+        self._x = minimum + (np.arange(resolution) + 0.5) * ((maximum - minimum) / resolution)
         self.tie_tolerance = tie_tolerance
-        self._term_values = [np.asarray(t.membership(self._x), dtype=float) for t in output.terms]
+        self._term_values = [np.array([float(t.membership(x)) for x in self._x.tolist()])
+                             for t in output.terms]
 
     def _compile_expression(self, node, index_of):
         if isinstance(node, fl.Proposition):
