@@ -4,6 +4,7 @@ table, parameter sweeps, box plots, and the analyze CLI on synthetic bags."""
 import json
 import math
 import os
+import warnings
 
 import numpy as np
 import pytest
@@ -31,6 +32,27 @@ def metric(summary, key):
 # Six participants; no ties among |differences| of completion time, so the Wilcoxon p is exact.
 MI_TIMES = [240.0, 250.0, 262.0, 231.0, 255.0, 247.0]
 CAA_TIMES = [243.0, 245.0, 270.0, 232.0, 262.0, 241.0]
+
+
+# scipy 1.15+ names the normal approximation "asymptotic"; older ones (1.10, the newest for
+# Python 3.8) name it "approx".
+ASYMPTOTIC = "asymptotic" if a.SCIPY_WILCOXON_CURRENT else "approx"
+
+
+def signed_rank_sum(d, axis=-1):
+    """The Wilcoxon statistic (sum of the ranks of |d| where d > 0) of non-zero d."""
+    return np.sum((d > 0) * stats.rankdata(np.abs(d), axis=axis), axis=axis)
+
+
+def scipy_permutation_p(d):
+    """The two-sided p of scipy's exact permutation Wilcoxon test, zeros dropped: with
+    stats.PermutationMethod() where scipy's wilcoxon takes it, else from permutation_test
+    (scipy >= 1.8) with the same statistic."""
+    d = np.asarray(d, float)
+    if a.SCIPY_WILCOXON_CURRENT:
+        return stats.wilcoxon(d, method=stats.PermutationMethod()).pvalue
+    return stats.permutation_test((d[d != 0],), signed_rank_sum, permutation_type="samples",
+                                  vectorized=True, n_resamples=np.inf).pvalue
 
 
 def paired_rows():
@@ -88,8 +110,10 @@ def test_paired_tests_agree_with_scipy():
     n = len(d)
     z = (ranks[d > 0].sum() - n * (n + 1) / 4) / math.sqrt(n * (n + 1) * (2 * n + 1) / 24)
     assert w["z"] == pytest.approx(z) and w["r"] == pytest.approx(z / math.sqrt(6))
-    assert abs(w["z"]) == pytest.approx(abs(stats.wilcoxon(CAA_TIMES, MI_TIMES,
-                                                           method="asymptotic").zstatistic))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # scipy 1.10: "sample size too small"
+        asymptotic = stats.wilcoxon(CAA_TIMES, MI_TIMES, method=ASYMPTOTIC)
+    assert abs(w["z"]) == pytest.approx(abs(asymptotic.zstatistic))
     t = entry["ttest"]
     oracle = stats.ttest_rel(CAA_TIMES, MI_TIMES)
     assert (t["t"], t["p"], t["df"]) == (pytest.approx(oracle.statistic),
@@ -100,19 +124,57 @@ def test_paired_tests_agree_with_scipy():
 
 @pytest.mark.parametrize("n", [8, 20])
 def test_wilcoxon_with_ties_and_zeros_matches_scipy_auto(n):
-    # Ties and zero differences: scipy's auto picks a permutation test (n <= 13) or the
-    # normal approximation; the method named must be the one that gives scipy's p.
+    # Ties and zero differences: scipy's auto (1.15+) picks a permutation test (n <= 13) or
+    # the normal approximation; the method named must be the one that gives scipy's p.
     rng = np.random.default_rng(n)
     mi = rng.integers(0, 10, n).astype(float)
     caa = mi + rng.choice([-2.0, -1.0, 0.0, 1.0, 3.0], n)
     caa[0] = mi[0]  # at least one zero difference
     w = a.wilcoxon_test(caa, mi)
-    oracle = stats.wilcoxon(caa, mi)
-    assert w["p"] == pytest.approx(oracle.pvalue) and w["statistic"] == oracle.statistic
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # "sample size too small for normal approximation"
+        asymptotic = stats.wilcoxon(caa, mi, method=ASYMPTOTIC)
+        signed = stats.wilcoxon(caa, mi, method=ASYMPTOTIC, alternative="greater")
+    oracle = scipy_permutation_p(caa - mi) if n <= 13 else asymptotic.pvalue
+    assert w["p"] == pytest.approx(oracle) and w["statistic"] == asymptotic.statistic
+    if a.SCIPY_WILCOXON_CURRENT:
+        assert w["p"] == pytest.approx(stats.wilcoxon(caa, mi).pvalue)
     assert w["n_nonzero"] == np.count_nonzero(caa - mi)
     assert ("permutation" in w["method"]) == (n <= 13)
-    assert w["z"] == pytest.approx(stats.wilcoxon(caa, mi, method="asymptotic",
-                                                  alternative="greater").zstatistic)
+    assert w["z"] == pytest.approx(signed.zstatistic)
+
+
+# Differences with ties and zeros (the permutation test's case, n <= 13) and larger ones.
+FALLBACK_SAMPLES = [
+    [1.0, 0.0, 2.0, -2.0, 3.0, 0.0, 1.0],
+    [-1.0, -1.0, 2.0, 0.0],
+    [0.5, -0.5, 0.5, 1.5, -2.5, 0.0, 0.0, 3.0, 3.0, -3.0, 4.0, 0.5, 1.0],
+    [2.0, 2.0, 2.0, 2.0, 0.0],
+    [1.0, 3.0, -2.0, 5.0, 4.0, -6.0, 7.0, 8.0],
+    [float(v) for v in np.random.default_rng(5).choice([-3, -1, 0, 1, 2, 4], 40)],
+]
+
+
+@pytest.mark.parametrize("d", FALLBACK_SAMPLES)
+def test_the_wilcoxon_fallback_equals_scipys_methods(d):
+    """wilcoxon_fallback, what an older scipy (Python 3.8's) runs, against scipy's
+    permutation method (permutation_test on an older one) and normal approximation."""
+    d = np.array(d)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        asymptotic = stats.wilcoxon(d, method=ASYMPTOTIC)
+        signed = stats.wilcoxon(d, method=ASYMPTOTIC, alternative="greater")
+    statistic, p, z = a.wilcoxon_fallback(d, "asymptotic")
+    assert (statistic, p, z) == (asymptotic.statistic, pytest.approx(asymptotic.pvalue),
+                                 pytest.approx(signed.zstatistic))
+    if len(d) <= 13:
+        assert a.wilcoxon_fallback(d, "permutation") == (
+            asymptotic.statistic, pytest.approx(scipy_permutation_p(d)), z)
+    nonzero = d[d != 0]
+    if len(np.unique(np.abs(nonzero))) == len(d):  # no ties, no zeros: exact
+        exact = stats.wilcoxon(d, method="exact")
+        assert a.wilcoxon_fallback(d, "exact")[:2] == (exact.statistic,
+                                                       pytest.approx(exact.pvalue))
 
 
 def test_pairs_only_participants_with_both_and_excludes_incomplete_trials():

@@ -75,11 +75,11 @@ def test_time_series_unknown_availability_and_params(tmp_path, capsys):
 
 @pytest.mark.parametrize("text,message", [
     ("", "is empty"),
-    ("error,speed,current_loa\n0,0,1\n", "line 1: missing column cognitive_availability"),
+    ("error,speed,current_loa\n0,0,1\n", "line 1: the header lacks column 'cognitive_availability'"),
     ("error,speed,current_loa,cognitive_availability\n", "no data rows"),
     ("error,speed,current_loa,cognitive_availability\n0,0,1,5\n0.1,fast,1,5\n",
      "line 3, column speed: 'fast' is not a number"),
-    ("error,speed,current_loa,cognitive_availability\n0,0,1\n", "line 2: expected 4 columns"),
+    ("error,speed,current_loa,cognitive_availability\n0,0,1\n", "line 2, column 'cognitive_availability': missing"),
     ("error,speed,current_loa,cognitive_availability\nnan,0,1,5\n",
      "line 2, column error: 'nan' is not a finite number"),
     ("error,speed,current_loa,cognitive_availability\n0.05,inf,1,5\n",

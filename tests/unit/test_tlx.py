@@ -62,3 +62,57 @@ def test_a_hand_made_file_keeps_its_column_order(tmp_path):
     (tmp_path / "other.csv").write_text("a,b\n1,2\n")
     with pytest.raises(tlx.TlxError, match="not a TLX file"):
         tlx.append_rating(str(tmp_path / "other.csv"), tlx.parse_submission(GOOD))
+
+
+HOSTILE_IDS = ["=1+1", "+SUM(1+1)", "@SUM(A1)", "-2+3", "\t=1+1", "P\x0001", "P\x0b1",
+               "P\x0c1", "P\u20281", "P" * 60000, "P 01", "P01;", "ｐ01", "_P01"]
+
+
+@pytest.mark.parametrize("participant", HOSTILE_IDS,
+                         ids=["%r" % p[:12] for p in HOSTILE_IDS])
+def test_participant_ids_outside_the_rule_are_refused(participant):
+    with pytest.raises(tlx.TlxError, match="letters, digits"):
+        tlx.parse_submission(dict(GOOD, participant=participant))
+
+
+@pytest.mark.parametrize("value", ["5_0", "\uff15\uff10", "+50", "50.0", " 5 0", "0x32"])
+def test_ratings_are_ascii_integers_only(value):
+    with pytest.raises(tlx.TlxError, match="not a rating"):
+        tlx.parse_submission(dict(GOOD, mental=value))
+
+
+def test_a_spreadsheets_bom_and_crlf_file_is_appended_to_and_read(tmp_path):
+    path = tmp_path / "tlx.csv"
+    header = ",".join(tlx.COLUMNS)
+    path.write_bytes(("\ufeff" + header + "\r\nP02,mi,5,5,5,5,5,5\r\n").encode("utf-8"))
+    tlx.check_file(str(path))
+    tlx.append_rating(str(path), tlx.parse_submission(GOOD))
+    with pytest.raises(tlx.DuplicateRating):
+        tlx.append_rating(str(path), tlx.parse_submission(dict(GOOD, participant="P02",
+                                                               controller="mi")))
+    assert [(r["participant"], r["controller"]) for r in read_tlx_csv(str(path))] == \
+        [("P02", "mi"), ("P01", "caa_mi")]
+
+
+def test_the_file_is_checked_at_start(tmp_path):
+    with pytest.raises(tlx.TlxError, match="is a directory"):
+        tlx.check_file(str(tmp_path))
+    other = tmp_path / "notes.csv"
+    other.write_text("name,remark\nx,y\n")
+    with pytest.raises(tlx.TlxError, match="not a TLX file"):
+        tlx.check_file(str(other))
+    with pytest.raises(tlx.TlxError, match="folder"):
+        tlx.check_file(str(other / "tlx.csv"))  # its folder would be a file
+    fresh = tmp_path / "new" / "tlx.csv"
+    tlx.check_file(str(fresh))
+    assert not fresh.exists()  # the first rating makes it
+
+
+def test_cells_are_written_escaped_and_read_back_as_they_were(tmp_path):
+    """A hand-made notes column with a formula is stored as text and read back unchanged."""
+    path = tmp_path / "tlx.csv"
+    path.write_text(",".join(tlx.COLUMNS) + ",notes\nP02,mi,5,5,5,5,5,5,'=HYPERLINK(x)\n")
+    tlx.append_rating(str(path), tlx.parse_submission(GOOD))
+    from caa_mi.csv_io import read_csv
+    notes = [cells["notes"] for _, cells in read_csv(str(path), tlx.COLUMNS, "TLX file")]
+    assert notes == ["=HYPERLINK(x)", ""]

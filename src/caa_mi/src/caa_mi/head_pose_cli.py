@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 
 from caa_mi.availability import calibration_from_yaws
+from caa_mi.csv_io import escaped
 from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
 from caa_mi.tflite_torch import TfliteError
 
@@ -79,8 +80,9 @@ def head_pose_image(argv=None):
             for index, rgb in frames_of(path):
                 r = estimator.process(rgb)
                 box = r.box or (None,) * 4
-                writer.writerow([path, index, int(r.face_found), _fmt(r.yaw), _fmt(r.pitch),
-                                 _fmt(r.roll), "%.3f" % r.confidence] + [_fmt(v) for v in box])
+                writer.writerow(escaped([path, index, int(r.face_found), _fmt(r.yaw),
+                                         _fmt(r.pitch), _fmt(r.roll), "%.3f" % r.confidence]
+                                        + [_fmt(v) for v in box]))
         except ValueError as error:
             print("head_pose_image: error: %s" % error, file=sys.stderr)
             status = 2

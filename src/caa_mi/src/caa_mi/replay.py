@@ -12,11 +12,11 @@ Three inputs:
 The replay is counterfactual: it reports what the controller would have decided, while the
 recorded LOA goes on as recorded.
 """
-import csv
 import math
 from dataclasses import dataclass
 
 from caa_mi.controller import MixedInitiativeController, TickInput
+from caa_mi.csv_io import read_csv
 from caa_mi.loa import Level
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
@@ -51,53 +51,10 @@ def format_number(value):
 
 def _read_csv(path, columns):
     """Yield (line number, row dict) of a CSV file that must have ``columns``."""
-    try:
-        stream = open(path, newline="", encoding="utf-8")
-    except OSError as error:
-        raise ReplayInputError("%s: cannot read: %s" % (path, error.strerror)) from None
-    with stream:
-        reader = csv.DictReader(stream)
-        try:
-            yield from _csv_rows(path, reader, columns)
-        except UnicodeDecodeError:
-            raise ReplayInputError("%s: line %d is not UTF-8 text (is it a binary file?)"
-                                   % (path, _first_undecodable_line(path))) from None
-        except csv.Error as error:
-            raise ReplayInputError("%s: line %d is not CSV: %s"
-                                   % (path, reader.line_num + 1, error)) from None
-
-
-def _first_undecodable_line(path):
-    """The line number of the first byte that is not UTF-8 (text is read in chunks, so the
-    reader's own line count lags behind)."""
-    with open(path, "rb") as stream:
-        data = stream.read()
-    try:
-        data.decode("utf-8")
-    except UnicodeDecodeError as error:
-        return data.count(b"\n", 0, error.start) + 1
-    return 1
-
-
-def _csv_rows(path, reader, columns):
-    """(line number, row dict) of an opened DictReader; see _read_csv."""
-    if reader.fieldnames is None:
-        raise ReplayInputError("%s: the file is empty; expected the header %s"
-                               % (path, ",".join(columns)))
-    header = [name.strip() for name in reader.fieldnames]
-    missing = [c for c in columns if c not in header]
-    if missing:
-        raise ReplayInputError("%s: line 1: missing column%s %s; expected the header %s"
-                               % (path, "s" if len(missing) > 1 else "", ", ".join(missing),
-                                  ",".join(columns)))
-    reader.fieldnames = header
     rows = 0
-    for row in reader:
+    for line, row in read_csv(path, columns, "mi_replay input", ReplayInputError):
         rows += 1
-        if None in row or any(row[c] is None for c in columns):
-            raise ReplayInputError("%s: line %d: expected %d columns as in the header"
-                                   % (path, reader.line_num, len(header)))
-        yield reader.line_num, row
+        yield line, row
     if rows == 0:
         raise ReplayInputError("%s: no data rows after the header" % path)
 

@@ -5,6 +5,7 @@ import dataclasses
 import sys
 
 from caa_mi.controller import ControllerParameters
+from caa_mi.csv_io import escaped
 from caa_mi.fuzzy import RuleBaseError, load_rule_base
 from caa_mi.replay import (DEFAULT_BAG_TOPICS, FUZZY_COLUMNS, SERIES_OUTPUT_COLUMNS,
                            ReplayInputError, format_number, is_bag, read_bag_series,
@@ -86,7 +87,7 @@ def run(args, out):
         rows = [row.cells() for row in replay_series(inputs, rule_base, fallback, parameters)]
     writer = csv.writer(out, lineterminator="\n")
     writer.writerow(header)
-    writer.writerows(rows)
+    writer.writerows(escaped(row) for row in rows)
 
 
 def main(argv=None):

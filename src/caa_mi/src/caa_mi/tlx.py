@@ -8,7 +8,11 @@ import csv
 import fcntl
 import io
 import os
+import re
+import tempfile
 from collections import OrderedDict
+
+from caa_mi.csv_io import PARTICIPANT_ID_RULE, check_participant_id, escaped, read_csv_text
 
 #: scale -> (title, question, low end, high end)
 SCALES = OrderedDict([
@@ -32,6 +36,8 @@ SCALES = OrderedDict([
 COLUMNS = ("participant", "controller") + tuple(SCALES)
 CONTROLLERS = ("mi", "caa_mi", "baseline")
 STEP = 5
+# A rating as the form sends it: ASCII digits only (int() would also take "+50", "5_0", "５０").
+_RATING = re.compile(r"[0-9]{1,3}\Z", re.ASCII)
 
 
 class TlxError(ValueError):
@@ -45,21 +51,22 @@ class DuplicateRating(TlxError):
 def parse_submission(fields):
     """A CSV row (dict of COLUMNS) from form ``fields`` (name -> text); TlxError naming the
     first field that is missing or wrong."""
-    participant = (fields.get("participant") or "").strip()
-    if not participant or any(c in participant for c in ",\n\r\""):
-        raise TlxError("participant: give an id without commas or quotes, e.g. P01")
+    participant = (fields.get("participant") or "").strip(" ")
+    try:
+        check_participant_id(participant)
+    except ValueError:
+        raise TlxError("participant: give an id of %s" % PARTICIPANT_ID_RULE) from None
     controller = (fields.get("controller") or "").strip().lower().replace("-", "_")
     if controller not in CONTROLLERS:
         raise TlxError("controller: choose one of %s" % ", ".join(CONTROLLERS))
     row = {"participant": participant, "controller": controller}
     for scale, (title, _, _, _) in SCALES.items():
-        text = (fields.get(scale) or "").strip()
+        text = (fields.get(scale) or "").strip(" ")
         if not text:
             raise TlxError("%s: every scale needs a rating" % title)
-        try:
-            value = int(text)
-        except ValueError:
-            raise TlxError("%s: %r is not a rating" % (title, text)) from None
+        if not _RATING.match(text):
+            raise TlxError("%s: %r is not a rating" % (title, text[:20]))
+        value = int(text)
         if not 0 <= value <= 100 or value % STEP:
             raise TlxError("%s: %d is not one of 0, 5, ... 100" % (title, value))
         row[scale] = value
@@ -76,18 +83,13 @@ def append_rating(path, row):
     """
     directory = os.path.dirname(os.path.abspath(path))
     os.makedirs(directory, exist_ok=True)
-    with open(path, "a+", newline="") as stream:
+    with open(path, "a+", encoding="utf-8", newline="") as stream:
         fcntl.flock(stream, fcntl.LOCK_EX)
         try:
             stream.seek(0)
             text = stream.read()
-            reader = csv.DictReader(io.StringIO(text))
-            header = reader.fieldnames or list(COLUMNS)
-            missing = [c for c in COLUMNS if c not in header]
-            if missing:
-                raise TlxError("%s has no column %s: it is not a TLX file" % (
-                    path, ", ".join(missing)))
-            for existing in reader:
+            header, rows = _parse(text, path)
+            for existing in rows:
                 if (existing.get("participant"), existing.get("controller")) == \
                         (row["participant"], row["controller"]):
                     raise DuplicateRating(
@@ -101,9 +103,54 @@ def append_rating(path, row):
                 writer.writeheader()
             elif not text.endswith("\n"):
                 out.write("\n")
-            writer.writerow(row)
+            writer.writerow(escaped(row))
             stream.write(out.getvalue())
             stream.flush()
             os.fsync(stream.fileno())
         finally:
             fcntl.flock(stream, fcntl.LOCK_UN)
+
+
+def _parse(text, path):
+    """(header, rows) of a TLX file's ``text`` (a spreadsheet's BOM and CRLF accepted); the
+    header is COLUMNS for an empty file. TlxError when it is not a TLX file."""
+    if not text.strip():
+        return list(COLUMNS), []
+    try:
+        rows = [cells for _, cells in read_csv_text(text, path, COLUMNS, "TLX file")]
+    except ValueError as error:
+        raise TlxError("%s: it is not a TLX file" % error) from None
+    first = next(csv.reader(io.StringIO(text.lstrip("\ufeff"))))
+    return [c.strip() for c in first], rows
+
+
+def check_file(path):
+    """Check at start that ratings can be appended to the TLX file ``path``: TlxError with
+    the reason when it is a directory, cannot be created or written, or is not a TLX
+    file, so that nobody learns it only when a participant submits."""
+    if os.path.isdir(path):
+        raise TlxError("%s is a directory: name a file, e.g. %s" % (
+            path, os.path.join(path, "tlx.csv")))
+    directory = os.path.dirname(os.path.abspath(path))
+    try:
+        os.makedirs(directory, exist_ok=True)
+    except OSError as error:
+        raise TlxError("cannot create the folder of %s: %s" % (path, error.strerror)) from None
+    # Tried for real (access() says yes to root on a read-only file system); nothing is
+    # left behind: a new TLX file is made by the first rating.
+    try:
+        if os.path.exists(path):
+            with open(path, "a", encoding="utf-8"):
+                pass
+        else:
+            tempfile.TemporaryFile(dir=directory).close()
+    except OSError as error:
+        raise TlxError("%s is not writable: %s" % (path, error.strerror)) from None
+    if not os.path.exists(path):
+        return
+    try:
+        with open(path, encoding="utf-8", newline="") as stream:
+            text = stream.read()
+    except (OSError, UnicodeDecodeError) as error:
+        raise TlxError("%s cannot be read as a TLX file: %s" % (path, error)) from None
+    _parse(text, path)

@@ -41,6 +41,7 @@ import numpy as np
 from scipy import stats
 
 from caa_mi import tlx
+from caa_mi.csv_io import check_participant_id, escaped, read_csv
 
 #: The columns of trials.csv, in order.
 TRIAL_COLUMNS = (
@@ -196,60 +197,7 @@ def write_trials_csv(rows, path):
     with open(path, "w", encoding="utf-8", newline="") as stream:
         writer = csv.writer(stream)
         writer.writerow(TRIAL_COLUMNS)
-        writer.writerows(lines)
-
-
-def _read_csv(path, required, what):
-    """Yield (line number, {column: text}) of each non-blank line of the CSV ``path``.
-
-    The header must name every column of ``required``; other columns are kept. A row with
-    more fields than the header, or fewer, raises ValueError naming the line (and the first
-    missing column).
-    """
-    try:
-        stream = open(path, encoding="utf-8", newline="")
-    except OSError as error:
-        raise ValueError("%s: cannot read the %s: %s" % (path, what, error.strerror)) from None
-    with stream:
-        reader = csv.reader(stream)
-        try:
-            header = None
-            for fields in reader:
-                if not any(f.strip() for f in fields):
-                    continue
-                if header is None:
-                    header = [f.strip() for f in fields]
-                    missing = [c for c in required if c not in header]
-                    if missing:
-                        raise ValueError(
-                            "%s: line %d: the header lacks column%s %s (a %s needs the "
-                            "columns %s)" % (path, reader.line_num,
-                                             "s" if len(missing) > 1 else "",
-                                             ", ".join(repr(c) for c in missing), what,
-                                             ", ".join(required)))
-                    duplicated = sorted({c for c in header if header.count(c) > 1 and c})
-                    if duplicated:
-                        raise ValueError("%s: line %d: the header names column %r twice"
-                                         % (path, reader.line_num, duplicated[0]))
-                    continue
-                if len(fields) > len(header):
-                    raise ValueError("%s: line %d, column %d: an extra field (the header has "
-                                     "%d columns)" % (path, reader.line_num, len(header) + 1,
-                                                      len(header)))
-                if len(fields) < len(header):
-                    raise ValueError("%s: line %d, column %r: missing (the line has %d "
-                                     "fields, the header %d)"
-                                     % (path, reader.line_num, header[len(fields)],
-                                        len(fields), len(header)))
-                yield reader.line_num, dict(zip(header, (f.strip() for f in fields)))
-        except csv.Error as error:
-            raise ValueError("%s: line %d: not valid CSV: %s"
-                             % (path, reader.line_num, error)) from None
-        except UnicodeDecodeError:
-            raise ValueError("%s: not a UTF-8 text file, so not a %s" % (path, what)) from None
-        if header is None:
-            raise ValueError("%s: the file is empty; a %s starts with a header naming the "
-                             "columns %s" % (path, what, ", ".join(required)))
+        writer.writerows(escaped(line) for line in lines)
 
 
 def _parse_float(text):
@@ -290,7 +238,7 @@ def read_trials_csv(path):
     missing column, or a line with the wrong number of fields.
     """
     rows = []
-    for line, cells in _read_csv(path, TRIAL_COLUMNS, "trials CSV"):
+    for line, cells in read_csv(path, TRIAL_COLUMNS, "trials CSV"):
         row = OrderedDict()
         for column in TRIAL_COLUMNS:
             try:
@@ -320,11 +268,15 @@ def read_tlx_csv(path):
     file, the line and what is wrong.
     """
     rows, seen = [], {}
-    for line, cells in _read_csv(path, TLX_COLUMNS, "NASA-TLX file"):
+    for line, cells in read_csv(path, TLX_COLUMNS, "NASA-TLX file"):
         where = "%s: line %d" % (path, line)
         participant = cells["participant"]
         if not participant:
             raise ValueError("%s, column 'participant': missing" % where)
+        try:
+            check_participant_id(participant)
+        except ValueError as error:
+            raise ValueError("%s, column 'participant': %s" % (where, error)) from None
         controller = normalize_controller(cells["controller"])
         if controller not in CONTROLLERS:
             raise ValueError("%s, column 'controller': unknown controller %r (expected one "
@@ -360,11 +312,15 @@ def read_info_csv(path):
     a positive integer, or a bag named twice raises one ValueError naming the line.
     """
     rows, seen = [], {}
-    for line, cells in _read_csv(path, ("bag", "participant", "controller"), "info CSV"):
+    for line, cells in read_csv(path, ("bag", "participant", "controller"), "info CSV"):
         where = "%s: line %d" % (path, line)
         for column in ("bag", "participant", "controller"):
             if not cells[column]:
                 raise ValueError("%s, column %r: missing" % (where, column))
+        try:
+            check_participant_id(cells["participant"])
+        except ValueError as error:
+            raise ValueError("%s, column 'participant': %s" % (where, error)) from None
         if cells["bag"] in seen:
             raise ValueError("%s, column 'bag': %s is already on line %d"
                              % (where, cells["bag"], seen[cells["bag"]]))
@@ -439,10 +395,30 @@ def describe(values):
     return {"n": n, "mean": mean, "sd": float(np.std(values, ddof=1)), "undefined": None}
 
 
+def _scipy_wilcoxon_is_current():
+    """Whether stats.wilcoxon takes method="asymptotic" and stats.PermutationMethod()
+    (scipy 1.15+). Older ones (1.10 is the newest for Python 3.8) call the first "approx"
+    and lack the second; :func:`wilcoxon_fallback` computes the test there."""
+    if not hasattr(stats, "PermutationMethod"):
+        return False
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            stats.wilcoxon([1.0, -2.0, 3.0], method="asymptotic")
+    except ValueError:  # "method must be one of ..."
+        return False
+    return True
+
+
+#: Whether :func:`wilcoxon_test` calls scipy's wilcoxon for every method it names.
+SCIPY_WILCOXON_CURRENT = _scipy_wilcoxon_is_current()
+
+
 def _wilcoxon_method(differences):
     """The method scipy's "auto" picks for these differences, chosen here so it can be
     named: exact without ties or zeros (n <= 50), an exact permutation test with them for
-    n <= 13, else the normal approximation."""
+    n <= 13, else the normal approximation. Returns ("exact", "permutation" or
+    "asymptotic", its name in the report)."""
     n = len(differences)
     nonzero = np.abs(differences[differences != 0])
     has_zeros = len(nonzero) < n
@@ -452,8 +428,43 @@ def _wilcoxon_method(differences):
     if not (has_ties or has_zeros):
         return "exact", "exact"
     if n <= 13:
-        return stats.PermutationMethod(), "exact permutation: ties or zero differences"
+        return "permutation", "exact permutation: ties or zero differences"
     return "asymptotic", "normal approximation: ties or zero differences"
+
+
+def wilcoxon_fallback(differences, method):
+    """(statistic, p, z) of the two-sided Wilcoxon signed-rank test of ``differences`` as
+    scipy 1.15's wilcoxon computes them, for a scipy without its methods (see
+    SCIPY_WILCOXON_CURRENT). Zero differences are dropped (zero_method "wilcox").
+
+    method: "exact" (scipy's own, unchanged since 1.10; no ties or zeros), "permutation"
+    (every sign flip of the differences, as stats.PermutationMethod() enumerates them for
+    n <= 13) or "asymptotic" (the normal approximation, tie-corrected, no continuity
+    correction). statistic: the smaller signed-rank sum; z: the normal approximation's Z of
+    the positive rank sum, positive when the differences are mostly positive.
+    """
+    nonzero = differences[differences != 0]
+    n = len(nonzero)
+    ranks = stats.rankdata(np.abs(nonzero))
+    r_plus = float(np.sum(ranks[nonzero > 0]))
+    statistic = min(r_plus, float(np.sum(ranks[nonzero < 0])))
+    _, ties = np.unique(np.abs(nonzero), return_counts=True)
+    variance = n * (n + 1.0) * (2.0 * n + 1.0) - np.sum(ties ** 3 - ties) / 2
+    z = (r_plus - n * (n + 1.0) * 0.25) / math.sqrt(variance / 24)
+    if method == "exact":
+        p = stats.wilcoxon(differences, method="exact").pvalue
+    elif method == "asymptotic":
+        p = 2 * stats.norm.sf(abs(z))
+    else:
+        # The positive rank sum of each of the 2^n sign patterns; the p-value as
+        # permutation_test takes it: twice the smaller tail, within its tolerance.
+        positive = (np.arange(2 ** n)[:, None] >> np.arange(n)) & 1
+        null = positive @ ranks
+        gamma = abs(np.finfo(float).eps * 100 * r_plus)
+        tails = min(np.count_nonzero(null <= r_plus + gamma),
+                    np.count_nonzero(null >= r_plus - gamma))
+        p = min(1.0, 2 * tails / len(null))
+    return statistic, float(p), float(z)
 
 
 def wilcoxon_test(caa_mi, mi):
@@ -484,16 +495,19 @@ def wilcoxon_test(caa_mi, mi):
         result["undefined"] = UNDEFINED_ALL_ZERO
         return result
     method, method_name = _wilcoxon_method(differences)
-    with warnings.catch_warnings():
-        # scipy warns that the normal approximation is poor for small n; the report names
-        # the method, so the warning would only be noise on the terminal.
-        warnings.simplefilter("ignore")
-        test = stats.wilcoxon(differences, method=method)
-        # The one-sided form returns the signed Z; its two-sided form is always -|Z|.
-        signed = stats.wilcoxon(differences, method="asymptotic", alternative="greater")
-    z = float(signed.zstatistic)
-    result.update(statistic=float(test.statistic), p=float(test.pvalue), method=method_name,
-                  z=z, r=z / math.sqrt(nonzero))
+    if SCIPY_WILCOXON_CURRENT:
+        with warnings.catch_warnings():
+            # scipy warns that the normal approximation is poor for small n; the report
+            # names the method, so the warning would only be noise on the terminal.
+            warnings.simplefilter("ignore")
+            test = stats.wilcoxon(differences, method=stats.PermutationMethod()
+                                  if method == "permutation" else method)
+            # The one-sided form returns the signed Z; its two-sided form is always -|Z|.
+            signed = stats.wilcoxon(differences, method="asymptotic", alternative="greater")
+        statistic, p, z = float(test.statistic), float(test.pvalue), float(signed.zstatistic)
+    else:
+        statistic, p, z = wilcoxon_fallback(differences, method)
+    result.update(statistic=statistic, p=p, method=method_name, z=z, r=z / math.sqrt(nonzero))
     return result
 
 

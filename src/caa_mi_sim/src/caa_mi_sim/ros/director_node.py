@@ -30,6 +30,7 @@ from caa_mi_msgs.msg import ControllerDiagnostics, LoaState, TrialEvent, TrialIn
 from nav_msgs.msg import Odometry
 from std_msgs.msg import Bool, Empty, Float32
 
+from caa_mi.csv_io import check_participant_id
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.validation import require_at_least, require_positive
@@ -70,6 +71,10 @@ class DirectorParameters:
             raise ValueError("parameter session = %r: use trial or baseline" % self.session)
         if self.operator not in ("simulated", "human"):
             raise ValueError("parameter operator = %r: use simulated or human" % self.operator)
+        try:
+            check_participant_id(self.participant)
+        except ValueError as error:
+            raise ValueError("parameter participant: %s" % error) from None
         return self
 
 
