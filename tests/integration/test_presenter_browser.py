@@ -1,17 +1,23 @@
 """The presenter and the NASA-TLX form in a real browser (Debian's headless Chromium driven
 by Selenium), as an operator and an experimenter use them: the secondary_task node draws
-from a stimulus set, the presenter shows its pairs, three are answered by key (one of them
-while the connection is down, then the page reloaded), and the answers with their
+from a stimulus set, the presenter shows its pairs, a malformed answer in the page's outbox
+is refused with its reason shown and holds up none after it, three are answered by key (one
+of them while the connection is down, then the page reloaded), and the answers with their
 correctness reach secondary_task/events; the TLX form refuses a missing scale in the page
-and writes the row analyze reads."""
+and appends the row analyze reads to a TLX file that a spreadsheet saved with a BOM. A
+page of another origin in the same browser cannot post an answer or a rating. When the
+secondary task goes away the page says so and keeps the answers given meanwhile."""
+import http.server
 import os
 import shutil
 import subprocess
+import threading
 import time
 
 import pytest
 from processes import Process, own_master, wait_until
 
+from caa_mi import tlx
 from caa_mi.stimuli_cli import main as make_stimuli
 from caa_mi_sim.analysis import read_tlx_csv
 from caa_mi_sim.run_trial import free_port
@@ -53,6 +59,37 @@ def shown_question(driver, after=0):
     return wait_until(showing, 30, "a question on the page")
 
 
+def other_site(page):
+    """An HTTP server on a free loopback port serving ``page`` at /, in a thread; stop it
+    with shutdown()."""
+    class Handler(http.server.BaseHTTPRequestHandler):
+        def do_GET(self):
+            data = page.encode()
+            self.send_response(200)
+            self.send_header("Content-Type", "text/html; charset=utf-8")
+            self.send_header("Content-Length", str(len(data)))
+            self.end_headers()
+            self.wfile.write(data)
+
+        def log_message(self, *args):
+            pass
+    server = http.server.HTTPServer(("127.0.0.1", 0), Handler)
+    threading.Thread(target=server.serve_forever, daemon=True).start()
+    return server
+
+
+# A page elsewhere that posts what the presenter's own pages post, without their token:
+# an answer as a "simple" request (no CORS preflight), and a rating by a form.
+ATTACK = """<!doctype html><html><body>
+<form id='rate' method='post' action='%(target)stlx'>%(fields)s</form>
+<script>
+fetch('%(target)sanswer', {method: 'POST', mode: 'no-cors', headers: {'Content-Type':
+  'text/plain'}, body: JSON.stringify({client_id: 'evil-1', token: %(token)s,
+  question_id: %(question)d, answer: 'same', response_time: 1.0})})
+  .catch(() => null).then(() => document.getElementById('rate').submit());
+</script></body></html>"""
+
+
 @pytest.fixture
 def driver():
     """Headless Chromium, closed after the test."""
@@ -65,11 +102,15 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
     stimuli = str(tmp_path / "stimuli")
     make_stimuli(["--n", "8", "--seed", "2", "--out", stimuli])
     tlx_file = str(tmp_path / "tlx.csv")
+    header = ",".join(tlx.COLUMNS) + "\n"
+    with open(tlx_file, "w", encoding="utf-8", newline="") as stream:
+        stream.write("\ufeff" + header)  # as a spreadsheet saves CSV as UTF-8
     web_port = free_port()
     with own_master(str(tmp_path)) as (env, started):
-        started.append(Process(["rosrun", "caa_mi_sim", "secondary_task", "_stimuli:=" + stimuli,
-                                "_duration:=300", "_question_timeout:=60", "_seed:=3",
-                                "_inter_question_interval:=0.5"], env))
+        task = Process(["rosrun", "caa_mi_sim", "secondary_task", "_stimuli:=" + stimuli,
+                        "_duration:=300", "_question_timeout:=60", "_seed:=3",
+                        "_inter_question_interval:=0.5"], env)
+        started.append(task)
         presenter = Process(["rosrun", "caa_mi", "secondary_task_presenter",
                              "_stimuli:=" + stimuli, "_port:=%d" % web_port,
                              "_tlx_file:=" + tlx_file, "_participant:=P07",
@@ -89,6 +130,17 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
         for k in range(3):
             question, src = shown_question(driver, question)
             if k == 0:
+                # An answer the message cannot hold, first in the outbox: refused with the
+                # reason shown, dropped, and the answers after it go through.
+                driver.execute_script(
+                    "outbox.push({client_id: 'bad-1', token: pair.dataset.token, "
+                    "question_id: 1099511627776, answer: 'same', response_time: 1.0});"
+                    "save(); flush();")
+                wait_until(lambda: "question_id 1099511627776" in
+                           driver.find_element(By.ID, "refused").text, 20,
+                           "the refused answer's reason on the page")
+                assert driver.execute_script("return outbox.length") == 0
+                session_token = driver.execute_script("return pair.dataset.token")
                 screenshot = str(tmp_path / "pair.png")
                 driver.save_screenshot(screenshot)
                 import matplotlib.image
@@ -128,10 +180,12 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
         driver.find_element(By.ID, "submit").click()
         missing = driver.find_element(By.CSS_SELECTOR, "input[name=frustration][value='0']")
         assert missing.get_attribute("validationMessage"), "the page sent a form with a gap"
-        assert not os.path.exists(tlx_file)
+        assert open(tlx_file, encoding="utf-8").read() == "\ufeff" + header
         driver.find_element(By.CSS_SELECTOR, "input[name=frustration][value='35']").click()
         driver.find_element(By.ID, "submit").click()
         wait_until(lambda: driver.find_elements(By.ID, "saved"), 20, "the saved page")
+        text = open(tlx_file, encoding="utf-8").read()
+        assert text.startswith("\ufeff" + header) and text.count("\n") == 2, text
         (row,) = read_tlx_csv(tlx_file)
         assert (row["participant"], row["controller"]) == ("P07", "caa_mi")
         assert {s: row[s] for s in ratings} == ratings
@@ -144,3 +198,36 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
         error = wait_until(lambda: driver.find_elements(By.ID, "error"), 20, "a refusal")
         assert "already rated" in error[0].text
         assert len(read_tlx_csv(tlx_file)) == 1
+
+        # Another origin (localhost, another port) in the same browser: both posts refused.
+        fields = dict({s: str(v) for s, v in ratings.items()}, participant="P66",
+                      controller="mi")
+        evil = other_site(ATTACK % {
+            "target": url, "token": '"%s"' % session_token, "question": question + 1,
+            "fields": "".join("<input type='hidden' name='%s' value='%s'>" % kv
+                              for kv in fields.items())})
+        try:
+            driver.get("http://localhost:%d/" % evil.server_address[1])
+            error = wait_until(lambda: driver.find_elements(By.ID, "error"), 20,
+                               "the presenter's refusal of the other site's form")
+            assert "Origin 'http://localhost:%d' is not this server's page" % \
+                evil.server_address[1] in error[0].text
+        finally:
+            evil.shutdown()
+            evil.server_close()
+        assert [r["participant"] for r in read_tlx_csv(tlx_file)] == ["P07"]
+        presenter.wait_for(lambda: "refused POST /answer from 127.0.0.1 (403): Origin "
+                           "'http://localhost:%d'" % evil.server_address[1] in presenter.text(),
+                           10, "the other site's answer refused")
+        assert len([e for e in events(echo) if e["type"] == "3"]) == 3
+
+        # The secondary task goes away: the page says so, and keeps the answer given then.
+        driver.get(url)
+        shown_question(driver)
+        task.stop()
+        wait_until(lambda: "lost the connection to the secondary task" in
+                   driver.find_element(By.ID, "status").text, 20, "the lost link on the page")
+        driver.find_element(By.TAG_NAME, "body").send_keys("s")
+        time.sleep(1.0)
+        assert driver.execute_script("return outbox.length") == 1, "an answer went nowhere"
+        assert "lost the connection to the secondary task" in presenter.text()

@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """rostest: a secondary-task session started on ~start presents latched questions, scores the
 answers, ignores stale ones, withdraws its last question at the end and reports its counts;
-the services start and stop a session and refuse a second start."""
+the services start and stop a session and refuse a second start; a connection to ~answer
+that a malformed message broke is made again, and the answers after it count."""
 import re
 import time
 import unittest
 
 import rospy
 import rostest
+from rospy.exceptions import ROSSerializationException
 from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTaskQuestion
 from std_msgs.msg import Bool, Float32
 from std_srvs.srv import Trigger
@@ -151,6 +153,32 @@ class SecondaryTaskTest(unittest.TestCase):
         self.assertFalse(self.stop_session().success)
         starts = [m for _, m in self.events.since(started) if m.type == E.START]
         self.assertEqual(len(starts), 1, "the refused start started a session")
+
+    def test_4_a_broken_answer_connection_is_made_again(self):
+        started = time.monotonic()
+        self.assertTrue(self.start_session().success)
+        q1 = self.latest_question(lambda m: m.id == 1, started)
+        self.assertIsNotNone(q1)
+        # rospy leaves a message that fails to serialize half written in the publisher's
+        # buffer; the next one carries it, and the node's subscriber drops the connection.
+        with self.assertRaises(ROSSerializationException):
+            self.pub_answer.publish(answer(1099511627776, q1.correct_answer))
+        self.pub_answer.publish(answer(1, q1.correct_answer))
+        # Messages into the broken connection are lost; the node connects again on its own.
+        deadline, a1 = time.monotonic() + 30.0, None
+        while a1 is None and time.monotonic() < deadline:
+            self.pub_answer.publish(answer(1, q1.correct_answer))
+            a1 = self.event(lambda m: m.type == E.ANSWER and m.question_id == 1, started,
+                            timeout=0.5)
+        self.assertIsNotNone(a1, "no answer arrived after the broken message")
+        self.assertTrue(a1.correct)
+        q2 = self.latest_question(lambda m: m.id == 2, started)
+        self.assertIsNotNone(q2)
+        self.pub_answer.publish(answer(2, q2.correct_answer))
+        a2 = self.event(lambda m: m.type == E.ANSWER and m.question_id == 2, started)
+        self.assertIsNotNone(a2, "the answer after the reconnection did not arrive")
+        self.assertEqual((a2.answers, a2.correct_answers), (2, 2))
+        self.assertTrue(self.stop_session().success)
 
 
 if __name__ == "__main__":

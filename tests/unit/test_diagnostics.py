@@ -1,6 +1,6 @@
 """Status reports for the lab's diagnostics tools."""
 from caa_mi.diagnostics import (Level, availability_report, controller_report,
-                                mixer_report)
+                                mixer_report, presenter_report)
 
 
 def test_controller_report_names_what_stops_the_ai():
@@ -24,3 +24,11 @@ def test_mixer_and_availability_reports():
     assert "camera" in availability_report("unknown", False, False).message
     assert "no face" in availability_report("unavailable", True, False).message
     assert availability_report("available", True, True).level == Level.OK
+
+
+def test_presenter_report_says_when_answers_reach_no_secondary_task():
+    ok = presenter_report(1, "", 0)
+    assert ok.level == Level.OK and ok.values == {"subscribers": "1", "requests_refused": "0"}
+    lost = presenter_report(0, "lost the connection to the secondary task: answers wait", 3)
+    assert lost.level == Level.WARN and "lost the connection" in lost.message
+    assert lost.values["requests_refused"] == "3"

@@ -76,3 +76,11 @@ def availability_report(state, frames_arriving, face_seen):
         problems.append("no face in the frames")
     return report("caa_mi: availability", problems, "operator %s" % state, state=state,
                   camera_connected=frames_arriving, face_found=face_seen)
+
+
+def presenter_report(subscribers, link, refused):
+    """The secondary-task presenter: whether its answers reach a secondary task
+    (``subscribers`` of its answer topic, ``link`` the reason when they cannot, as the page
+    shows it) and how many requests it refused (cross-site, malformed, oversized)."""
+    return report("caa_mi: presenter", [link] if link else [], "answers reach the secondary task",
+                  subscribers=subscribers, requests_refused=refused)

@@ -2,7 +2,9 @@
 registers its topics and services again with a master restarted in its place (rospy does
 neither by itself; the recorder's rosbag record and run_trial's client do not either).
 
-The mixer also stops the base while the master is lost: see mixer_node.
+The mixer also stops the base while the master is lost: see mixer_node. A
+:class:`ReconnectingSubscription` connects a subscription again to a publisher whose
+connection rospy dropped and gave up on.
 """
 import threading
 import time
@@ -135,6 +137,69 @@ class MasterWatch:
             except Exception as error:
                 rospy.logerr("%s: master watch callback %r failed: %s", rospy.get_name(),
                              callback, error)
+
+
+class ReconnectingSubscription:
+    """Connects ``subscriber`` (a rospy.Subscriber) again to each live publisher of its
+    topic that it has lost the connection to, polling the master every ``period`` s.
+
+    rospy drops a subscriber's connection on a message it cannot deserialize, then tries
+    to connect again with the old connection's stale buffer, fails the handshake and gives
+    up for good: while both nodes run, nothing more arrives from that publisher. A
+    publisher that the master names, that still answers that it publishes the topic, but
+    that has had no connection at two polls running (a new one connects well within a
+    poll) is connected again through this node's own slave API, as when the master
+    announces a new publisher.
+    """
+
+    def __init__(self, subscriber, period=2.0):
+        self.subscriber, self.period = subscriber, period
+        threading.Thread(target=self._run, name="reconnect " + subscriber.resolved_name,
+                         daemon=True).start()
+
+    def _run(self):
+        master_uri, caller_id = rosgraph.get_master_uri(), rospy.get_caller_id()
+        topic, data_type = self.subscriber.resolved_name, self.subscriber.type
+        node_uri = rospy.core.get_node_uri()
+        unconnected = set()
+        while not rospy.is_shutdown():
+            time.sleep(self.period)
+            impl = get_topic_manager().get_subscriber_impl(topic)
+            if impl is None:  # unsubscribed: registering it again would undo that
+                return
+            try:
+                # Registering again changes nothing and answers the topic's publishers.
+                code, _message, publishers = _proxy(master_uri).registerSubscriber(
+                    caller_id, topic, data_type, node_uri)
+            except Exception:  # the master is away: MasterWatch says so
+                continue
+            if code != 1:
+                continue
+            connected = {c.endpoint_id for c in impl.connections}
+            missing = {uri for uri in publishers if uri not in connected}
+            lost = [uri for uri in missing & unconnected if _publishes(uri, caller_id, topic)]
+            unconnected = missing
+            if not lost:
+                continue
+            # A publisher that keeps refusing (another message type) is named once a minute.
+            rospy.logwarn_throttle_identical(
+                60.0, "%s: no connection to %s on %s any more: connecting again"
+                % (rospy.get_name(), ", ".join(sorted(lost)), topic))
+            try:
+                _proxy(node_uri, timeout=5.0).publisherUpdate("/master", topic, lost)
+            except Exception as error:  # shutting down; else tried again at the next poll
+                rospy.logdebug("%s: connecting %s again failed: %s", rospy.get_name(), topic,
+                               error)
+
+
+def _publishes(node_uri, caller_id, topic):
+    """Whether the node at ``node_uri`` answers that it publishes ``topic`` (a node killed
+    without unregistering stays on the master's list)."""
+    try:
+        code, _message, publications = _proxy(node_uri).getPublications(caller_id)
+    except Exception:
+        return False
+    return code == 1 and any(name == topic for name, _type in publications)
 
 
 def init_node(name, watch_period=POLL_PERIOD, **kwargs):

@@ -9,7 +9,9 @@ Publishes:
   ~active (std_msgs/Bool, latched): true while a session runs.
 Subscribes:
   ~answer (caa_mi_msgs/SecondaryTaskAnswer): the operator's answer to the current question;
-      any other answer (stale id, outside a session) is logged and ignored.
+      any other answer (stale id, outside a session) is logged and ignored. A publisher
+      whose connection dropped (rospy gives up on one after a message it cannot read) is
+      connected again within a few seconds.
   ~start (std_msgs/Float32): starts a session of that many s (<= 0: ~duration).
   ~stop (std_msgs/Empty): ends the running session.
 Services:
@@ -36,7 +38,7 @@ from std_msgs.msg import Empty as EmptyMsg
 from std_msgs.msg import Float32
 from std_srvs.srv import Trigger, TriggerResponse
 
-from caa_mi.ros.master_watch import init_node
+from caa_mi.ros.master_watch import ReconnectingSubscription, init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.stimuli import read_answer_key
 from caa_mi_sim.secondary_task import EventType, SecondaryTask, SecondaryTaskParameters
@@ -70,7 +72,8 @@ class SecondaryTaskNode:
         with self._lock:
             self._publish_question(rospy.get_time())
             self.pub_active.publish(Bool(False))
-        rospy.Subscriber("~answer", SecondaryTaskAnswer, self._on_answer, queue_size=10)
+        self._answers = ReconnectingSubscription(
+            rospy.Subscriber("~answer", SecondaryTaskAnswer, self._on_answer, queue_size=10))
         rospy.Subscriber("~start", Float32, self._on_start_topic, queue_size=1)
         rospy.Subscriber("~stop", EmptyMsg, lambda _msg: self._stop(), queue_size=1)
         rospy.Service("~start_session", Trigger, lambda _req: TriggerResponse(*self._start(None)))
