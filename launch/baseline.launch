@@ -14,11 +14,14 @@
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_baseline.bag"/>
+  <arg name="record_min_free" default="100" doc="MB the bag's disk needs free to start recording (trial_recorder --min-free)"/>
   <arg name="attention_calibration" default=""/>
   <arg name="stimuli" default="" doc="a stimulus set (make_stimuli) the secondary task draws from"/>
   <arg name="presenter" default="false" doc="serve the pairs to a person (needs stimuli); the session then starts from the experimenter's console"/>
   <arg name="port" default="8080" doc="the presenter's port"/>
   <arg name="bind" default="127.0.0.1" doc="the presenter's address: loopback, or a LAN address for a tablet"/>
+  <arg name="allowed_hosts" default="" doc="the presenter's extra Host names or addresses, comma-separated (a tablet on the LAN)"/>
+  <arg name="allowed_origins" default="" doc="other origins (http://host:port) whose pages may post to the presenter, comma-separated"/>
   <arg name="tlx_file" default="$(optenv HOME /tmp)/caa_mi_trials/tlx.csv" doc="where the TLX form appends ratings"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -54,6 +57,8 @@
     <param name="stimuli" value="$(arg stimuli)"/>
     <param name="port" value="$(arg port)"/>
     <param name="bind" value="$(arg bind)"/>
+    <param name="allowed_hosts" value="$(arg allowed_hosts)"/>
+    <param name="allowed_origins" value="$(arg allowed_origins)"/>
     <param name="tlx_file" value="$(arg tlx_file)"/>
     <param name="participant" value="$(arg participant)"/>
     <param name="controller" value="baseline"/>
@@ -71,6 +76,7 @@
     <param name="start_on_request" value="$(arg presenter)"/>
   </node>
 
+  <!-- Required: a recording that stops (a full disk) ends the session at once, saying why. -->
   <node if="$(arg record)" pkg="caa_mi_sim" type="trial_recorder" name="trial_recorder"
-        args="--bag $(arg bag)" output="log"/>
+        args="--bag $(arg bag) --min-free $(arg record_min_free)" output="log" required="true"/>
 </launch>

@@ -17,6 +17,8 @@
   <arg name="tlx_file" default="$(optenv HOME /tmp)/caa_mi_trials/tlx.csv" doc="where the TLX form appends ratings"/>
   <arg name="port" default="8080" doc="the presenter's and the TLX form's port"/>
   <arg name="bind" default="127.0.0.1" doc="the presenter's address: loopback, or a LAN address for a tablet"/>
+  <arg name="allowed_hosts" default="" doc="the presenter's extra Host names or addresses, comma-separated (a tablet on the LAN)"/>
+  <arg name="allowed_origins" default="" doc="other origins (http://host:port) whose pages may post to the presenter, comma-separated"/>
   <arg name="webcam" default="true" doc="the operator's webcam (CAA-MI's availability)"/>
   <arg name="webcam_device" default="0"/>
   <arg name="attention_calibration" default="" doc="YAML from calibrate_attention"/>
@@ -55,6 +57,8 @@
     <param name="tlx_file" value="$(arg tlx_file)"/>
     <param name="port" value="$(arg port)"/>
     <param name="bind" value="$(arg bind)"/>
+    <param name="allowed_hosts" value="$(arg allowed_hosts)"/>
+    <param name="allowed_origins" value="$(arg allowed_origins)"/>
     <param name="participant" value="$(arg participant)"/>
     <param name="controller" value="$(arg controller)"/>
   </node>

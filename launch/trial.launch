@@ -27,6 +27,7 @@
   <arg name="record" default="false" doc="record the trial's bag"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_seed_$(arg seed).bag"/>
   <arg name="record_camera" default="false" doc="also record the robot's camera"/>
+  <arg name="record_min_free" default="100" doc="MB the bag's disk needs free to start recording (trial_recorder --min-free)"/>
   <arg name="world" default="$(find caa_mi_sim)/worlds/arena.yaml"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
   <arg name="camera" default="true" doc="the robot's camera"/>
@@ -109,8 +110,10 @@
     <param name="experimenter_degradations" value="$(arg experimenter_degradations)"/>
   </node>
 
+  <!-- Required: a recording that stops (a full disk) ends the trial at once, saying why. -->
   <node if="$(arg record)" pkg="caa_mi_sim" type="trial_recorder" name="trial_recorder"
-        args="--bag $(arg bag) --camera $(arg record_camera)" output="log"/>
+        args="--bag $(arg bag) --camera $(arg record_camera) --min-free $(arg record_min_free)"
+        output="log" required="true"/>
 
   <include if="$(arg rviz)" file="$(dirname)/display.launch"/>
 </launch>

@@ -34,6 +34,7 @@
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-tqdm</exec_depend>
   <!-- rosdep's pip key for torch; scripts/setup.sh skips it and pins torch in
        requirements.txt / requirements-noetic.txt (the key installs it unpinned) -->
   <exec_depend>python3-pytorch-pip</exec_depend>

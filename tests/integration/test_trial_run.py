@@ -154,3 +154,108 @@ def test_analyze_reads_the_real_bag_as_run_trial_did(short_trial, tmp_path):
                 "ai_switches_to_teleop_unavailable", "secondary_correct", "complete"):
         assert rows[0][key] == metrics[key], key
     assert "CAA-MI against MI" in (tmp_path / "summary.md").read_text()
+
+
+# --- a launch that fails, a full disk ------------------------------------------------------
+
+def _error_lines(stderr):
+    return [line for line in stderr.splitlines() if line.startswith("run_trial: error:")]
+
+
+@pytest.mark.parametrize("argv, fatal", [
+    (["--waypoints", "99"],
+     "/trial_director: parameter ~waypoint_count = 99 but the world has 6 waypoints"),
+    (["--controller", "/etc/passwd"],
+     "/mi_controller: rule base /etc/passwd: expected one output variable and one rule block"),
+])
+def test_a_launch_that_fails_shows_the_fatal_line_and_exits_2(tmp_path, argv, fatal):
+    reason = _workspace_ready()
+    if reason:
+        pytest.skip(reason)
+    proc = subprocess.run(["rosrun", "caa_mi_sim", "run_trial", "--out", str(tmp_path),
+                           "--quiet"] + argv, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 2, proc.stderr[-2000:] + _tail(tmp_path / "launch.log")
+    lines = _error_lines(proc.stderr)
+    assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
+    assert lines[0].startswith("run_trial: error: the launch ended before the trial started: "
+                               + fatal)
+    assert lines[0].endswith("; see %s" % (tmp_path / "launch.log"))
+
+
+def test_a_nearly_full_disk_is_refused_before_the_trial_starts(tmp_path):
+    from mounts import tmpfs
+    reason = _workspace_ready()
+    if reason:
+        pytest.skip(reason)
+    with tmpfs(tmp_path / "small", "3m") as disk:
+        (disk / "trial").mkdir()
+        (disk / "trial" / "trial.bag").write_bytes(b"an earlier trial's bag")
+        proc = subprocess.run(["rosrun", "caa_mi_sim", "run_trial", "--out",
+                               str(disk / "trial"), "--quiet"], capture_output=True,
+                              text=True, timeout=120)
+        # The recorder on its own (a human trial's launch) refuses the same way.
+        recorder = subprocess.run(["rosrun", "caa_mi_sim", "trial_recorder", "--bag",
+                                   str(disk / "human" / "trial.bag")], capture_output=True,
+                                  text=True, timeout=60)
+        kept = (disk / "trial" / "trial.bag").read_bytes()
+        launched = (disk / "trial" / "launch.log").exists()
+    assert proc.returncode == 3, proc.stderr
+    assert proc.stderr.strip() == (
+        "run_trial: error: the disk is full: 3.0 MB free in %s (the disk mounted at %s); a "
+        "trial needs at least 100 MB (--min-free): free space or record elsewhere"
+        % (disk / "trial", disk))
+    assert kept == b"an earlier trial's bag" and not launched
+    assert recorder.returncode == 3, recorder.stderr
+    assert recorder.stderr.strip().startswith(
+        "trial_recorder: error: the disk is full: 3.0 MB free in %s" % (disk / "human"))
+
+
+def test_a_disk_that_fills_up_ends_the_trial_at_once_with_its_bag_closed(tmp_path):
+    # A disk of 48 MB, with --min-free 20 to start; once the trial runs, a file takes all
+    # but 5 MB, below the 10 MB a recording keeps free.
+    from mounts import tmpfs
+    reason = _workspace_ready()
+    if reason:
+        pytest.skip(reason)
+    longer = list(SHORT)
+    longer[longer.index("--waypoints") + 1] = "6"
+    with tmpfs(tmp_path / "disk", "48m") as disk:
+        out = disk / "trial"
+        log = out / "launch.log"
+        proc = subprocess.Popen(["rosrun", "caa_mi_sim", "run_trial", "--out", str(out),
+                                 "--min-free", "20"] + longer, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
+        try:
+            deadline = time.monotonic() + 300
+            while time.monotonic() < deadline and proc.poll() is None:
+                if log.exists() and "waypoint_visited A" in log.read_text(errors="replace"):
+                    break
+                time.sleep(0.5)
+            assert proc.poll() is None, "the trial ended before the disk filled"
+            stat = os.statvfs(str(disk))
+            with open(str(disk / "filler"), "wb") as stream:
+                os.posix_fallocate(stream.fileno(), 0,
+                                   stat.f_bavail * stat.f_frsize - 5 * 1024 * 1024)
+            filled = time.monotonic()
+            _, stderr = proc.communicate(timeout=120)
+            took = time.monotonic() - filled
+        finally:
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+        text = log.read_text(errors="replace")
+        bag_closed = (out / "trial.bag").exists() and not (out / "trial.bag.active").exists()
+        topics, _ = _read_bag(out / "trial.bag") if bag_closed else (set(), {})
+        metrics_written = (out / "metrics.json").exists()
+        port = text.split()[3]
+    assert proc.returncode == 3, stderr[-2000:] + text[-3000:]
+    lines = _error_lines(stderr)
+    assert len(lines) == 1 and lines[0].startswith(
+        "run_trial: error: the trial was stopped: the disk is full: "), stderr
+    assert "MB free in %s (the disk mounted at %s)" % (out, disk) in lines[0]
+    assert took < 60, "the trial went on %.0f s after the disk filled" % took
+    assert "waypoint_visited F" not in text  # ended at once, not at its end
+    # The bag holds the trial up to the full disk.
+    assert bag_closed and {"trial/info", "trial/events"} <= {t.lstrip("/") for t in topics}
+    assert not metrics_written  # nothing more on a full disk; the rerun redoes the trial
+    from caa_mi_sim.run_trial import processes_of_master
+    assert processes_of_master("http://127.0.0.1:%s" % port) == [], "nodes left running"

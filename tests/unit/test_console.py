@@ -68,3 +68,38 @@ def test_the_screen_shows_what_the_experimenter_needs():
                   "2 of 6 visited, next C", "running, 4 answered (3 correct), 1 missed",
                   "n: trigger the laser noise", ">>> NOW"):
         assert shown in text
+
+
+@pytest.mark.parametrize("redirected", ["output", "input"])
+def test_the_console_without_a_terminal_says_so_in_one_line(tmp_path, redirected):
+    # As `experimenter_console > out.txt`, `| cat` or `< /dev/null`: curses needs both ends.
+    pytest.importorskip("rospy")
+    import os
+    import pty
+    import socket
+    import subprocess
+    import sys
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    with socket.socket() as sock:  # no master: the check comes before any ROS
+        sock.bind(("127.0.0.1", 0))
+        port = sock.getsockname()[1]
+    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, PYTHONPATH=os.pathsep.join(
+        [os.path.join(root, "src", "caa_mi", "src"), os.environ.get("PYTHONPATH", "")]))
+    master, slave = pty.openpty()
+    out = open(str(tmp_path / "out.txt"), "w")
+    terminal = os.fdopen(slave, "w")
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-c", "import sys; from caa_mi.ros.console_node import main; "
+             "sys.exit(main())"], env=env, timeout=30, stderr=subprocess.PIPE, text=True,
+            stdin=terminal if redirected == "output" else subprocess.DEVNULL,
+            stdout=out if redirected == "output" else terminal)
+    finally:
+        out.close()
+        terminal.close()
+        os.close(master)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == (
+        "experimenter_console: error: needs a terminal: its %s is not one (run it in a "
+        "terminal, or in tmux, without redirecting it)" % redirected)
+    assert (tmp_path / "out.txt").read_text() == ""

@@ -291,10 +291,50 @@ def client():
     import distributed
     cluster = rx.make_local_cluster(2)
     client = distributed.Client(cluster)
-    client.register_plugin(rx.IgnoreTerminalInterrupt(), name=rx.IgnoreTerminalInterrupt.name)
+    rx.register_worker_plugin(client, rx.IgnoreTerminalInterrupt())
     yield client
     client.close()
     cluster.close()
+
+
+class _Recorder:
+    """A client of one plugin API: records what it registers."""
+
+    def __init__(self, method):
+        self.calls = []
+        setattr(self, method, lambda plugin, name: self.calls.append((method, plugin, name)))
+
+
+@pytest.mark.parametrize("method", ["register_plugin", "register_worker_plugin"])
+def test_the_worker_plugin_registers_on_new_and_old_clients(method):
+    # register_plugin (newer distributed), else register_worker_plugin (2023.5, Python 3.8).
+    client, plugin = _Recorder(method), rx.IgnoreTerminalInterrupt()
+    rx.register_worker_plugin(client, plugin)
+    assert client.calls == [(method, plugin, rx.IgnoreTerminalInterrupt.name)]
+
+
+def _wait_for_event(name):
+    import distributed
+    distributed.Event(name).wait(60)
+
+
+@pytest.mark.parametrize("iterate", [rx.as_completed_within, rx._completed_by_waiting],
+                         ids=["as_completed_within", "by_waiting"])
+def test_completed_futures_come_until_the_timeout(client, iterate):
+    # _completed_by_waiting is what distributed 2023.5 (Python 3.8) runs.
+    import distributed
+    release = distributed.Event("release-" + iterate.__name__, client=client)
+    quick = client.submit(time.sleep, 0, pure=False)
+    slow = client.submit(_wait_for_event, "release-" + iterate.__name__, pure=False)
+    got, start = [], time.monotonic()
+    try:
+        with pytest.raises((distributed.TimeoutError, TimeoutError)):
+            for future in iterate([quick, slow], 1.0):
+                got.append(future)
+    finally:
+        release.set()
+    assert got == [quick] and time.monotonic() - start < 10
+    assert [f.key for f in iterate([slow], 30)] == [slow.key]
 
 
 def _run(client, tmp_path, task, participants=1, retries=1, return_files=True):
@@ -376,6 +416,9 @@ def metrics(complete):
 if mode == "badargs":
     print("run_trial: error: --timeout must be > 0", file=sys.stderr)
     sys.exit(2)
+if mode == "diskfull":
+    print("run_trial: error: the disk is full: 2.0 MB free in /x", file=sys.stderr)
+    sys.exit(3)
 if mode == "fail":
     print("starting", flush=True)
     print("run_trial: error: the trial did not start within 180 s", file=sys.stderr)
@@ -673,3 +716,90 @@ def test_main_says_when_the_scheduler_cannot_be_reached(tmp_path, capsys, monkey
     assert status == 1
     assert err.startswith("run_experiment: error: cannot use the cluster (tcp://127.0.0.1:")
     assert len(err.strip().splitlines()) == 1
+
+
+# --------------------------------------------------------------------------- a full disk
+
+def fake_task_disk_full_once(spec):
+    """The first trial to start finds its disk full; the others take a while and complete."""
+    os.makedirs(os.path.dirname(spec["out"]), exist_ok=True)
+    try:
+        os.close(os.open(os.path.join(os.path.dirname(spec["out"]), "full"),
+                         os.O_CREAT | os.O_EXCL | os.O_WRONLY))
+    except FileExistsError:
+        time.sleep(3)
+        return _done(spec)
+    return rx.task_result("failed", reason="run_trial: error: the disk is full: 2.0 MB free",
+                          returncode=3, disk_full=True)
+
+
+def test_classify_a_full_disk_is_not_retried():
+    assert ex.classify(3, None, error="run_trial: error: the disk is full: 2.0 MB free") == (
+        "failed", False, "run_trial: error: the disk is full: 2.0 MB free")
+
+
+def test_run_trial_task_says_when_the_disk_is_full(fake_rosrun, tmp_path, monkeypatch):
+    monkeypatch.setenv("FAKE_RUN_TRIAL", "diskfull")
+    result = rx.run_trial_task(_spec(tmp_path))
+    assert (result["status"], result["retry"], result["disk_full"]) == ("failed", False, True)
+    assert result["reason"] == "run_trial: error: the disk is full: 2.0 MB free in /x"
+
+
+def test_a_full_disk_stops_scheduling_and_the_finished_trials_stay(tmp_path, capsys):
+    out = tmp_path / "e"
+    status = rx.main(["--participants", "2", "--jobs", "2", "--out", str(out)],
+                     task=fake_task_disk_full_once)
+    err = capsys.readouterr().err
+    assert status == 1
+    import re
+    import socket
+    # The trials that no worker had started when the disk was found full are not run.
+    not_started = int(re.search(r"the disk is full, so (\d+) trials", err).group(1))
+    todo, finished = ex.split_finished(ex.design(2, out=str(out)))
+    assert not_started >= 1 and len(finished) == 6 - 1 - not_started
+    assert ("run_experiment: error: the disk is full, so %d trials were not started "
+            "(on %s: run_trial: error: the disk is full: 2.0 MB free); the finished trials are "
+            "kept: free space, then run the same command again to resume"
+            % (not_started, socket.gethostname())) in err
+    assert "retrying" not in err and not (out / "summary.md").exists()
+    assert rx.main(["--participants", "2", "--jobs", "2", "--out", str(out)],
+                   task=fake_task_ok) == 0
+    assert "%d finished already (skipped), %d to run" % (len(finished), len(todo)) in \
+        capsys.readouterr().out
+
+
+def _one_error_line(capsys):
+    printed = capsys.readouterr()
+    lines = printed.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in printed.err, printed.err
+    return lines[0]
+
+
+def test_main_says_when_out_is_a_file(tmp_path, capsys):
+    path = tmp_path / "results.txt"
+    path.write_text("not a folder")
+    assert rx.main(["--out", str(path)], task=fake_task_ok) == 2
+    assert _one_error_line(capsys) == (
+        "run_experiment: error: --out %s is a file, not a folder: name a folder (it is "
+        "created if missing)" % path)
+
+
+def test_main_says_when_out_cannot_be_written(tmp_path, capsys):
+    from mounts import tmpfs
+    with tmpfs(tmp_path / "ro", "1m", read_only=True) as folder:
+        assert rx.main(["--out", str(folder / "e")], task=fake_task_ok) == 2
+        assert _one_error_line(capsys) == (
+            "run_experiment: error: --out %s: cannot write there (Read-only file system): "
+            "choose a writable folder" % (folder / "e"))
+        assert rx.main(["--out", str(folder)], task=fake_task_ok) == 2
+        assert "Read-only file system" in _one_error_line(capsys)
+
+
+def test_main_does_not_start_on_a_full_disk(tmp_path, capsys):
+    from mounts import tmpfs
+    with tmpfs(tmp_path / "small", "3m") as folder:
+        assert rx.main(["--out", str(folder / "e")], task=fake_task_ok) == 1
+        line = _one_error_line(capsys)
+    assert line.startswith("run_experiment: error: the disk is full: ")
+    assert "MB free in %s (the disk mounted at %s); a trial needs at least 100 MB" % (
+        folder / "e", folder) in line

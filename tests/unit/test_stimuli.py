@@ -115,8 +115,123 @@ def test_bad_sets_and_arguments_are_refused_with_the_reason(tmp_path, capsys):
             csv.writer(stream).writerows([rows[0], bad_row])
         with pytest.raises(ValueError, match=message):
             stimuli.read_answer_key(str(tmp_path))
-    with pytest.raises(SystemExit):
-        make_stimuli(["--n", "500", "--out", str(tmp_path / "x")])
+    assert make_stimuli(["--n", "500", "--out", str(tmp_path / "x")]) == 2
     assert "between 1 and 160" in capsys.readouterr().err
     with pytest.raises(SystemExit):
         make_stimuli(["--rotations", "0,400", "--out", str(tmp_path / "y")])
+
+
+def _one_error_line(capsys):
+    printed = capsys.readouterr()
+    lines = printed.err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in printed.err, printed.err
+    return lines[0]
+
+
+def test_the_set_size_is_capped_and_the_caps_are_in_the_help(tmp_path, capsys):
+    import time
+    for argv, message in ((["--n", "100000", "--figures", "100000"],
+                           "make_stimuli: error: --figures 100000: between 1 and 100"),
+                          (["--n", "100000"], "make_stimuli: error: --n 100000: between 1 and "
+                                              "1000 pairs"),
+                          (["--figures", "0"], "make_stimuli: error: --figures 0: between 1 "
+                                               "and 100")):
+        assert make_stimuli(argv + ["--out", str(tmp_path / "x")]) == 2
+        assert _one_error_line(capsys) == message
+    assert not (tmp_path / "x").exists()
+    with pytest.raises(SystemExit):
+        make_stimuli(["--help"])
+    help_text = " ".join(capsys.readouterr().out.split())
+    assert "at most %d" % stimuli.MAX_PAIRS in help_text
+    assert "at most %d" % stimuli.MAX_FIGURES in help_text
+    # The largest set draws at once: the search for chiral figures is bounded by the cap.
+    started = time.monotonic()
+    pairs = stimuli.draw_set(stimuli.MAX_PAIRS, 3, stimuli.MAX_FIGURES)
+    assert len(pairs) == stimuli.MAX_PAIRS and time.monotonic() - started < 5
+
+
+def test_an_out_that_is_a_file_or_read_only_is_one_line(tmp_path, capsys):
+    from mounts import tmpfs
+    path = tmp_path / "set.txt"
+    path.write_text("a file")
+    assert make_stimuli(["--n", "2", "--out", str(path)]) == 2
+    assert _one_error_line(capsys) == ("make_stimuli: error: --out %s is a file, not a "
+                                       "folder: name a folder (it is created if missing)"
+                                       % path)
+    with tmpfs(tmp_path / "ro", "1m", read_only=True) as folder:
+        assert make_stimuli(["--n", "2", "--out", str(folder)]) == 2
+        assert _one_error_line(capsys) == (
+            "make_stimuli: error: --out %s: cannot write there (Read-only file system): "
+            "choose a writable folder" % folder)
+
+
+def test_writing_a_set_reports_progress_and_replaces_an_earlier_key(tmp_path):
+    old = stimuli.draw_set(2, 1)
+    stimuli.write_set(old, str(tmp_path))
+    pairs = stimuli.draw_set(3, 2)
+    done = []
+
+    def progress(count):
+        done.append(count)
+        # While the pictures are replaced, no key vouches for the folder.
+        assert not (tmp_path / stimuli.ANSWER_KEY).exists()
+    stimuli.write_set(pairs, str(tmp_path), progress=progress)
+    assert done == [1, 1, 1]
+    assert [e.stimulus_id for e in stimuli.read_answer_key(str(tmp_path))] == \
+        [p.id for p in pairs]
+
+
+def test_ctrl_c_stops_at_once_and_leaves_no_answer_key(tmp_path):
+    # Started with SIGINT ignored, as a shell starts a background job; progress on a
+    # terminal (tqdm shows itself there only).
+    import pty
+    import re
+    import signal
+    import subprocess
+    import sys
+    import threading
+    import time
+    out = tmp_path / "set"
+    make_stimuli(["--n", "2", "--out", str(out)])  # an earlier set, replaced below
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+        [os.path.join(root, "src", "caa_mi", "src"), os.environ.get("PYTHONPATH", "")]))
+    master, slave = pty.openpty()
+    proc = subprocess.Popen(
+        [sys.executable, "-c", "import sys; from caa_mi.stimuli_cli import main; "
+         "sys.exit(main(sys.argv[1:]))", "--n", "1000", "--figures", "100", "--out",
+         str(out)], stdout=subprocess.PIPE, stderr=slave, env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    os.close(slave)
+    shown = []
+
+    def read():
+        try:
+            while True:
+                shown.append(os.read(master, 4096).decode("utf-8", "replace"))
+        except OSError:  # the child closed the terminal
+            pass
+    threading.Thread(target=read, daemon=True).start()
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            counts = [int(n) for n in re.findall(r"(\d+)/1000", "".join(shown))]
+            if counts and max(counts) >= 3:
+                break
+            time.sleep(0.1)
+        assert counts and max(counts) >= 3, "no progress shown: %r" % "".join(shown)[-500:]
+        proc.send_signal(signal.SIGINT)
+        stopped = time.monotonic()
+        assert proc.wait(10) == 130
+        assert time.monotonic() - stopped < 5
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+        proc.wait()
+    time.sleep(0.2)
+    text = "".join(shown)
+    assert "make_stimuli: interrupted: %s holds some of the pictures and no answer key" % out \
+        in text and "Traceback" not in text
+    assert not (out / "answers.csv").exists() and not (out / "answers.csv.tmp").exists()
+    with pytest.raises(ValueError, match="make_stimuli"):
+        stimuli.read_answer_key(str(out))

@@ -283,21 +283,25 @@ def test_an_empty_topic_list_is_refused(tmp_path):
 
 
 def test_record_command():
-    assert record_command("/bags/t.bag", ["scan", "odom"], "lz4", ["__name:=rec"]) == [
-        "rosbag", "record", "-O", "/bags/t.bag", "--lz4", "scan", "odom", "__name:=rec"]
-    assert record_command("t.bag", ["scan"]) == ["rosbag", "record", "-O", "t.bag", "--lz4",
-                                                 "scan"]
-    assert record_command("t.bag", ("scan",), "bz2") == ["rosbag", "record", "-O", "t.bag",
-                                                         "--bz2", "scan"]
-    assert record_command("t.bag", ["scan"], "none") == ["rosbag", "record", "-O", "t.bag",
-                                                         "scan"]
+    # rosbag's recorder itself: the `rosbag record` front end has no --min-space (its 1 GB
+    # default refuses many disks) and exits 0 when recording fails.
+    record = ["rosrun", "rosbag", "record"]
+    assert record_command("/bags/t.bag", ["scan", "odom"], "lz4", ["__name:=rec"]) == record + [
+        "-O", "/bags/t.bag", "--min-space", "10M", "--lz4", "scan", "odom", "__name:=rec"]
+    assert record_command("t.bag", ["scan"]) == record + ["-O", "t.bag", "--min-space", "10M",
+                                                          "--lz4", "scan"]
+    assert record_command("t.bag", ("scan",), "bz2", min_space_mb=20) == record + [
+        "-O", "t.bag", "--min-space", "20M", "--bz2", "scan"]
+    assert record_command("t.bag", ["scan"], "none") == record + ["-O", "t.bag",
+                                                                  "--min-space", "10M", "scan"]
 
 
 def test_record_command_of_the_record_file():
     topics, compression = recorded_topics()
     command = record_command("trial.bag", topics, compression, ("__log:=x",))
-    assert command[:5] == ["rosbag", "record", "-O", "trial.bag", "--lz4"]
-    assert command[5:-1] == topics and command[-1] == "__log:=x"
+    assert command[:8] == ["rosrun", "rosbag", "record", "-O", "trial.bag", "--min-space",
+                           "10M", "--lz4"]
+    assert command[8:-1] == topics and command[-1] == "__log:=x"
 
 
 def test_the_recorder_reports_a_malformed_topic_file(tmp_path, capsys):
@@ -308,3 +312,119 @@ def test_the_recorder_reports_a_malformed_topic_file(tmp_path, capsys):
     assert code == 2
     assert "broken.yaml" in capsys.readouterr().err
     assert not (tmp_path / "t.bag").exists()
+
+
+# A stand-in for rosbag's recorder: argv[1] says what it does, argv[2] is written once it
+# runs; on SIGINT it closes (exits 0), as rosbag does.
+FAKE_RECORD = r'''
+import signal, sys, time
+stop = []
+signal.signal(signal.SIGINT, lambda *_: stop.append(1))
+open(sys.argv[2], "w").close()
+if sys.argv[1] == "disk_check":
+    print("\x1b[31m[ERROR] [1.5]: Less than 10M of space free on disk with /x/t.bag.active. "
+          "Disabling recording.\x1b[0m", file=sys.stderr, flush=True)
+    sys.exit(1)
+if sys.argv[1] == "exits":
+    sys.exit(1)
+if sys.argv[1] == "warns":
+    print("[ WARN] [1.5]: Less than 5 x 10M of space free on disk with '/x/t.bag.active'.",
+          file=sys.stderr, flush=True)
+deadline = time.monotonic() + 30
+while not stop and time.monotonic() < deadline:
+    time.sleep(0.02)
+sys.exit(0 if stop else 9)
+'''
+
+
+def _fake_record(tmp_path, mode):
+    import sys
+    script = tmp_path / "record.py"
+    script.write_text(FAKE_RECORD)
+    return [sys.executable, str(script), mode, str(tmp_path / "running")]
+
+
+def _when_running(tmp_path, action):
+    import threading
+    import time
+
+    def wait_then_act():
+        deadline = time.monotonic() + 20
+        while not (tmp_path / "running").exists() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        time.sleep(0.2)
+        action()
+    threading.Thread(target=wait_then_act, daemon=True).start()
+
+
+def test_the_recorder_passes_the_stop_on_to_rosbag_and_exits_0(tmp_path, capsys):
+    import signal
+    from caa_mi_sim import recorder
+    _when_running(tmp_path, lambda: os.kill(os.getpid(), signal.SIGINT))  # roslaunch's stop
+    # rosbag's warning below 5 x --min-space goes through, and recording goes on.
+    assert recorder.supervise(_fake_record(tmp_path, "warns"), str(tmp_path / "t.bag")) == 0
+    err = capsys.readouterr().err
+    assert "Less than 5 x 10M" in err and "error" not in err
+
+
+def test_rosbag_disabling_recording_for_lack_of_space_is_a_full_disk(tmp_path, capsys):
+    # What rosbag record does below its --min-space: it logs this, closes the bag, exits.
+    from caa_mi_sim import recorder
+    assert recorder.supervise(_fake_record(tmp_path, "disk_check"), str(tmp_path / "t.bag")) == 3
+    err = capsys.readouterr().err
+    line = [l for l in err.splitlines() if l.startswith("trial_recorder: error:")]
+    assert len(line) == 1, err
+    assert line[0].startswith("trial_recorder: error: the disk is full: ")
+    assert "MB free in %s (the disk mounted at " % tmp_path in line[0]
+    assert "its bag is closed" in line[0]
+    assert line[0].endswith("rosbag: [ERROR] [1.5]: Less than 10M of space free on disk with "
+                            "/x/t.bag.active. Disabling recording.")
+
+
+def test_rosbag_ending_on_its_own_is_an_error_naming_its_status(tmp_path, capsys):
+    from caa_mi_sim import recorder
+    (tmp_path / "t.bag.active").write_bytes(b"")  # as rosbag leaves a bag it did not close
+    assert recorder.supervise(_fake_record(tmp_path, "exits"), str(tmp_path / "t.bag")) == 1
+    assert ("trial_recorder: error: rosbag stopped recording 0 s in (exit status 1) and its "
+            "bag is left unindexed (%s.active)" % (tmp_path / "t.bag")) in capsys.readouterr().err
+
+
+def test_a_disk_filling_up_stops_the_recording_while_the_bag_can_be_closed(tmp_path, capsys,
+                                                                          monkeypatch):
+    from caa_mi_sim import recorder
+    free = [500.0]
+    monkeypatch.setattr(recorder, "free_mb", lambda path: free[0])
+    _when_running(tmp_path, lambda: free.__setitem__(0, 7.5))
+    # The stand-in exits 0 only on SIGINT: the recorder stopped it, as roslaunch would.
+    assert recorder.supervise(_fake_record(tmp_path, "records"), str(tmp_path / "t.bag")) == 3
+    err = capsys.readouterr().err
+    assert "trial_recorder: error: the disk is full: 7.5 MB free in %s" % tmp_path in err
+    assert "its bag is closed" in err
+
+
+def test_the_recorder_refuses_to_start_on_a_nearly_full_disk(tmp_path, capsys, monkeypatch):
+    from caa_mi_sim import recorder
+    monkeypatch.setattr(recorder, "free_mb", lambda path: 42.0)
+    monkeypatch.setattr(recorder.shutil, "which", lambda name: "/usr/bin/" + name)
+    started = []
+    monkeypatch.setattr(recorder, "supervise", lambda *a: started.append(a) or 0)
+    assert recorder_main(["--bag", str(tmp_path / "t.bag"), "__name:=trial_recorder"]) == 3
+    assert not started
+    err = capsys.readouterr().err.strip()
+    assert err == ("trial_recorder: error: the disk is full: 42.0 MB free in %s (the disk "
+                   "mounted at %s); a trial needs at least 100 MB (--min-free): free space "
+                   "or record elsewhere" % (tmp_path, recorder.mount_point(str(tmp_path))))
+    assert recorder_main(["--bag", str(tmp_path / "t.bag"), "--min-free", "40"]) == 0
+    assert started  # 42 MB is enough for a minimum of 40
+
+
+def test_the_launch_files_pass_the_recorders_free_space_default():
+    from caa_mi_sim.recorder import MIN_FREE_MB
+    import xml.etree.ElementTree as ET
+    for name in ("trial.launch", "baseline.launch"):
+        root = ET.parse(os.path.join(ROOT, "launch", name)).getroot()
+        arg = root.find("arg[@name='record_min_free']")
+        assert float(arg.get("default")) == MIN_FREE_MB, name
+        node = root.find("node[@name='trial_recorder']")
+        assert "--min-free $(arg record_min_free)" in node.get("args"), name
+        assert node.get("required") == "true", name  # a stopped recording ends the trial

@@ -27,6 +27,14 @@ VIEW_ELEVATION, VIEW_AZIMUTH = 25.0, -55.0
 AXES = ("vertical", "picture")
 ANSWER_KEY = "answers.csv"
 KEY_COLUMNS = ("stimulus_id", "answer", "figure", "rotation", "axis", "file")
+#: The largest set make_stimuli writes: a 60 s session asks at most about 20 questions, a
+#: participant sits three, so 1000 pairs keep every pair fresh for over 15 participants; it
+#: renders in about 2 minutes and takes about 35 MB.
+MAX_PAIRS = 1000
+#: The most figures a set draws from: 100 keep the ids' two-digit figure numbers, and give
+#: 1000 distinct pairs with the five default rotations. draw_figure's rejection keeps about
+#: four draws in five, so 100 figures take milliseconds.
+MAX_FIGURES = 100
 
 _STIMULUS_RE = re.compile(r"^sm-(\d+)-(\d+(?:\.\d+)?)-(same|mirrored)$")
 
@@ -243,21 +251,35 @@ def render_pair(pair, path, size=(900, 450)):
     plt.close(fig)
 
 
-def write_set(pairs, out_dir):
-    """Render every pair into ``out_dir`` and write its answer key; return the key's path."""
+def write_set(pairs, out_dir, progress=None):
+    """Render every pair into ``out_dir`` and write its answer key; return the key's path.
+
+    The key comes last, whole or not at all: a run that stops part-way (Ctrl-C, a full
+    disk) leaves pictures and no key, which :func:`read_answer_key` refuses. An earlier
+    set's key goes first, since its pictures are being replaced. ``progress`` (if given)
+    is called with 1 after each picture.
+    """
     os.makedirs(out_dir, exist_ok=True)
+    key = os.path.join(out_dir, ANSWER_KEY)
+    if os.path.exists(key):
+        os.remove(key)
     rows = []
     for pair in pairs:
         name = pair.id + ".png"
         render_pair(pair, os.path.join(out_dir, name))
         rows.append((pair.id, pair.answer, pair.figure, "%g" % pair.rotation, pair.axis, name))
-    key = os.path.join(out_dir, ANSWER_KEY)
+        if progress is not None:
+            progress(1)
     tmp = key + ".tmp"
-    with open(tmp, "w", newline="") as stream:
-        writer = csv.writer(stream)
-        writer.writerow(KEY_COLUMNS)
-        writer.writerows(rows)
-    os.replace(tmp, key)
+    try:
+        with open(tmp, "w", newline="") as stream:
+            writer = csv.writer(stream)
+            writer.writerow(KEY_COLUMNS)
+            writer.writerows(rows)
+        os.replace(tmp, key)
+    finally:
+        if os.path.exists(tmp):  # stopped while writing it
+            os.remove(tmp)
     return key
 
 

@@ -283,8 +283,8 @@ def write_settings(out, settings, extra=None):
 
 
 # run_trial's exit statuses (its docstring): 0 completed or timed out, 1 the trial could not
-# run, 2 bad arguments, 130 interrupted.
-EXIT_OK, EXIT_FAILED, EXIT_BAD_ARGS, EXIT_INTERRUPTED = 0, 1, 2, 130
+# run, 2 bad arguments, 3 the disk is full, 130 interrupted.
+EXIT_OK, EXIT_FAILED, EXIT_BAD_ARGS, EXIT_DISK_FULL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 COMPLETED, TIMED_OUT, INTERRUPTED, FAILED, NOT_RUN = (
     "completed", "timed_out", "interrupted", "failed", "not_run")
@@ -295,8 +295,9 @@ def classify(returncode, metrics, stop_requested=False, error=""):
 
     status: completed, timed_out, interrupted (stopped by the experiment: stop_requested)
     or failed;
-    retry: whether another attempt could succeed (bad arguments cannot); reason: why it
-    failed, in words ("" otherwise). error: the runner's own error line, if any.
+    retry: whether another attempt could succeed (bad arguments, a full disk cannot);
+    reason: why it failed, in words ("" otherwise). error: the runner's own error line, if
+    any.
     """
     if returncode == EXIT_OK and is_finished(metrics):
         return (TIMED_OUT if metrics.get("timed_out") else COMPLETED), False, ""
@@ -306,6 +307,8 @@ def classify(returncode, metrics, stop_requested=False, error=""):
         return INTERRUPTED, False, ""
     if returncode == EXIT_BAD_ARGS:
         return FAILED, False, "run_trial refused its arguments: %s" % (error or "exit 2")
+    if returncode == EXIT_DISK_FULL:
+        return FAILED, False, error or "run_trial found the disk full (exit 3)"
     if returncode == EXIT_OK:
         reason = "run_trial exited 0 but metrics.json %s" % (
             "is missing" if metrics is None else

@@ -5,12 +5,16 @@ secondary-task-only baseline, then MI and CAA-MI in counterbalanced order, one s
 participant), skips the trials a previous run finished, runs the rest as run_trial
 processes on Dask workers (--jobs local worker processes, or the workers of --scheduler),
 retries a failed trial --retries times, and writes trials.csv, summary.md, summary.json and
-box plots (with --vary also sweep.md and sweep.png) into --out.
+box plots (with --vary also sweep.md and sweep.png) into --out. When a trial finds its disk
+full, no further trial is started (the finished ones are kept; run again to resume).
 
-Exit status: 0 every trial finished, 1 some trials failed (listed at the end) or the
-cluster could not be used, 2 bad arguments, 130 interrupted.
+Exit status: 0 every trial finished, 1 some trials failed (listed at the end), the disk is
+full, or the cluster could not be used, 2 bad arguments (an unwritable --out too),
+130 interrupted.
 """
 import argparse
+import errno
+import inspect
 import os
 import re
 import shutil
@@ -27,10 +31,12 @@ import dask
 import distributed
 from distributed import WorkerPlugin
 
-from caa_mi_sim.experiment import (BASELINE, COMPLETED, FAILED, INTERRUPTED, NOT_RUN,
-                                   TIMED_OUT, VARIABLES, ExperimentError, check_settings,
-                                   classify, design, format_value, parse_vary, read_metrics,
-                                   split_finished, write_settings)
+from caa_mi.folders import writable_folder
+from caa_mi_sim.experiment import (BASELINE, COMPLETED, EXIT_DISK_FULL, FAILED, INTERRUPTED,
+                                   NOT_RUN, TIMED_OUT, VARIABLES, ExperimentError,
+                                   check_settings, classify, design, format_value, parse_vary,
+                                   read_metrics, split_finished, write_settings)
+from caa_mi_sim.recorder import MIN_FREE_MB, DiskFull, check_free_space
 
 #: Seconds between a running task's checks of the experiment's stop event.
 STOP_POLL_S = 1.0
@@ -52,17 +58,18 @@ STAGING = ".staging"
 # --------------------------------------------------------------------------- the task
 
 def task_result(status, retry=False, reason="", returncode=None, metrics=None, files=None,
-                staging=None, wall_s=0.0):
+                staging=None, wall_s=0.0, disk_full=False):
     """What a task returns to the client (a plain dict, so any task function can build it).
 
     status: completed, timed_out, interrupted, failed or not_run; retry: whether a failed
     trial may succeed on another attempt; metrics: the trial's metrics.json or None;
     files: {relative path: bytes} when the files travel back to the client, else None;
-    staging: the attempt's directory on a filesystem the client shares, else None.
+    staging: the attempt's directory on a filesystem the client shares, else None;
+    disk_full: the trial found its disk full (no further trial is started).
     """
     return {"status": status, "retry": retry, "reason": reason, "returncode": returncode,
             "metrics": metrics, "files": files, "staging": staging,
-            "host": socket.gethostname(), "wall_s": round(wall_s, 2)}
+            "host": socket.gethostname(), "wall_s": round(wall_s, 2), "disk_full": disk_full}
 
 
 def stop_requested(event_name):
@@ -214,7 +221,8 @@ def run_trial_task(spec):
         files = _collect_files(work)
         shutil.rmtree(work, ignore_errors=True)
     return task_result(status, retry, reason, process.returncode, metrics, files,
-                       None if return_files else work, time.monotonic() - started)
+                       None if return_files else work, time.monotonic() - started,
+                       disk_full=process.returncode == EXIT_DISK_FULL)
 
 
 # --------------------------------------------------------------------------- the engine
@@ -235,6 +243,40 @@ class IgnoreTerminalInterrupt(WorkerPlugin):
             signal.signal(signal.SIGINT, lambda *_: None)
         except ValueError:  # not the main thread: nothing to protect against here
             pass
+
+
+def register_worker_plugin(client, plugin):
+    """Register ``plugin`` (a WorkerPlugin with a ``name``) on every worker of the client's
+    cluster, present and future.
+
+    Newer distributed has Client.register_plugin for every kind of plugin and deprecates
+    register_worker_plugin; 2023.5, the newest for Python 3.8, has only the latter.
+    """
+    if hasattr(client, "register_plugin"):
+        return client.register_plugin(plugin, name=plugin.name)
+    return client.register_worker_plugin(plugin, name=plugin.name)
+
+
+def as_completed_within(futures, timeout):
+    """Iterate over ``futures`` as they complete; TimeoutError (distributed's) once
+    ``timeout`` seconds have passed since the call.
+
+    distributed.as_completed takes that timeout in newer distributed, not in 2023.5 (the
+    newest for Python 3.8), where :func:`_completed_by_waiting` does the same.
+    """
+    if "timeout" in inspect.signature(distributed.as_completed).parameters:
+        return distributed.as_completed(futures, timeout=timeout)
+    return _completed_by_waiting(futures, timeout)
+
+
+def _completed_by_waiting(futures, timeout):
+    deadline = time.monotonic() + timeout
+    remaining = list(futures)
+    while remaining:
+        left = max(0.0, deadline - time.monotonic())
+        done, not_done = distributed.wait(remaining, timeout=left, return_when="FIRST_COMPLETED")
+        remaining = list(not_done)
+        yield from done
 
 
 def make_local_cluster(n_workers, quiet=True):
@@ -350,6 +392,7 @@ class Experiment:
         self._say = self.log
         self.stop_name = "caa_mi_experiment_stop_%s" % uuid.uuid4().hex
         self.interrupted = False
+        self.disk_full = None  # where and why, once a trial found its disk full
 
     def spec(self, trial, attempt):
         """The task's input for one attempt of ``trial``."""
@@ -362,7 +405,9 @@ class Experiment:
         return spec
 
     def run(self, trials):
-        """Run every trial; return {key: TrialOutcome}. Sets ``interrupted`` on Ctrl-C."""
+        """Run every trial; return {key: TrialOutcome}. Sets ``interrupted`` on Ctrl-C, and
+        ``disk_full`` when a trial found its disk full (the trials not started then are
+        not run)."""
         from tqdm import tqdm
         outcomes = OrderedDict((t.key, TrialOutcome(t)) for t in trials)
         pending = {}
@@ -390,11 +435,16 @@ class Experiment:
             for trial in trials:
                 submit(trial, 1)
             for future in completed:
+                if future not in pending:  # cancelled when the disk was found full
+                    continue
                 trial, attempt = pending.pop(future)
                 result = self._collect(trial, future)
                 outcome = outcomes[trial.key]
                 outcome.attempts.append(result)
-                if (result["status"] == FAILED and result["retry"]
+                if result.get("disk_full") and self.disk_full is None:
+                    self.disk_full = "on %s: %s" % (result["host"], result["reason"])
+                    self._cancel_waiting(pending, outcomes)
+                if (result["status"] == FAILED and result["retry"] and self.disk_full is None
                         and attempt <= self.retries):
                     self._say("run_experiment: %s failed (attempt %d: %s); retrying"
                               % (trial.key, attempt, result["reason"]))
@@ -420,9 +470,26 @@ class Experiment:
         try:
             install(trial, result, self.staging)
         except (OSError, ValueError) as error:
-            result = task_result(FAILED, retry=True,
+            full = getattr(error, "errno", None) in (errno.ENOSPC, errno.EDQUOT)
+            result = task_result(FAILED, retry=not full, disk_full=full,
                                  reason="could not write %s: %s" % (trial.out, error))
         return result
+
+    def _cancel_waiting(self, pending, outcomes):
+        """The disk is full: cancel the trials no worker has started (they are not run);
+        the running ones end as they will."""
+        try:
+            running = {key for keys in self.client.processing().values() for key in keys}
+        except Exception:  # the scheduler is gone: nothing runs any more
+            running = set()
+        waiting = [f for f in pending if f.key not in running]
+        for future in waiting:
+            trial, _ = pending.pop(future)
+            future.cancel()
+            outcomes[trial.key].attempts.append(task_result(
+                NOT_RUN, reason="not started: the disk is full"))
+        self._say("run_experiment: the disk is full (%s): %d trials not started; waiting for "
+                  "the %d running" % (self.disk_full, len(waiting), len(pending)))
 
     def _report(self, outcome, finished, total, elapsed):
         result, trial = outcome.final, outcome.trial
@@ -457,7 +524,7 @@ class Experiment:
                   "stopping the %d running (their bags are closed; up to %.0f s; Ctrl-C again "
                   "to stop waiting)" % (len(waiting), len(running), CLIENT_STOP_WAIT_S))
         try:
-            for future in distributed.as_completed(list(running), timeout=CLIENT_STOP_WAIT_S):
+            for future in as_completed_within(list(running), CLIENT_STOP_WAIT_S):
                 trial, _ = running[future]
                 result = self._collect(trial, future)
                 outcomes[trial.key].attempts.append(result)
@@ -635,7 +702,7 @@ def _connect(args):
         return client, None
     cluster = make_local_cluster(args.jobs)
     client = distributed.Client(cluster)
-    client.register_plugin(IgnoreTerminalInterrupt(), name=IgnoreTerminalInterrupt.name)
+    register_worker_plugin(client, IgnoreTerminalInterrupt())
     return client, cluster
 
 
@@ -660,13 +727,20 @@ def main(argv=None, task=run_trial_task):
     settings = OrderedDict([("seed", args.seed), ("timeout", args.timeout),
                             ("waypoints", args.waypoints)])
     try:
+        writable_folder(out, "--out")
         plan = design(args.participants, args.seed, out, not args.no_baseline, options,
                       args.sweep)
         check_settings(out, settings)
         todo, done = split_finished(plan)
-    except ExperimentError as error:
+    except (ExperimentError, ValueError) as error:
         print("run_experiment: error: %s" % error, file=sys.stderr)
         return 2
+    if todo:
+        try:
+            check_free_space(out, MIN_FREE_MB, "run_trial --min-free")
+        except DiskFull as error:
+            print("run_experiment: error: %s" % error, file=sys.stderr)
+            return 1
     write_settings(out, settings, OrderedDict([
         ("participants", args.participants), ("baseline", not args.no_baseline),
         ("vary", args.vary), ("real_time_factor", args.real_time_factor),
@@ -679,7 +753,7 @@ def main(argv=None, task=run_trial_task):
                                                          args.sweep.values))
               if args.sweep else "", len(done), len(todo), where, out), flush=True)
 
-    outcomes, interrupted = {}, False
+    outcomes, interrupted, disk_full = {}, False, None
     previous = signal.signal(signal.SIGTERM, _interrupt)  # kill PID stops it like Ctrl-C
     client = cluster = None
     try:
@@ -697,7 +771,7 @@ def main(argv=None, task=run_trial_task):
                 client, out, task=task, retries=args.retries, return_files=args.files == "return",
                 wall_limit_s=WALL_LIMIT_BASE_S + WALL_LIMIT_PER_SIM_S * args.timeout)
             outcomes = experiment.run(todo)
-            interrupted = experiment.interrupted
+            interrupted, disk_full = experiment.interrupted, experiment.disk_full
     except KeyboardInterrupt:  # while the cluster was starting
         interrupted = True
     finally:
@@ -719,6 +793,15 @@ def main(argv=None, task=run_trial_task):
         print("run_experiment: interrupted after %s: %d trials not finished; run the same "
               "command again to resume" % (_clock(wall), stopped), file=sys.stderr)
         return 130
+    if disk_full:  # no summary either: nothing more is written to a full disk
+        for line in _failure_lines([f for f in failures
+                                    if outcomes[f["trial"]].status == FAILED]):
+            print("run_experiment: failed: " + line[2:], file=sys.stderr)
+        print("run_experiment: error: the disk is full, so %d trials were not started (%s); "
+              "the finished trials are kept: free space, then run the same command again to "
+              "resume" % (sum(o.status == NOT_RUN for o in outcomes.values()), disk_full),
+              file=sys.stderr)
+        return 1
     if args.sweep:
         table = write_sweep_outputs(out, args.sweep, plan, failures)
         print(table)

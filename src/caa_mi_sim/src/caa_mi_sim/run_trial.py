@@ -10,23 +10,32 @@ and the metrics of what was run are written, marked incomplete. With --baseline 
 the participant's secondary-task-only session instead (launch/baseline.launch, no robot),
 with the same outputs and controller "baseline".
 
+The trial needs --min-free MB free on the disk of --out to start, and ends at once, the bag
+closed, when the recorder stops (the disk fills up: see caa_mi_sim.recorder). When the
+launch fails, the failing node's FATAL line (or the required node that died) is printed.
+
 Exit status: 0 completed or timed out, 1 the trial could not run (see launch.log),
-2 bad arguments, 130 interrupted.
+2 bad arguments (those a node of the launch refuses with a FATAL line too), 3 the disk is
+full, 130 interrupted.
 """
 import argparse
 import json
 import os
+import re
 import signal
 import socket
 import subprocess
 import sys
 import threading
 import time
+from collections import namedtuple
 
 from caa_mi.loa import Level
 from caa_mi_sim.paths import config_path
 from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
                                        profile_to_yaml)
+from caa_mi_sim.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
+                                 MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
 
 # Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.
 START_TIMEOUT = 180.0
@@ -141,6 +150,10 @@ def parse_args(argv):
                         help="which population participant N is drawn from (default 0)")
     parser.add_argument("--quiet", action="store_true",
                         help="no progress line and no metrics table (the files are written)")
+    parser.add_argument("--min-free", type=float, default=MIN_FREE_MB, metavar="MB",
+                        help="MB the disk of --out needs free to start (default %d: five "
+                             "trials' bags without the camera); the trial stops when it "
+                             "falls below %d MB" % (MIN_FREE_MB, STOP_FREE_MB))
     args = parser.parse_args(argv)
     checks = [(args.real_time_factor is None or args.real_time_factor >= 0,
                "--real-time-factor must be >= 0"),
@@ -151,6 +164,7 @@ def parse_args(argv):
               (0 <= args.secondary_start[0] <= args.secondary_start[1],
                "--secondary-start needs 0 <= EARLIEST <= LATEST"),
               (args.participant >= 0, "--participant must be >= 0"),
+              (args.min_free > STOP_FREE_MB, "--min-free must be > %d" % STOP_FREE_MB),
               (args.seed >= 0, "--seed must be >= 0")]
     for ok, message in checks:
         if not ok:
@@ -209,8 +223,10 @@ class TrialRun:
         self.wall_start = None
 
     def prepare(self):
-        """Write participant.yaml and clear what an earlier run left in --out."""
+        """Write participant.yaml and clear what an earlier run left in --out; DiskFull
+        (before anything is cleared) when its disk has less than --min-free free."""
         os.makedirs(self.out, exist_ok=True)
+        check_free_space(self.out, self.args.min_free)
         for name in ("trial.bag", "trial.bag.active", "metrics.json", "timeline.png"):
             path = os.path.join(self.out, name)
             if os.path.exists(path):
@@ -233,7 +249,8 @@ class TrialRun:
                       "participant_file": os.path.join(self.out, "participant.yaml"),
                       "population_seed": a.population_seed,
                       "secondary_duration": a.secondary_duration, "record": "true",
-                      "bag": self.bag, "real_time_factor": a.real_time_factor}
+                      "bag": self.bag, "record_min_free": a.min_free,
+                      "real_time_factor": a.real_time_factor}
             return ["%s:=%s" % item for item in values.items()]
         values = {"operator": "simulated", "controller": a.controller,
                   "participant": a.participant, "seed": a.seed,
@@ -243,6 +260,7 @@ class TrialRun:
                   "secondary_earliest": a.secondary_start[0],
                   "secondary_latest": a.secondary_start[1],
                   "noise_period": a.noise_period, "record": "true", "bag": self.bag,
+                  "record_min_free": a.min_free,
                   "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
                   "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),
                   "initial_level": "teleop",
@@ -356,6 +374,46 @@ class TrialRun:
         return os.path.exists(self.bag)
 
 
+# roslaunch's and rospy's lines in launch.log that say why a launch ended.
+FATAL_LINE = re.compile(r"\[FATAL\] \[[^\]]*\]: (.*)")
+REQUIRED_DIED = re.compile(r"REQUIRED process \[(.+?)(?:-\d+)?\] has died")
+EXIT_CODE = re.compile(r"process has died \[pid \d+, exit code (-?\d+)")
+
+
+class LaunchFailure(namedtuple("LaunchFailure", "status reason recorder")):
+    """Why a launch ended early: run_trial's exit status, the reason in words, and whether
+    the recorder stopped (then the bag does not hold the whole trial)."""
+
+
+def launch_failure(log_path):
+    """The :class:`LaunchFailure` that launch.log shows, or None.
+
+    In order: the recorder's error line (exit DISK_FULL_EXIT when the disk is full, else 1),
+    the nodes' FATAL lines (2: a node refused its configuration), the required node that
+    died (1).
+    """
+    try:
+        with open(log_path, encoding="utf-8", errors="replace") as stream:
+            lines = [ANSI_COLOUR.sub("", line).strip() for line in stream]
+    except OSError:
+        return None
+    for line in lines:
+        if ERROR_PREFIX in line:
+            reason = line.split(ERROR_PREFIX, 1)[1]
+            return LaunchFailure(DISK_FULL_EXIT if reason.startswith(DISK_FULL) else 1,
+                                 reason, True)
+    fatal = [m.group(1) for m in map(FATAL_LINE.search, lines) if m]
+    if fatal:
+        return LaunchFailure(2, "; ".join(dict.fromkeys(fatal)), False)  # each once, in order
+    for number, line in enumerate(lines):
+        died = REQUIRED_DIED.search(line)
+        if died:
+            code = EXIT_CODE.search(" ".join(lines[number:number + 2]))
+            return LaunchFailure(1, "the required node %s died%s" % (
+                died.group(1), " (exit code %s)" % code.group(1) if code else ""), False)
+    return None
+
+
 def write_results(run, outcome, wall_time):
     """metrics.json and timeline.png from the bag; return the metrics."""
     from caa_mi_sim.metrics import compute_metrics, read_trial_bag
@@ -415,6 +473,9 @@ def main(argv=None):
     run = TrialRun(args)
     try:
         profile = run.prepare()
+    except DiskFull as error:
+        print("run_trial: error: %s" % error, file=sys.stderr)
+        return DISK_FULL_EXIT
     except (PopulationError, ValueError, OSError) as error:
         print("run_trial: error: %s" % error, file=sys.stderr)
         return 2
@@ -447,11 +508,19 @@ def main(argv=None):
         except KeyboardInterrupt:  # a second Ctrl-C: stop harder, but still stop
             os.killpg(run.process.pid, signal.SIGKILL)
         signal.signal(signal.SIGTERM, previous)
-    if not run.close_bag() or outcome.startswith("failed"):
-        print("run_trial: error: %s; see %s" % (
-            outcome if outcome.startswith("failed") else "no bag was written",
-            os.path.join(run.out, "launch.log")), file=sys.stderr)
-        return 1
+    log = os.path.join(run.out, "launch.log")
+    bag = run.close_bag()
+    failure = None if interrupted else launch_failure(log)
+    because = ": " + failure.reason if failure else ""
+    if failure and failure.recorder:  # the bag stops where the recording did: no metrics
+        print("run_trial: error: the trial was stopped%s; see %s" % (because, log),
+              file=sys.stderr)
+        return failure.status
+    if not bag or outcome.startswith("failed"):
+        print("run_trial: error: %s%s; see %s" % (
+            outcome[len("failed: "):] if outcome.startswith("failed") else "no bag was written",
+            because, log), file=sys.stderr)
+        return failure.status if failure else 1
     try:
         metrics = write_results(run, outcome, wall_time)
     except Exception as error:  # a bag too damaged to analyse: say so, keep the bag
@@ -463,8 +532,7 @@ def main(argv=None):
     if interrupted:
         return 130
     if not metrics["complete"]:  # the launch ended (a node died) before the trial did
-        print("run_trial: error: the trial ended early without reaching its end; its metrics "
-              "are marked incomplete; see %s" % os.path.join(run.out, "launch.log"),
-              file=sys.stderr)
-        return 1
+        print("run_trial: error: the trial ended early without reaching its end%s; its "
+              "metrics are marked incomplete; see %s" % (because, log), file=sys.stderr)
+        return failure.status if failure else 1
     return 0

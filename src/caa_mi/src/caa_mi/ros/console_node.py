@@ -175,8 +175,13 @@ def main(argv=None):
                 schedule = read_schedule(stream.read())
         except (OSError, ValueError) as error:
             parser.error("--schedule %s: %s" % (args.schedule, error))
-    if not sys.stdin.isatty():
-        parser.error("needs a terminal (run it in one, or in tmux)")
+    # curses draws on stdout and reads keys from stdin: redirected, it would fail later with
+    # a traceback (or draw escape codes into a file).
+    if not (sys.stdin.isatty() and sys.stdout.isatty()):
+        print("experimenter_console: error: needs a terminal: %s is not one (run it in a "
+              "terminal, or in tmux, without redirecting it)"
+              % ("its input" if not sys.stdin.isatty() else "its output"), file=sys.stderr)
+        return 2
     init_node("experimenter_console", disable_signals=True)
     node = ConsoleNode(ConsoleModel(schedule, args.duration))
     try:
