@@ -4,7 +4,8 @@
 # Tests that need ROS's Python modules or torch skip there. Safe to run again: it installs
 # only when requirements-noetic.txt changed. Extra arguments go to pytest after tests/unit,
 # e.g. -k fuzzy or tests/unit/test_fuzzy.py.
-# Environment: CAA_MI_PYTHON38  the Python 3.8 to use (else pyenv's 3.8.18, else python3.8).
+# Environment: CAA_MI_PYTHON38  the Python 3.8 to use (else pyenv's 3.8.18, found by pyenv or
+#              in $PYENV_ROOT or ~/.pyenv, else python3.8 on PATH).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,6 +28,8 @@ find_python38() {
   fi
   local candidates=()
   command -v pyenv >/dev/null && candidates+=("$(pyenv root)/versions/3.8.18/bin/python3")
+  # pyenv's own folder when its shell set-up (.bashrc) was not read, as in CI.
+  candidates+=("${PYENV_ROOT:-$HOME/.pyenv}/versions/3.8.18/bin/python3")
   command -v python3.8 >/dev/null && candidates+=("$(command -v python3.8)")
   for candidate in "${candidates[@]}"; do
     is_python38 "$candidate" && { echo "$candidate"; return; }
