@@ -8,7 +8,6 @@ and appends the row analyze reads to a TLX file that a spreadsheet saved with a 
 page of another origin in the same browser cannot post an answer or a rating. When the
 secondary task goes away the page says so and keeps the answers given meanwhile."""
 import http.server
-import os
 import shutil
 import subprocess
 import threading

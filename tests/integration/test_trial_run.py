@@ -21,6 +21,13 @@ SHORT = ["--waypoints", "2", "--timeout", "240", "--secondary-start", "8", "12",
 EVENT_DRIVEN = {"move_base/cancel", "loa_request", "move_base/result", "expert_move_base/result"}
 
 
+def _short_with_waypoints(count):
+    """SHORT, visiting ``count`` waypoints."""
+    args = list(SHORT)
+    args[args.index("--waypoints") + 1] = str(count)
+    return args
+
+
 def _workspace_ready():
     from shutil import which
     if which("rosrun") is None or which("roslaunch") is None:
@@ -112,8 +119,7 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
         pytest.skip(reason)
     # Four waypoints: after A is logged, three legs remain, so the Ctrl-C lands inside the
     # trial even when a loaded machine delays the log line (two gave a race lost in CI).
-    longer = list(SHORT)
-    longer[longer.index("--waypoints") + 1] = "4"
+    longer = _short_with_waypoints(4)
     # As from a terminal: SIGINT at its default, whatever this process inherited or set
     # (a child inherits an ignored SIGINT, and Python then never raises KeyboardInterrupt).
     proc = subprocess.Popen(["rosrun", "caa_mi_sim", "run_trial", "--out", str(tmp_path)]
@@ -217,8 +223,7 @@ def test_a_disk_that_fills_up_ends_the_trial_at_once_with_its_bag_closed(tmp_pat
     reason = _workspace_ready()
     if reason:
         pytest.skip(reason)
-    longer = list(SHORT)
-    longer[longer.index("--waypoints") + 1] = "6"
+    longer = _short_with_waypoints(6)
     with tmpfs(tmp_path / "disk", "48m") as disk:
         out = disk / "trial"
         log = out / "launch.log"
