@@ -17,6 +17,9 @@ import pytest
 from caa_mi_sim import experiment as ex
 from caa_mi_sim import run_experiment as rx
 
+# Real Dask clusters and child processes: seconds a test.
+pytestmark = pytest.mark.slow
+
 # The fake tasks below travel to the workers by reference: LocalCluster's workers inherit
 # this process's sys.path (multiprocessing's spawn), so they import this module.
 
@@ -613,6 +616,7 @@ def test_main_refuses_to_resume_with_other_settings(tmp_path, capsys):
 
 COUNT_SIGTERM = r'''
 import os, signal, sys, time
+
 count = []
 signal.signal(signal.SIGTERM, lambda *_: count.append(1))
 open(sys.argv[1] + ".ready", "w").close()

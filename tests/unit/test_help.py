@@ -7,6 +7,9 @@ import sys
 
 import pytest
 
+# A Python process per command.
+pytestmark = pytest.mark.slow
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 COMMANDS = sorted(glob.glob(os.path.join(ROOT, "src", "*", "nodes", "*"))
                   + glob.glob(os.path.join(ROOT, "src", "*", "scripts", "*")))
