@@ -5,6 +5,7 @@ metrics.json agreeing with what the bag itself says; and that Ctrl-C (SIGINT) cl
 bag and writes metrics marked incomplete.
 """
 import json
+import math
 import os
 import signal
 import subprocess
@@ -62,9 +63,22 @@ def _read_bag(path):
         topics = set(bag.get_type_and_topic_info().topics)
         messages = {}
         for topic, msg, _ in bag.read_messages(topics=["trial/events", "loa_state",
-                                                       "collisions", "secondary_task/events"]):
+                                                       "collisions", "secondary_task/events",
+                                                       "ground_truth"]):
             messages.setdefault(topic, []).append(msg)
     return topics, messages
+
+
+def _time_in_levels(states, start, end):
+    """Seconds in each level between start and end, from the LoaState messages alone."""
+    times = {}
+    level, since = states[0].previous_level, start
+    for state in states:
+        t = min(max(state.header.stamp.to_sec(), start), end)
+        times[level] = times.get(level, 0.0) + t - since
+        level, since = state.level, t
+    times[level] = times.get(level, 0.0) + end - since
+    return times
 
 
 def test_the_trial_leaves_its_files_and_a_closed_bag(short_trial):
@@ -85,10 +99,9 @@ def test_the_bag_holds_every_recorded_topic_and_no_camera(short_trial):
 
 
 def test_metrics_agree_with_the_bag(short_trial):
-    from caa_mi_sim.metrics import compute_metrics, read_trial_bag
+    """metrics.json against facts counted here from the bag's own messages, not by the
+    metrics code."""
     metrics = json.loads((short_trial / "metrics.json").read_text())
-    recomputed = compute_metrics(read_trial_bag(str(short_trial / "trial.bag")))
-    assert {k: v for k, v in metrics.items() if k != "run"} == json.loads(json.dumps(recomputed))
     _, messages = _read_bag(short_trial / "trial.bag")
     events = messages["trial/events"]
     names = [e.name for e in events]
@@ -105,6 +118,14 @@ def test_metrics_agree_with_the_bag(short_trial):
     assert metrics["operator_switches"] == sum(m.initiator == 1 for m in switches)
     assert metrics["ai_switches"] == sum(m.initiator == 2 for m in switches)
     assert metrics["collisions"] == messages["collisions"][-1].data
+    end_time = end.header.stamp.to_sec()
+    times = _time_in_levels(messages["loa_state"], start, end_time)
+    assert metrics["time_teleop_s"] == pytest.approx(times.get(1, 0.0), abs=1e-3)
+    assert metrics["time_autonomy_s"] == pytest.approx(times.get(2, 0.0), abs=1e-3)
+    poses = [m.pose.pose.position for m in messages["ground_truth"]
+             if start <= m.header.stamp.to_sec() <= end_time]
+    driven = sum(math.hypot(b.x - a.x, b.y - a.y) for a, b in zip(poses, poses[1:]))
+    assert metrics["path_length_m"] == pytest.approx(driven, rel=0.01) and driven > 5.0
     answers = [e for e in messages["secondary_task/events"] if e.type == 3]
     assert metrics["secondary_answers"] == len(answers) > 0
     assert metrics["secondary_correct"] == sum(e.correct for e in answers)
