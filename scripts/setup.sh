@@ -78,7 +78,7 @@ BOOKWORM_PACKAGES=(
   libstd-srvs-dev python3-std-srvs libsensor-msgs-dev python3-sensor-msgs
   libnav-msgs-dev python3-nav-msgs libgeometry-msgs-dev python3-geometry-msgs
   libvisualization-msgs-dev python3-visualization-msgs rviz fuzzylite python3-diagnostic-msgs
-  xvfb imagemagick chromium chromium-driver tmux
+  xvfb imagemagick chromium chromium-driver tmux catkin-lint
 )
 # Ubuntu 20.04 with ROS Noetic: the tools only; rosdep installs the ROS keys of the
 # package.xml files. The pip keys are skipped there: requirements-noetic.txt pins them.

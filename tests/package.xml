@@ -11,5 +11,6 @@
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>caa_mi</exec_depend>
   <exec_depend>caa_mi_msgs</exec_depend>
+  <exec_depend>caa_mi_sim</exec_depend>
   <exec_depend>rostest</exec_depend>
 </package>

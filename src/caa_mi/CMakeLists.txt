@@ -1,6 +1,9 @@
 cmake_minimum_required(VERSION 3.0.2)
 project(caa_mi)
 
+# catkin_lint's literal_project_name notice matches the package name anywhere in an argument,
+# here in the name of the package caa_mi_msgs, which ${PROJECT_NAME} must not spell.
+#catkin_lint: ignore_once literal_project_name
 find_package(catkin REQUIRED COMPONENTS caa_mi_msgs dynamic_reconfigure)
 
 catkin_python_setup()
@@ -8,19 +11,37 @@ catkin_python_setup()
 # What a lab tunes during a session (rqt_reconfigure): caa_mi.cfg.*Config.
 generate_dynamic_reconfigure_options(cfg/Availability.cfg cfg/Controller.cfg cfg/Mixer.cfg)
 
+#catkin_lint: ignore_once literal_project_name
 catkin_package(CATKIN_DEPENDS caa_mi_msgs dynamic_reconfigure)
 
-file(GLOB _caa_mi_programs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/* ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
-catkin_install_python(PROGRAMS ${_caa_mi_programs}
+# Every program by name (catkin_lint reports an executable left out of this list).
+catkin_install_python(PROGRAMS
+  nodes/availability
+  nodes/head_pose
+  nodes/joystick
+  nodes/mi_controller
+  nodes/mixer
+  nodes/operator_camera
+  nodes/operator_display
+  nodes/secondary_task_presenter
+  nodes/teleop
+  scripts/bench_head_pose
+  scripts/bench_replay
+  scripts/calibrate_attention
+  scripts/experimenter_console
+  scripts/head_pose_image
+  scripts/make_stimuli
+  scripts/mi_replay
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The workspace's launch/ and rviz/ are the one source; launch and rviz here are links to
-# them, so `roslaunch caa_mi FILE.launch` finds them in the devel space too.
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../launch/
+# them, so `roslaunch caa_mi FILE.launch` finds them in the devel space too. install()
+# copies a link to a folder as a link: the trailing "/." makes it copy the files in it.
+install(DIRECTORY launch/.
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../rviz/
+install(DIRECTORY rviz/.
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/rviz)
 
 # Nodes started by rosrun or roslaunch find the clone's pip packages (numpy, OpenCV, torch,
@@ -29,4 +50,5 @@ install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../rviz/
 # workspace's src/) nor this folder (catkin build), and scripts/setup.sh makes .venv there.
 get_filename_component(CAA_MI_REPOSITORY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../.." REALPATH)
 set(CAA_MI_PYTHON_VERSION "${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}")
-catkin_add_env_hooks(50.caa_mi_venv SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
+catkin_add_env_hooks(50.${PROJECT_NAME}_venv SHELLS sh
+  DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)

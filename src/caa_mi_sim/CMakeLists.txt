@@ -10,12 +10,30 @@ generate_dynamic_reconfigure_options(cfg/LaserNoise.cfg)
 
 catkin_package(CATKIN_DEPENDS caa_mi_msgs dynamic_reconfigure)
 
-file(GLOB _caa_mi_sim_programs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nodes/* ${CMAKE_CURRENT_SOURCE_DIR}/scripts/*)
-catkin_install_python(PROGRAMS ${_caa_mi_sim_programs}
+# Every program by name (catkin_lint reports an executable left out of this list).
+catkin_install_python(PROGRAMS
+  nodes/laser_noise
+  nodes/map_server
+  nodes/move_base
+  nodes/secondary_task
+  nodes/sim_bridge
+  nodes/sim_clock
+  nodes/simulated_operator
+  nodes/trial_director
+  nodes/trial_recorder
+  scripts/analyze
+  scripts/bench_make_plan
+  scripts/bench_nav
+  scripts/bench_sim
+  scripts/bench_trial
+  scripts/run_experiment
+  scripts/run_trial
+  scripts/trial_metrics
+  scripts/world_maps
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config worlds
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # launch here is a link to the workspace's launch/, the one source (see caa_mi).
-install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/../../launch/
+install(DIRECTORY launch/.
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)

@@ -30,6 +30,8 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
+  <!-- the shared launch files this package installs (launch/) start rviz -->
+  <exec_depend>rviz</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>
