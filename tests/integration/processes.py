@@ -13,6 +13,21 @@ import pytest
 from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
 
 
+def installed_workspace(root):
+    """Install the configured workspace at ``root`` into its install/ and return the path of
+    install/setup.bash; skip the test when build/ is not configured."""
+    build = os.path.join(root, "build")
+    if not os.path.isfile(os.path.join(build, "CMakeCache.txt")):
+        pytest.skip("the workspace is not configured: run scripts/setup.sh")
+    proc = subprocess.run(["cmake", "--build", build, "--target", "install"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    # The source space is the repository root: rospack must not find the installed copies
+    # of the packages beside the sources (as build/ and devel/, install/ is ignored).
+    open(os.path.join(root, "install", "CATKIN_IGNORE"), "a").close()
+    return os.path.join(root, "install", "setup.bash")
+
+
 def wait_until(predicate, timeout, what, shows=lambda: ""):
     """The first truthy value of ``predicate()`` within ``timeout`` s, else AssertionError
     saying ``what`` did not happen, with ``shows()`` (what there was to see)."""

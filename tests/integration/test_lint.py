@@ -18,6 +18,8 @@ import sys
 
 import pytest
 
+from processes import installed_workspace
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAUNCH_FILES = sorted(glob.glob(os.path.join(ROOT, "launch", "*.launch")))
 # The packages that install launch/ (see their CMakeLists.txt).
@@ -178,15 +180,7 @@ def test_every_node_and_package_of_every_branch_resolves(tmp_path):
 
 
 def test_roslaunch_check_every_launch_file_by_package_after_install(tmp_path):
-    build = os.path.join(ROOT, "build")
-    if not os.path.isfile(os.path.join(build, "CMakeCache.txt")):
-        pytest.skip("the workspace is not configured: run scripts/setup.sh")
-    proc = subprocess.run(["cmake", "--build", build, "--target", "install"],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    # As in test_packaging: rospack in the devel space must not find the installed copies.
-    open(os.path.join(ROOT, "install", "CATKIN_IGNORE"), "a").close()
-    setup = os.path.join(ROOT, "install", "setup.bash")
+    setup = installed_workspace(ROOT)
     script = _in(setup, ["rospack", "find", "roslaunch"], tmp_path)
     checker = os.path.join(script.stdout.strip(), "scripts", "roslaunch-check")
     if script.returncode != 0 or not os.path.isfile(checker):

@@ -8,6 +8,8 @@ import subprocess
 
 import pytest
 
+from processes import installed_workspace
+
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAUNCH_FILES = sorted(os.path.basename(p) for p in glob.glob(os.path.join(ROOT, "launch",
                                                                           "*.launch")))
@@ -61,16 +63,7 @@ def test_a_node_started_by_the_system_python_finds_its_pip_packages():
 
 
 def test_every_launch_file_by_package_after_install():
-    build = os.path.join(ROOT, "build")
-    if not os.path.isfile(os.path.join(build, "CMakeCache.txt")):
-        pytest.skip("the workspace is not configured: run scripts/setup.sh")
-    proc = subprocess.run(["cmake", "--build", build, "--target", "install"],
-                          capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
-    # The source space is the repository root: rospack must not find the installed copies
-    # of the packages beside the sources (as build/ and devel/, install/ is ignored).
-    open(os.path.join(ROOT, "install", "CATKIN_IGNORE"), "a").close()
-    setup = os.path.join(ROOT, "install", "setup.bash")
+    setup = installed_workspace(ROOT)
     _sourced(setup)
     for package in ("caa_mi", "caa_mi_sim"):
         for name in LAUNCH_FILES:
