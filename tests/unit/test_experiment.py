@@ -13,6 +13,7 @@ import threading
 import time
 
 import pytest
+from cli_output import one_error_line
 
 from caa_mi_sim import experiment as ex
 from caa_mi_sim import run_experiment as rx
@@ -772,18 +773,11 @@ def test_a_full_disk_stops_scheduling_and_the_finished_trials_stay(tmp_path, cap
         capsys.readouterr().out
 
 
-def _one_error_line(capsys):
-    printed = capsys.readouterr()
-    lines = printed.err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in printed.err, printed.err
-    return lines[0]
-
-
 def test_main_says_when_out_is_a_file(tmp_path, capsys):
     path = tmp_path / "results.txt"
     path.write_text("not a folder")
     assert rx.main(["--out", str(path)], task=fake_task_ok) == 2
-    assert _one_error_line(capsys) == (
+    assert one_error_line(capsys) == (
         "run_experiment: error: --out %s is a file, not a folder: name a folder (it is "
         "created if missing)" % path)
 
@@ -792,18 +786,18 @@ def test_main_says_when_out_cannot_be_written(tmp_path, capsys):
     from mounts import tmpfs
     with tmpfs(tmp_path / "ro", "1m", read_only=True) as folder:
         assert rx.main(["--out", str(folder / "e")], task=fake_task_ok) == 2
-        assert _one_error_line(capsys) == (
+        assert one_error_line(capsys) == (
             "run_experiment: error: --out %s: cannot write there (Read-only file system): "
             "choose a writable folder" % (folder / "e"))
         assert rx.main(["--out", str(folder)], task=fake_task_ok) == 2
-        assert "Read-only file system" in _one_error_line(capsys)
+        assert "Read-only file system" in one_error_line(capsys)
 
 
 def test_main_does_not_start_on_a_full_disk(tmp_path, capsys):
     from mounts import tmpfs
     with tmpfs(tmp_path / "small", "3m") as folder:
         assert rx.main(["--out", str(folder / "e")], task=fake_task_ok) == 1
-        line = _one_error_line(capsys)
+        line = one_error_line(capsys)
     assert line.startswith("run_experiment: error: the disk is full: ")
     assert "MB free in %s (the disk mounted at %s); a trial needs at least 100 MB" % (
         folder / "e", folder) in line

@@ -5,6 +5,7 @@ import random
 
 import numpy as np
 import pytest
+from cli_output import one_error_line
 
 from caa_mi import stimuli
 from caa_mi.stimuli_cli import main as make_stimuli
@@ -121,13 +122,6 @@ def test_bad_sets_and_arguments_are_refused_with_the_reason(tmp_path, capsys):
         make_stimuli(["--rotations", "0,400", "--out", str(tmp_path / "y")])
 
 
-def _one_error_line(capsys):
-    printed = capsys.readouterr()
-    lines = printed.err.strip().splitlines()
-    assert len(lines) == 1 and "Traceback" not in printed.err, printed.err
-    return lines[0]
-
-
 def test_the_set_size_is_capped_and_the_caps_are_in_the_help(tmp_path, capsys):
     import time
     for argv, message in ((["--n", "100000", "--figures", "100000"],
@@ -137,7 +131,7 @@ def test_the_set_size_is_capped_and_the_caps_are_in_the_help(tmp_path, capsys):
                           (["--figures", "0"], "make_stimuli: error: --figures 0: between 1 "
                                                "and 100")):
         assert make_stimuli(argv + ["--out", str(tmp_path / "x")]) == 2
-        assert _one_error_line(capsys) == message
+        assert one_error_line(capsys) == message
     assert not (tmp_path / "x").exists()
     with pytest.raises(SystemExit):
         make_stimuli(["--help"])
@@ -155,12 +149,12 @@ def test_an_out_that_is_a_file_or_read_only_is_one_line(tmp_path, capsys):
     path = tmp_path / "set.txt"
     path.write_text("a file")
     assert make_stimuli(["--n", "2", "--out", str(path)]) == 2
-    assert _one_error_line(capsys) == ("make_stimuli: error: --out %s is a file, not a "
+    assert one_error_line(capsys) == ("make_stimuli: error: --out %s is a file, not a "
                                        "folder: name a folder (it is created if missing)"
                                        % path)
     with tmpfs(tmp_path / "ro", "1m", read_only=True) as folder:
         assert make_stimuli(["--n", "2", "--out", str(folder)]) == 2
-        assert _one_error_line(capsys) == (
+        assert one_error_line(capsys) == (
             "make_stimuli: error: --out %s: cannot write there (Read-only file system): "
             "choose a writable folder" % folder)
 
