@@ -15,6 +15,9 @@ REQUIREMENTS="$ROOT/requirements-noetic.txt"
 # which has no wheel; 5.4.1 is the nearest that has one).
 APT_STAND_INS=(PyYAML==5.4.1)
 log() { echo "[python38] $*"; }
+# A sourced workspace's PYTHONPATH holds Python 3.11's packages (the main venv, Debian's
+# dist-packages): pip would take them as installed and leave .venv38 without them.
+unset PYTHONPATH PYTHONHOME
 
 is_python38() {
   "$1" -c 'import sys; sys.exit(sys.version_info[:2] != (3, 8))' 2>/dev/null
@@ -57,6 +60,12 @@ install_venv38() {
   grep -vE '^torch([=<>!~; ]|$)' "$REQUIREMENTS" > "$filtered"
   "$VENV/bin/python3" -m pip install -q -r "$filtered" "${APT_STAND_INS[@]}"
   rm -f "$filtered"
+  # The stamp only once the venv can run the tests on its own.
+  if ! "$VENV/bin/python3" -c 'import pytest, numpy, scipy, fuzzylite, yaml' 2>/dev/null; then
+    echo "[python38] error: $VENV lacks packages of requirements-noetic.txt after pip" \
+         "install; remove it and run this script again" >&2
+    exit 2
+  fi
   echo "$want" > "$stamp"
 }
 
@@ -71,5 +80,4 @@ cd "$ROOT"
 # The packages' source spaces, for the tests' subprocesses too, in place of a sourced
 # workspace's PYTHONPATH, which holds Python 3.11 packages.
 export PYTHONPATH="$ROOT/src/caa_mi/src:$ROOT/src/caa_mi_sim/src"
-unset PYTHONHOME
 exec "$VENV/bin/python3" -m pytest -p no:cacheprovider tests/unit "$@"
