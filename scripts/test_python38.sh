@@ -79,5 +79,5 @@ install_venv38 "$PYTHON38"
 cd "$ROOT"
 # The packages' source spaces, for the tests' subprocesses too, in place of a sourced
 # workspace's PYTHONPATH, which holds Python 3.11 packages.
-export PYTHONPATH="$ROOT/src/caa_mi/src:$ROOT/src/caa_mi_sim/src"
+export PYTHONPATH="$ROOT/src/caa_mi/src:$ROOT/src/caa_mi_experiment/src:$ROOT/src/caa_mi_sim/src"
 exec "$VENV/bin/python3" -m pytest -p no:cacheprovider tests/unit "$@"

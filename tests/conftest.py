@@ -4,7 +4,7 @@ import sys
 import warnings
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-for package in ("caa_mi", "caa_mi_sim"):
+for package in ("caa_mi", "caa_mi_experiment", "caa_mi_sim"):
     sys.path.insert(0, os.path.join(ROOT, "src", package, "src"))
 
 # pyfuzzylite 8 converts 1-element arrays to floats, which numpy 1.25+ deprecates.

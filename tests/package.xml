@@ -10,6 +10,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <exec_depend>caa_mi</exec_depend>
+  <exec_depend>caa_mi_experiment</exec_depend>
   <exec_depend>caa_mi_msgs</exec_depend>
   <exec_depend>caa_mi_sim</exec_depend>
   <exec_depend>rostest</exec_depend>

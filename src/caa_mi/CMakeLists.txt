@@ -23,26 +23,17 @@ catkin_install_python(PROGRAMS
   nodes/mixer
   nodes/operator_camera
   nodes/operator_display
-  nodes/secondary_task_presenter
   nodes/teleop
   scripts/bench_head_pose
   scripts/bench_replay
   scripts/calibrate_attention
-  scripts/experimenter_console
   scripts/head_pose_image
-  scripts/make_stimuli
   scripts/mi_replay
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY config
+# launch/: the controller side's own launch files (the workspace's launch/ links to them).
+install(DIRECTORY config launch rviz
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-# The workspace's launch/ and rviz/ are the one source; launch and rviz here are links to
-# them, so `roslaunch caa_mi FILE.launch` finds them in the devel space too. install()
-# copies a link to a folder as a link: the trailing "/." makes it copy the files in it.
-install(DIRECTORY launch/.
-  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)
-install(DIRECTORY rviz/.
-  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/rviz)
 
 # Nodes started by rosrun or roslaunch find the clone's pip packages (numpy, OpenCV, torch,
 # pyfuzzylite) whichever Python their shebang names. The clone's root is two folders above

@@ -7,10 +7,9 @@
     mobile robot, the part that runs with a real robot: the fuzzy MI / CAA-MI level-of-autonomy
     controller, the command mixer, joystick teleoperation and a Linux joystick driver, the
     operator's webcam, head pose (MediaPipe's networks in torch) and cognitive availability, the
-    operator's rviz display, the human trial's tools (mental-rotation stimuli, the
-    secondary-task presenter and NASA-TLX form as a web page, the experimenter's console),
-    offline replay of recorded trials, and the workspace's launch files and rviz
-    configuration.</description>
+    operator's rviz display, offline replay of recorded trials, its launch files (controller,
+    operator, display, operator station) and the operator's rviz configuration. The
+    experiment's protocol is caa_mi_experiment's.</description>
   <maintainer email="caa-mi@example.org">CAA-MI developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -33,8 +32,6 @@
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-opencv</exec_depend>
-  <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-tqdm</exec_depend>
   <!-- rosdep's pip key for torch; scripts/setup.sh skips it and pins torch in
        requirements.txt / requirements-noetic.txt (the key installs it unpinned) -->
   <exec_depend>python3-pytorch-pip</exec_depend>
@@ -43,5 +40,4 @@
        python3-opencv -->
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-selenium</test_depend>
 </package>

@@ -15,25 +15,19 @@ catkin_install_python(PROGRAMS
   nodes/laser_noise
   nodes/map_server
   nodes/move_base
-  nodes/secondary_task
   nodes/sim_bridge
   nodes/sim_clock
   nodes/simulated_operator
-  nodes/trial_director
-  nodes/trial_recorder
-  scripts/analyze
   scripts/bench_make_plan
   scripts/bench_nav
   scripts/bench_sim
   scripts/bench_trial
   scripts/run_experiment
   scripts/run_trial
-  scripts/trial_metrics
   scripts/world_maps
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY config worlds
+# launch/: the simulation's and the trials' launch files (the workspace's launch/ links to
+# them); they include caa_mi's by package.
+install(DIRECTORY config launch worlds
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-# launch here is a link to the workspace's launch/, the one source (see caa_mi).
-install(DIRECTORY launch/.
-  DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION}/launch)

@@ -5,9 +5,10 @@
   <version>0.1.0</version>
   <description>The simulation of CAA-MI's experiment without Gazebo: the pybullet bridge (laser,
     odometry, camera, tf, clock) and its arena, move_base-like navigation and the idealized
-    expert, laser noise injection, map server, the simulated operator, the secondary task and
-    trial director, bag recording and metrics, and the experiment runner (Dask) with its
-    analysis, statistics and plots.</description>
+    expert, laser noise injection, map server, the simulated operator, and the runners of a
+    trial (run_trial) and of the counterbalanced experiment (run_experiment, Dask), which run
+    caa_mi_experiment's protocol; the launch files of the simulation, the trials, the baseline
+    and a lab robot (robot.launch, with this package's navigation as the expert).</description>
   <maintainer email="caa-mi@example.org">CAA-MI developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -15,6 +16,7 @@
   <depend>caa_mi_msgs</depend>
   <depend>dynamic_reconfigure</depend>
   <exec_depend>caa_mi</exec_depend>
+  <exec_depend>caa_mi_experiment</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
   <exec_depend>rosgraph</exec_depend>
@@ -30,8 +32,6 @@
   <exec_depend>std_msgs</exec_depend>
   <exec_depend>std_srvs</exec_depend>
   <exec_depend>visualization_msgs</exec_depend>
-  <!-- the shared launch files this package installs (launch/) start rviz -->
-  <exec_depend>rviz</exec_depend>
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>roslaunch</exec_depend>
   <exec_depend>python3-rospkg</exec_depend>

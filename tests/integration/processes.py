@@ -1,6 +1,7 @@
 """Child processes for the integration tests, their output collected line by line, and a
 ROS master of a test's own."""
 import contextlib
+import glob
 import os
 import shutil
 import signal
@@ -13,12 +14,25 @@ import pytest
 from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
 
 
+def own_launch_files(root):
+    """{package: its launch files' names}: each package's launch/ (the workspace's launch/
+    links to them)."""
+    owned = {}
+    for path in sorted(glob.glob(os.path.join(root, "src", "*", "launch", "*.launch"))):
+        package = os.path.basename(os.path.dirname(os.path.dirname(path)))
+        owned.setdefault(package, []).append(os.path.basename(path))
+    return owned
+
+
 def installed_workspace(root):
     """Install the configured workspace at ``root`` into its install/ and return the path of
     install/setup.bash; skip the test when build/ is not configured."""
     build = os.path.join(root, "build")
     if not os.path.isfile(os.path.join(build, "CMakeCache.txt")):
         pytest.skip("the workspace is not configured: run scripts/setup.sh")
+    # A fresh install: files that an earlier build installed and the sources no longer
+    # have (a launch file that moved to another package) would otherwise stay.
+    shutil.rmtree(os.path.join(root, "install"), ignore_errors=True)
     proc = subprocess.run(["cmake", "--build", build, "--target", "install"],
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]

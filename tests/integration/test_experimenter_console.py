@@ -9,7 +9,7 @@ import subprocess
 import pytest
 from processes import Process, wait_until
 
-from caa_mi.stimuli_cli import main as make_stimuli
+from caa_mi_experiment.stimuli_cli import main as make_stimuli
 from caa_mi_sim.run_trial import (free_port, isolated_environment, kill_processes_of_master,
                                   launch_file)
 
@@ -47,7 +47,7 @@ def test_console_starts_the_trial_and_triggers_the_noise(tmp_path):
         noise = Process(["rostopic", "echo", "-p", "/laser_noise/active"], env)
         started += [events, noise]
         result = tmux("new-session", "-d", "-s", "console", "-x", "130", "-y", "40",
-                      "rosrun caa_mi experimenter_console")
+                      "rosrun caa_mi_experiment experimenter_console")
         assert result.returncode == 0, result.stderr
         wait(lambda: "waiting to start" in screen(), 60, "the console's first screen")
         wait(lambda: "director yes  laser noise yes  secondary task yes" in screen(), 30,

@@ -2,13 +2,11 @@
 over every launch file of launch/ (node types, $(find) packages, includes, rosparam files and
 the dependencies of the package that installs the file).
 
-rospkg finds a launch file's package through its realpath, so the files that
-src/caa_mi/launch and src/caa_mi_sim/launch link to belong to no package in the source and
-devel spaces: roslaunch-check cannot take them there (it fails with ResourceNotFound looking
-up their package). They are checked by path, with the check roslaunch-check runs
-(roslaunch.rlutil.check_roslaunch, which then leaves out the dependency check), and by
-package after an install, where each package holds a copy of its own. KNOWN_MISSING lists
-the one dependency the checks find missing and that cannot be added yet."""
+Each package owns its launch files (its launch/); the workspace's launch/ links to them.
+They are checked by path, through those links, with the check roslaunch-check runs
+(roslaunch.rlutil.check_roslaunch, which then leaves out the dependency check), every branch
+of each against the dependencies of the package that owns it, and by package after an
+install, where roslaunch-check checks the dependencies too."""
 import glob
 import json
 import os
@@ -18,20 +16,12 @@ import sys
 
 import pytest
 
-from processes import installed_workspace
+from processes import installed_workspace, own_launch_files
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAUNCH_FILES = sorted(glob.glob(os.path.join(ROOT, "launch", "*.launch")))
-# The packages that install launch/ (see their CMakeLists.txt).
-LAUNCH_PACKAGES = ("caa_mi", "caa_mi_sim")
-# (package, dependency) that the checks may find missing, and why it stays missing.
-KNOWN_MISSING = {
-    ("caa_mi", "caa_mi_sim"):
-        "caa_mi installs every launch file of launch/, the simulated trial's too, but cannot "
-        "exec_depend on caa_mi_sim: caa_mi_sim depends on caa_mi, and catkin build orders "
-        "packages by their exec_depends too, so the cycle hangs it. Each package's own "
-        "launch files (issue 17) remove this.",
-}
+# Each package's own launch files (its launch/, which it installs).
+OWN_LAUNCH_FILES = own_launch_files(ROOT)
 
 # roslaunch-check's own check of each file given (the script itself needs a file inside a
 # package); prints {file: problems}. A $(find) of a missing package raises ResourceNotFound
@@ -121,12 +111,6 @@ def _listed(problems):
                                   else p) for f, p in problems.items())
 
 
-def _unknown(problems, known):
-    """``problems`` ({file: [problem]}) less the ``known`` ones, and files left without any."""
-    left = {f: [p for p in found if p not in known] for f, found in problems.items()}
-    return {f: found for f, found in left.items() if found}
-
-
 def _roslaunch_check_failures(stderr):
     """{file: [problem]} from roslaunch-check's report on a folder: after FAILURE:, a line
     "[FILE]:" and then that file's problems, one a line (the first indented), up to the line
@@ -160,7 +144,7 @@ def test_catkin_lint_reports_no_error_and_no_warning(tmp_path):
                           env=_fresh_env(tmp_path), capture_output=True, text=True,
                           timeout=300)
     assert proc.returncode == 0, "catkin_lint reports:\n%s%s" % (proc.stdout, proc.stderr)
-    assert "checked 4 packages" in proc.stderr, proc.stderr
+    assert "checked 5 packages" in proc.stderr, proc.stderr
 
 
 def test_roslaunch_check_every_launch_file_by_path(tmp_path):
@@ -170,13 +154,14 @@ def test_roslaunch_check_every_launch_file_by_path(tmp_path):
     assert problems == {}, "roslaunch-check (by path) reports:\n" + _listed(problems)
 
 
-def test_every_node_and_package_of_every_branch_resolves(tmp_path):
+@pytest.mark.parametrize("package", sorted(OWN_LAUNCH_FILES))
+def test_every_node_and_package_of_every_branch_resolves(tmp_path, package):
+    files = [os.path.join(ROOT, "src", package, "launch", name)
+             for name in OWN_LAUNCH_FILES[package]]
     proc = _in(os.path.join(ROOT, "devel", "setup.bash"),
-               [sys.executable, "-c", CHECK_EVERY_BRANCH, ",".join(LAUNCH_PACKAGES)]
-               + LAUNCH_FILES, tmp_path)
-    known = {"%s/package.xml lacks exec_depend %s" % k for k in KNOWN_MISSING}
-    problems = _unknown(_problems(proc), known)
-    assert problems == {}, "launch files of launch/:\n" + _listed(problems)
+               [sys.executable, "-c", CHECK_EVERY_BRANCH, package] + files, tmp_path)
+    problems = _problems(proc)
+    assert problems == {}, "launch files of %s:\n%s" % (package, _listed(problems))
 
 
 def test_roslaunch_check_every_launch_file_by_package_after_install(tmp_path):
@@ -185,14 +170,13 @@ def test_roslaunch_check_every_launch_file_by_package_after_install(tmp_path):
     checker = os.path.join(script.stdout.strip(), "scripts", "roslaunch-check")
     if script.returncode != 0 or not os.path.isfile(checker):
         pytest.skip("no roslaunch-check (python3-roslaunch's scripts/roslaunch-check)")
-    known = {"Missing package dependencies: %s/package.xml: %s" % k for k in KNOWN_MISSING}
     failures = {}
-    for package in LAUNCH_PACKAGES:
+    for package in OWN_LAUNCH_FILES:
         where = _in(setup, ["rospack", "find", package], tmp_path)
         folder = os.path.join(where.stdout.strip(), "launch")
         assert where.returncode == 0 and folder.startswith(os.path.join(ROOT, "install")), \
             "rospack find %s: %s%s" % (package, where.stdout, where.stderr)
-        assert sorted(os.listdir(folder)) == [os.path.basename(f) for f in LAUNCH_FILES]
+        assert sorted(os.listdir(folder)) == OWN_LAUNCH_FILES[package]
         # A folder: roslaunch-check checks every *.launch in it, as the package's own.
         proc = _in(setup, [sys.executable, checker, "-o", str(tmp_path / (package + ".xml")),
                            folder], tmp_path)
@@ -200,5 +184,5 @@ def test_roslaunch_check_every_launch_file_by_package_after_install(tmp_path):
             problems = _roslaunch_check_failures(proc.stderr)
             assert problems, "roslaunch-check %s failed:\n%s%s" % (folder, proc.stdout,
                                                                    proc.stderr[-4000:])
-            failures.update(_unknown(problems, known))
+            failures.update(problems)
     assert failures == {}, "roslaunch-check (by package) reports:\n" + _listed(failures)

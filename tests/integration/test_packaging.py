@@ -8,11 +8,12 @@ import subprocess
 
 import pytest
 
-from processes import installed_workspace
+from processes import installed_workspace, own_launch_files
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 LAUNCH_FILES = sorted(os.path.basename(p) for p in glob.glob(os.path.join(ROOT, "launch",
                                                                           "*.launch")))
+OWN_LAUNCH_FILES = own_launch_files(ROOT)
 
 
 def _sourced(setup):
@@ -34,11 +35,27 @@ def test_there_are_launch_files():
     assert "trial.launch" in LAUNCH_FILES and "sim.launch" in LAUNCH_FILES
 
 
-@pytest.mark.parametrize("package", ["caa_mi", "caa_mi_sim"])
+def test_the_workspace_launch_folder_links_to_each_packages_own_files():
+    """launch/ and rviz/ keep the layout: each file there is a link to the one package
+    that owns it, and every package's launch file has its link."""
+    linked = {}
+    for name in LAUNCH_FILES:
+        path = os.path.join(ROOT, "launch", name)
+        assert os.path.islink(path), "launch/%s is not a link into a package" % name
+        target = os.path.relpath(os.path.realpath(path), os.path.join(ROOT, "src"))
+        package, folder, _ = target.split(os.sep)
+        assert folder == "launch" and name in OWN_LAUNCH_FILES[package], target
+        linked.setdefault(package, []).append(name)
+    assert linked == OWN_LAUNCH_FILES
+    assert os.path.realpath(os.path.join(ROOT, "rviz", "operator.rviz")) == \
+        os.path.join(ROOT, "src", "caa_mi", "rviz", "operator.rviz")
+
+
+@pytest.mark.parametrize("package", sorted(OWN_LAUNCH_FILES))
 def test_every_launch_file_by_package_from_the_devel_space(package):
     setup = os.path.join(ROOT, "devel", "setup.bash")
     _sourced(setup)
-    for name in LAUNCH_FILES:
+    for name in OWN_LAUNCH_FILES[package]:
         proc = _in(setup, "roslaunch --files %s %s" % (package, name))
         assert proc.returncode == 0, "roslaunch %s %s: %s" % (package, name, proc.stderr)
         assert name in proc.stdout
@@ -65,8 +82,8 @@ def test_a_node_started_by_the_system_python_finds_its_pip_packages():
 def test_every_launch_file_by_package_after_install():
     setup = installed_workspace(ROOT)
     _sourced(setup)
-    for package in ("caa_mi", "caa_mi_sim"):
-        for name in LAUNCH_FILES:
+    for package, names in OWN_LAUNCH_FILES.items():
+        for name in names:
             proc = _in(setup, "roslaunch --files %s %s" % (package, name))
             assert proc.returncode == 0, "installed %s %s: %s" % (package, name, proc.stderr)
             assert os.path.join(ROOT, "install") in proc.stdout

@@ -16,9 +16,9 @@ import time
 import pytest
 from processes import Process, own_master, wait_until
 
-from caa_mi import tlx
-from caa_mi.stimuli_cli import main as make_stimuli
-from caa_mi_sim.analysis import read_tlx_csv
+from caa_mi_experiment import tlx
+from caa_mi_experiment.analysis import read_tlx_csv
+from caa_mi_experiment.stimuli_cli import main as make_stimuli
 from caa_mi_sim.run_trial import free_port
 
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium: run scripts/setup.sh")
@@ -106,11 +106,11 @@ def test_presenter_and_tlx_form_in_chromium(tmp_path, driver):
         stream.write("\ufeff" + header)  # as a spreadsheet saves CSV as UTF-8
     web_port = free_port()
     with own_master(str(tmp_path)) as (env, started):
-        task = Process(["rosrun", "caa_mi_sim", "secondary_task", "_stimuli:=" + stimuli,
+        task = Process(["rosrun", "caa_mi_experiment", "secondary_task", "_stimuli:=" + stimuli,
                         "_duration:=300", "_question_timeout:=60", "_seed:=3",
                         "_inter_question_interval:=0.5"], env)
         started.append(task)
-        presenter = Process(["rosrun", "caa_mi", "secondary_task_presenter",
+        presenter = Process(["rosrun", "caa_mi_experiment", "secondary_task_presenter",
                              "_stimuli:=" + stimuli, "_port:=%d" % web_port,
                              "_tlx_file:=" + tlx_file, "_participant:=P07",
                              "_controller:=caa_mi"], env)

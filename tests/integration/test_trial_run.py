@@ -13,7 +13,7 @@ import time
 
 import pytest
 
-from caa_mi_sim.recorder import recorded_topics
+from caa_mi_experiment.recorder import recorded_topics
 
 SHORT = ["--waypoints", "2", "--timeout", "240", "--secondary-start", "8", "12",
          "--secondary-duration", "25", "--noise-period", "8", "--quiet"]
@@ -171,8 +171,8 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
 
 
 def test_analyze_reads_the_real_bag_as_run_trial_did(short_trial, tmp_path):
-    from caa_mi_sim.analysis import read_trials_csv
-    from caa_mi_sim.analyze_cli import main as analyze
+    from caa_mi_experiment.analysis import read_trials_csv
+    from caa_mi_experiment.analyze_cli import main as analyze
     assert analyze([str(short_trial / "trial.bag"), "--out", str(tmp_path)]) == 0
     metrics = json.loads((short_trial / "metrics.json").read_text())
     rows = read_trials_csv(str(tmp_path / "trials.csv"))
@@ -221,7 +221,7 @@ def test_a_nearly_full_disk_is_refused_before_the_trial_starts(tmp_path):
                                str(disk / "trial"), "--quiet"], capture_output=True,
                               text=True, timeout=120)
         # The recorder on its own (a human trial's launch) refuses the same way.
-        recorder = subprocess.run(["rosrun", "caa_mi_sim", "trial_recorder", "--bag",
+        recorder = subprocess.run(["rosrun", "caa_mi_experiment", "trial_recorder", "--bag",
                                    str(disk / "human" / "trial.bag")], capture_output=True,
                                   text=True, timeout=60)
         kept = (disk / "trial" / "trial.bag").read_bytes()

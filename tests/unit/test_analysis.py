@@ -11,9 +11,9 @@ import pytest
 from scipy import stats
 
 from caa_mi.loa import Initiator, Level
-from caa_mi_sim import analysis as a
-from caa_mi_sim import analyze_cli
-from caa_mi_sim import metrics as m
+from caa_mi_experiment import analysis as a
+from caa_mi_experiment import analyze_cli
+from caa_mi_experiment import metrics as m
 
 
 def row(participant, controller, complete=True, **values):

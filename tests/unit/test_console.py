@@ -1,7 +1,7 @@
 """The experimenter console's model: keys, schedule prompts, the screen."""
 import pytest
 
-from caa_mi.console import ConsoleModel, read_schedule
+from caa_mi_experiment.console import ConsoleModel, read_schedule
 
 PLAN = "noise_period: 15.0\nnoise_start: 70.0\nseed: 3\nsecondary_duration: 60.0\n" \
        "secondary_start: 62.5\n"
@@ -90,7 +90,8 @@ def test_the_console_without_a_terminal_says_so_in_one_line(tmp_path, redirected
     terminal = os.fdopen(slave, "w")
     try:
         proc = subprocess.run(
-            [sys.executable, "-c", "import sys; from caa_mi.ros.console_node import main; "
+            [sys.executable, "-c",
+             "import sys; from caa_mi_experiment.ros.console_node import main; "
              "sys.exit(main())"], env=env, timeout=30, stderr=subprocess.PIPE, text=True,
             stdin=terminal if redirected == "output" else subprocess.DEVNULL,
             stdout=out if redirected == "output" else terminal)

@@ -28,7 +28,7 @@ def workspace_built():
 def test_help(path):
     assert os.access(path, os.X_OK), "%s is not executable" % path
     env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-        [os.path.join(ROOT, "src", p, "src") for p in ("caa_mi", "caa_mi_sim")]
+        [os.path.join(ROOT, "src", p, "src") for p in ("caa_mi", "caa_mi_experiment", "caa_mi_sim")]
         + [os.environ.get("PYTHONPATH", "")]))
     done = subprocess.run([sys.executable, path, "--help"], env=env, capture_output=True,
                           text=True, timeout=120, check=False)

@@ -8,10 +8,11 @@ import pytest
 
 from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
-from caa_mi_sim import metrics as m
-from caa_mi_sim import metrics_cli
-from caa_mi_sim.metrics import (AvailabilitySample, CollisionCount, Event, LoaChange, Position,
-                                TrialBagError, TrialRecord, compute_metrics, read_trial_bag)
+from caa_mi_experiment import metrics as m
+from caa_mi_experiment import metrics_cli
+from caa_mi_experiment.metrics import (AvailabilitySample, CollisionCount, Event, LoaChange,
+                                       Position, TrialBagError, TrialRecord, compute_metrics,
+                                       read_trial_bag)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -206,7 +207,7 @@ def test_constants_match_the_messages():
             m.SECONDARY_MISSED) == (e.START, e.END, e.QUESTION, e.ANSWER, e.MISSED)
     # The recorder records every topic the metrics read.
     import yaml
-    with open(os.path.join(ROOT, "src", "caa_mi_sim", "config", "record.yaml")) as stream:
+    with open(os.path.join(ROOT, "src", "caa_mi_experiment", "config", "record.yaml")) as stream:
         recorded = yaml.safe_load(stream)["topics"]
     assert [t for t, _ in m.BAG_TOPICS.values() if t not in recorded] == []
 
@@ -415,7 +416,7 @@ def test_cli_errors_are_one_line_and_exit_2(tmp_path, capsys):
 
 def test_timeline_of_an_empty_trial_still_plots(tmp_path):
     pytest.importorskip("matplotlib")
-    from caa_mi_sim.timeline import plot_timeline
+    from caa_mi_experiment.timeline import plot_timeline
     png = tmp_path / "empty.png"
     plot_timeline(record(), str(png))
     assert png.stat().st_size > 1000

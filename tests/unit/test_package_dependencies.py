@@ -82,7 +82,7 @@ def declared(package):
     return names, " ".join(re.findall(r"<!--(.*?)-->", text, re.S))
 
 
-@pytest.mark.parametrize("package", ["caa_mi", "caa_mi_sim"])
+@pytest.mark.parametrize("package", ["caa_mi", "caa_mi_experiment", "caa_mi_sim"])
 def test_every_import_is_declared(package):
     names, comments = declared(package)
     missing = []
@@ -98,9 +98,20 @@ def test_every_import_is_declared(package):
 def test_the_check_sees_imports():
     assert {"rospy", "numpy", "fuzzylite"} <= imports_of("caa_mi")
     assert {"pybullet", "actionlib", "scipy"} <= imports_of("caa_mi_sim")
+    assert {"rospy", "rosbag", "matplotlib"} <= imports_of("caa_mi_experiment")
 
 
-@pytest.mark.parametrize("package", ["caa_mi", "caa_mi_sim", "caa_mi_msgs", "tests"])
+def test_the_experiment_needs_nothing_of_the_simulation():
+    """A lab's human trial runs the protocol on its robot, without pybullet or the
+    simulator: caa_mi_experiment neither imports nor declares caa_mi_sim."""
+    names, _ = declared("caa_mi_experiment")
+    assert "caa_mi_sim" not in names
+    assert {"caa_mi_sim", "pybullet", "pybullet_data"} & all_imports_of("caa_mi_experiment") \
+        == set()
+
+
+@pytest.mark.parametrize("package", ["caa_mi", "caa_mi_experiment", "caa_mi_sim", "caa_mi_msgs",
+                                     "tests"])
 def test_package_format_3(package):
     folder = os.path.join(ROOT, package if package == "tests" else os.path.join("src", package))
     root = ElementTree.parse(os.path.join(folder, "package.xml")).getroot()
@@ -114,7 +125,7 @@ def test_the_stdlib_by_location_agrees_with_sys_stdlib_module_names():
     # every module the packages import.
     stdlib = sys.stdlib_module_names  # novm (Python 3.10+: the test skips without it)
     modules = set()
-    for package in ("caa_mi", "caa_mi_sim"):
+    for package in ("caa_mi", "caa_mi_experiment", "caa_mi_sim"):
         modules |= all_imports_of(package)
     assert {m for m in modules if m in stdlib} >= {"os", "math", "json"}
     assert [m for m in sorted(modules) if stdlib_by_location(m) != (m in stdlib)] == []

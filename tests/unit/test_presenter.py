@@ -13,11 +13,12 @@ import urllib.parse
 import urllib.request
 
 import pytest
-from caa_mi_msgs.msg import SecondaryTaskAnswer
 
-from caa_mi.presenter import MAX_QUESTION_ID, PresenterServer, PresenterState, Unavailable
-from caa_mi.stimuli_cli import main as make_stimuli
-from caa_mi_sim.analysis import read_tlx_csv
+from caa_mi_experiment.analysis import read_tlx_csv
+from caa_mi_experiment.presenter import (MAX_QUESTION_ID, PresenterServer, PresenterState,
+                                         Unavailable)
+from caa_mi_experiment.stimuli_cli import main as make_stimuli
+from caa_mi_msgs.msg import SecondaryTaskAnswer
 
 FORM = "application/x-www-form-urlencoded"
 RATING = {"participant": "P03", "controller": "mi", "mental": "50", "physical": "5",

@@ -2,7 +2,7 @@
 master: the launch.log lines are as roslaunch, rospy and the recorder write them."""
 import pytest
 
-from caa_mi_sim import recorder
+from caa_mi_experiment import recorder
 from caa_mi_sim import run_trial as rt
 
 RED, PLAIN = "\x1b[31m", "\x1b[0m"
@@ -10,7 +10,7 @@ STARTED = ("$ roslaunch -p 40000 --screen /ws/launch/trial.launch operator:=simu
            "[INFO] [1.0, 0.0]: /trial_director: participant 1, controller mi, seed 1\n")
 DIRECTOR_DIED = (
     RED + "=" * 80 + "REQUIRED process [trial_director-13] has died!\n"
-    "process has died [pid 30801, exit code 2, cmd /ws/devel/lib/caa_mi_sim/trial_director "
+    "process has died [pid 30801, exit code 2, cmd /ws/devel/lib/caa_mi_experiment/trial_director "
     "__name:=trial_director __log:=/x/trial_director-13.log].\n"
     "log file: /x/trial_director-13*.log\nInitiating shutdown!\n" + "=" * 80 + PLAIN + "\n")
 

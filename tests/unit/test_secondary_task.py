@@ -7,12 +7,12 @@ import pytest
 import yaml
 from yaml_defaults import check_documented
 
-from caa_mi.stimuli import parse_stimulus_id, stimulus_id
-from caa_mi_sim.secondary_task import (MIRRORED, SAME, EventType, SecondaryTask,
-                                       SecondaryTaskParameters)
+from caa_mi_experiment.secondary_task import (MIRRORED, SAME, EventType, SecondaryTask,
+                                              SecondaryTaskParameters)
+from caa_mi_experiment.stimuli import parse_stimulus_id, stimulus_id
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-SIM = os.path.join(ROOT, "src", "caa_mi_sim")
+PACKAGE = os.path.join(ROOT, "src", "caa_mi_experiment")
 
 
 def task(**overrides):
@@ -50,7 +50,7 @@ def drawn_questions(seed, count, answer_every=1):
 
 
 def test_yaml_equals_code_defaults():
-    with open(os.path.join(SIM, "config", "secondary_task.yaml")) as stream:
+    with open(os.path.join(PACKAGE, "config", "secondary_task.yaml")) as stream:
         documented = yaml.safe_load(stream)
     check_documented(documented,
                      {f.name: f.default for f in dataclasses.fields(SecondaryTaskParameters)})
@@ -58,7 +58,8 @@ def test_yaml_equals_code_defaults():
 
 
 def test_node_docstring_lists_every_parameter():
-    with open(os.path.join(SIM, "src", "caa_mi_sim", "ros", "secondary_task_node.py")) as f:
+    with open(os.path.join(PACKAGE, "src", "caa_mi_experiment", "ros",
+                           "secondary_task_node.py")) as f:
         source = f.read()
     for field in dataclasses.fields(SecondaryTaskParameters):
         assert "~" + field.name + " (" in source, field.name

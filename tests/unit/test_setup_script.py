@@ -63,7 +63,7 @@ def test_noetic_skips_exactly_the_pip_keys_that_requirements_pin():
     rosdep = next(c for c in commands if c[:2] == ["rosdep", "install"])
     skipped = set(rosdep[rosdep.index("--skip-keys") + 1].split())
     declared = set()
-    for package in ("caa_mi", "caa_mi_sim"):
+    for package in ("caa_mi", "caa_mi_experiment", "caa_mi_sim"):
         with open(os.path.join(ROOT, "src", package, "package.xml"), encoding="utf-8") as f:
             declared.update(re.findall(r">(python3-[\w-]+-pip)<", f.read()))
     assert skipped == declared

@@ -7,9 +7,9 @@ import numpy as np
 import pytest
 from cli_output import one_error_line
 
-from caa_mi import stimuli
-from caa_mi.stimuli_cli import main as make_stimuli
-from caa_mi_sim.secondary_task import SecondaryTask, SecondaryTaskParameters
+from caa_mi_experiment import stimuli
+from caa_mi_experiment.secondary_task import SecondaryTask, SecondaryTaskParameters
+from caa_mi_experiment.stimuli_cli import main as make_stimuli
 
 #: RMS distance (cube edges) that separates a rotation (0) from a mirror image: every
 #: generated mirrored pair stays at least this far from the best proper rotation.
@@ -192,7 +192,7 @@ def test_ctrl_c_stops_at_once_and_leaves_no_answer_key(tmp_path):
         [os.path.join(root, "src", "caa_mi", "src"), os.environ.get("PYTHONPATH", "")]))
     master, slave = pty.openpty()
     proc = subprocess.Popen(
-        [sys.executable, "-c", "import sys; from caa_mi.stimuli_cli import main; "
+        [sys.executable, "-c", "import sys; from caa_mi_experiment.stimuli_cli import main; "
          "sys.exit(main(sys.argv[1:]))", "--n", "1000", "--figures", "100", "--out",
          str(out)], stdout=subprocess.PIPE, stderr=slave, env=env,
         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))

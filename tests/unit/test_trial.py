@@ -1,5 +1,5 @@
-"""A trial's schedule and waypoints (caa_mi_sim.trial), its config files, and the recorder's
-topic list and command line (caa_mi_sim.recorder). No ROS master."""
+"""A trial's schedule and waypoints (caa_mi_experiment.trial), its config files, and the recorder's
+topic list and command line (caa_mi_experiment.recorder). No ROS master."""
 import dataclasses
 import math
 import os
@@ -8,16 +8,20 @@ import pytest
 import yaml
 from yaml_defaults import check_documented
 
-from caa_mi_sim.recorder import main as recorder_main, record_command, recorded_topics
-from caa_mi_sim.trial import ScheduleParameters, TrialSchedule, WaypointTracker, draw_schedule
+from caa_mi_experiment.director import DirectorParameters
+from caa_mi_experiment.recorder import main as recorder_main
+from caa_mi_experiment.recorder import record_command, recorded_topics
+from caa_mi_experiment.trial import (ScheduleParameters, TrialSchedule, WaypointsError,
+                                     WaypointTracker, draw_schedule, read_waypoints)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-CONFIG = os.path.join(ROOT, "src", "caa_mi_sim", "config")
+EXPERIMENT_CONFIG = os.path.join(ROOT, "src", "caa_mi_experiment", "config")
+SIM_CONFIG = os.path.join(ROOT, "src", "caa_mi_sim", "config")
 ROUNDING = 1e-3 + 1e-9  # the schedule's times are rounded to ms
 
 
-def config(name):
-    with open(os.path.join(CONFIG, name), encoding="utf-8") as stream:
+def config(name, folder=EXPERIMENT_CONFIG):
+    with open(os.path.join(folder, name), encoding="utf-8") as stream:
         return yaml.safe_load(stream)
 
 
@@ -178,9 +182,8 @@ def _node_module(name):
 
 
 def test_director_yaml_equals_code_defaults():
-    director = _node_module("caa_mi_sim.ros.director_node")
     defaults = {}
-    for cls in (director.DirectorParameters, ScheduleParameters):
+    for cls in (DirectorParameters, ScheduleParameters):
         defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
         cls().validate()
     check_documented(config("director.yaml"), defaults)
@@ -190,7 +193,7 @@ def test_simulated_operator_yaml_equals_code_defaults():
     node = _node_module("caa_mi_sim.ros.simulated_operator_node")
     cls = node.SimulatedOperatorParameters
     cls().validate()
-    check_documented(config("simulated_operator.yaml"),
+    check_documented(config("simulated_operator.yaml", SIM_CONFIG),
            {f.name: f.default for f in dataclasses.fields(cls)})
 
 
@@ -359,7 +362,8 @@ def _when_running(tmp_path, action):
 
 def test_the_recorder_passes_the_stop_on_to_rosbag_and_exits_0(tmp_path, capsys):
     import signal
-    from caa_mi_sim import recorder
+
+    from caa_mi_experiment import recorder
     _when_running(tmp_path, lambda: os.kill(os.getpid(), signal.SIGINT))  # roslaunch's stop
     # rosbag's warning below 5 x --min-space goes through, and recording goes on.
     assert recorder.supervise(_fake_record(tmp_path, "warns"), str(tmp_path / "t.bag")) == 0
@@ -369,7 +373,7 @@ def test_the_recorder_passes_the_stop_on_to_rosbag_and_exits_0(tmp_path, capsys)
 
 def test_rosbag_disabling_recording_for_lack_of_space_is_a_full_disk(tmp_path, capsys):
     # What rosbag record does below its --min-space: it logs this, closes the bag, exits.
-    from caa_mi_sim import recorder
+    from caa_mi_experiment import recorder
     assert recorder.supervise(_fake_record(tmp_path, "disk_check"), str(tmp_path / "t.bag")) == 3
     err = capsys.readouterr().err
     line = [l for l in err.splitlines() if l.startswith("trial_recorder: error:")]
@@ -382,7 +386,7 @@ def test_rosbag_disabling_recording_for_lack_of_space_is_a_full_disk(tmp_path, c
 
 
 def test_rosbag_ending_on_its_own_is_an_error_naming_its_status(tmp_path, capsys):
-    from caa_mi_sim import recorder
+    from caa_mi_experiment import recorder
     (tmp_path / "t.bag.active").write_bytes(b"")  # as rosbag leaves a bag it did not close
     assert recorder.supervise(_fake_record(tmp_path, "exits"), str(tmp_path / "t.bag")) == 1
     assert ("trial_recorder: error: rosbag stopped recording 0 s in (exit status 1) and its "
@@ -391,7 +395,7 @@ def test_rosbag_ending_on_its_own_is_an_error_naming_its_status(tmp_path, capsys
 
 def test_a_disk_filling_up_stops_the_recording_while_the_bag_can_be_closed(tmp_path, capsys,
                                                                           monkeypatch):
-    from caa_mi_sim import recorder
+    from caa_mi_experiment import recorder
     free = [500.0]
     monkeypatch.setattr(recorder, "free_mb", lambda path: free[0])
     _when_running(tmp_path, lambda: free.__setitem__(0, 7.5))
@@ -403,7 +407,7 @@ def test_a_disk_filling_up_stops_the_recording_while_the_bag_can_be_closed(tmp_p
 
 
 def test_the_recorder_refuses_to_start_on_a_nearly_full_disk(tmp_path, capsys, monkeypatch):
-    from caa_mi_sim import recorder
+    from caa_mi_experiment import recorder
     monkeypatch.setattr(recorder, "free_mb", lambda path: 42.0)
     monkeypatch.setattr(recorder.shutil, "which", lambda name: "/usr/bin/" + name)
     started = []
@@ -419,8 +423,9 @@ def test_the_recorder_refuses_to_start_on_a_nearly_full_disk(tmp_path, capsys, m
 
 
 def test_the_launch_files_pass_the_recorders_free_space_default():
-    from caa_mi_sim.recorder import MIN_FREE_MB
     import xml.etree.ElementTree as ET
+
+    from caa_mi_experiment.recorder import MIN_FREE_MB
     for name in ("trial.launch", "baseline.launch"):
         root = ET.parse(os.path.join(ROOT, "launch", name)).getroot()
         arg = root.find("arg[@name='record_min_free']")
@@ -428,3 +433,58 @@ def test_the_launch_files_pass_the_recorders_free_space_default():
         node = root.find("node[@name='trial_recorder']")
         assert "--min-free $(arg record_min_free)" in node.get("args"), name
         assert node.get("required") == "true", name  # a stopped recording ends the trial
+
+
+def test_read_waypoints_of_a_world_file_in_order():
+    from caa_mi_sim.world import default_world_path, load_world
+    world = load_world(default_world_path())
+    assert read_waypoints(default_world_path()) == [(w.name, *w.position)
+                                                   for w in world.waypoints]
+
+
+def test_read_waypoints_of_a_site_file(tmp_path):
+    site = tmp_path / "site.yaml"
+    site.write_text("waypoints:\n  - {name: door, position: [1.5, -2]}\n"
+                    "  - {name: desk, position: [4, 0.25]}\n")
+    assert read_waypoints(str(site)) == [("door", 1.5, -2.0), ("desk", 4.0, 0.25)]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("waypoints:\n  - {name: A, position: [.nan, 0]}\n", "is not finite"),
+    ("waypoints:\n  - {name: A, position: [0]}\n", "expected 2 numbers"),
+    ("waypoints:\n  - {name: A, position: [0, 0]}\n  - {name: A, position: [1, 1]}\n",
+     "waypoint A is defined twice"),
+    ("waypoints: {A: [0, 0]}\n", "expected a list"),
+    ("waypoints:\n  - [0, 0]\n", "expected a mapping with a name"),
+    ("- just a list\n", "expected a mapping with a waypoints list"),
+    ("waypoints: [\n", "not valid YAML"),
+])
+def test_read_waypoints_names_what_is_wrong(tmp_path, text, message):
+    site = tmp_path / "site.yaml"
+    site.write_text(text)
+    with pytest.raises(WaypointsError, match=message):
+        read_waypoints(str(site))
+
+
+def test_read_waypoints_of_a_missing_file(tmp_path):
+    with pytest.raises(WaypointsError, match="No such file"):
+        read_waypoints(str(tmp_path / "none.yaml"))
+
+
+def test_a_schedule_round_trips_through_its_yaml():
+    schedule = draw_schedule(7)
+    assert TrialSchedule.from_yaml(schedule.to_yaml()) == schedule
+
+
+@pytest.mark.parametrize("text, message", [
+    ("secondary_start: .nan\nsecondary_duration: 60\nnoise_start: 50\nnoise_period: 15\n",
+     "secondary_start = nan must be a number"),
+    ("secondary_start: 40\nsecondary_duration: true\nnoise_start: 50\nnoise_period: 15\n",
+     "secondary_duration = True"),
+    ("secondary_start: 40\nsecondary_duration: 60\nnoise_start: 50\n", "noise_period = None"),
+    ("[40, 60]\n", "must be a mapping"),
+    ("secondary_start: [\n", "not YAML"),
+])
+def test_a_bad_schedule_yaml_names_what_is_wrong(text, message):
+    with pytest.raises(ValueError, match=message):
+        TrialSchedule.from_yaml(text)

@@ -15,9 +15,10 @@ import math
 import os
 from dataclasses import dataclass
 
+import fuzzylite as fl
 import numpy as np
 
-import fuzzylite as fl
+from caa_mi.paths import package_path
 
 #: The rule bases that ship with the package, by name.
 BUILTIN_RULE_BASES = ("caa_mi", "mi")
@@ -51,18 +52,10 @@ class FuzzyResult:
 
 def config_dir():
     """Return the package's ``config/`` directory (source, devel or install space)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates = [os.path.normpath(os.path.join(here, "..", "..", "config"))]
     try:
-        import rospkg  # ROS's package finder, not rospy: needed for an install space only
-        candidates.append(os.path.join(rospkg.RosPack().get_path("caa_mi"), "config"))
-    except Exception:  # rospkg missing or package not on ROS_PACKAGE_PATH
-        pass
-    for path in candidates:
-        if os.path.isfile(os.path.join(path, "caa_mi.fll")):
-            return path
-    raise RuleBaseError("cannot find the caa_mi config directory (looked in %s)"
-                        % ", ".join(candidates))
+        return os.path.dirname(package_path("caa_mi", "config/caa_mi.fll", __file__))
+    except FileNotFoundError as error:
+        raise RuleBaseError(str(error)) from None
 
 
 def resolve_rule_base(name_or_path):

@@ -32,11 +32,11 @@ import distributed
 from distributed import WorkerPlugin
 
 from caa_mi.folders import writable_folder
+from caa_mi_experiment.recorder import MIN_FREE_MB, DiskFull, check_free_space
 from caa_mi_sim.experiment import (BASELINE, COMPLETED, EXIT_DISK_FULL, FAILED, INTERRUPTED,
-                                   NOT_RUN, TIMED_OUT, VARIABLES, ExperimentError,
-                                   check_settings, classify, design, format_value, parse_vary,
-                                   read_metrics, split_finished, write_settings)
-from caa_mi_sim.recorder import MIN_FREE_MB, DiskFull, check_free_space
+                                   NOT_RUN, TIMED_OUT, VARIABLES, ExperimentError, check_settings,
+                                   classify, design, format_value, parse_vary, read_metrics,
+                                   split_finished, write_settings)
 
 #: Seconds between a running task's checks of the experiment's stop event.
 STOP_POLL_S = 1.0
@@ -543,7 +543,7 @@ def _clock(seconds):
 
 def trial_rows(plan, relative_to):
     """analysis.trial_row for every planned trial that has metrics (bags relative)."""
-    from caa_mi_sim.analysis import trial_row
+    from caa_mi_experiment.analysis import trial_row
     rows = []
     for trial in plan:
         metrics = read_metrics(trial.out)
@@ -564,7 +564,7 @@ def write_outputs(directory, plan, failures, extra=None):
     failures: [{"trial", "reason"}] listed in summary.md and summary.json, since a trial
     that never produced metrics has no row. Returns (rows, summary, markdown).
     """
-    from caa_mi_sim import analysis
+    from caa_mi_experiment import analysis
     rows = trial_rows(plan, directory)
     analysis.write_trials_csv(rows, os.path.join(directory, "trials.csv"))
     summary = analysis.summarize(rows)
@@ -586,7 +586,7 @@ def write_outputs(directory, plan, failures, extra=None):
 def write_sweep_outputs(out, sweep, plan, failures):
     """Per value: the outputs of :func:`write_outputs` in its directory; in ``out``:
     sweep.md, sweep.png, and trials.csv, summary.md, summary.json over all values."""
-    from caa_mi_sim import analysis
+    from caa_mi_experiment import analysis
     results, sections, summaries = OrderedDict(), [], OrderedDict()
     for value in sweep.values:
         group = sweep.directory(value)

@@ -11,7 +11,7 @@ the participant's secondary-task-only session instead (launch/baseline.launch, n
 with the same outputs and controller "baseline".
 
 The trial needs --min-free MB free on the disk of --out to start, and ends at once, the bag
-closed, when the recorder stops (the disk fills up: see caa_mi_sim.recorder). When the
+closed, when the recorder stops (the disk fills up: see caa_mi_experiment.recorder). When the
 launch fails, the failing node's FATAL line (or the required node that died) is printed.
 
 Exit status: 0 completed or timed out, 1 the trial could not run (see launch.log),
@@ -30,12 +30,14 @@ import threading
 import time
 from collections import namedtuple
 
+import caa_mi.paths
 from caa_mi.loa import Level
-from caa_mi_sim.paths import config_path
+from caa_mi.paths import package_path
+from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
+                                        MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
 from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
                                        profile_to_yaml)
-from caa_mi_sim.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
-                                 MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
+from caa_mi_sim.paths import config_path
 
 # Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.
 START_TIMEOUT = 180.0
@@ -45,19 +47,15 @@ BRIDGE_NICE = 5  # niceness of the simulation bridge in a trial (see launch_argu
 
 
 def launch_file(name):
-    """The path of the workspace's launch/NAME (beside the packages' source)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates = [os.path.normpath(os.path.join(here, "..", "..", "..", "..", "launch", name))]
-    try:
-        import rospkg
-        package = rospkg.RosPack().get_path("caa_mi_sim")
-        candidates.append(os.path.normpath(os.path.join(package, "..", "..", "launch", name)))
-    except Exception:  # rospkg missing or the package not on ROS_PACKAGE_PATH
-        pass
-    for path in candidates:
-        if os.path.isfile(path):
-            return path
-    raise FileNotFoundError("cannot find launch/%s (looked in %s)" % (name, ", ".join(candidates)))
+    """The path of launch/NAME of the package that owns it: this one (trials, simulation,
+    robot) or caa_mi (the controller side's)."""
+    problems = []
+    for package, anchor in (("caa_mi_sim", __file__), ("caa_mi", caa_mi.paths.__file__)):
+        try:
+            return package_path(package, "launch/" + name, anchor)
+        except FileNotFoundError as error:
+            problems.append(str(error))
+    raise FileNotFoundError("; ".join(problems))
 
 
 def free_port():
@@ -300,6 +298,7 @@ class TrialRun:
                 return False
             time.sleep(0.2)
         import rospy
+
         from caa_mi_msgs.msg import TrialStatus
         rospy.init_node("run_trial", anonymous=True, disable_signals=True)
         rospy.Subscriber("trial/status", TrialStatus, self.progress.on_status)
@@ -416,8 +415,8 @@ def launch_failure(log_path):
 
 def write_results(run, outcome, wall_time):
     """metrics.json and timeline.png from the bag; return the metrics."""
-    from caa_mi_sim.metrics import compute_metrics, read_trial_bag
-    from caa_mi_sim.timeline import plot_timeline
+    from caa_mi_experiment.metrics import compute_metrics, read_trial_bag
+    from caa_mi_experiment.timeline import plot_timeline
     record = read_trial_bag(run.bag)
     metrics = compute_metrics(record)
     achieved = run.progress.real_time_factor()

@@ -13,6 +13,8 @@ from typing import List, Tuple
 import numpy as np
 import yaml
 
+from caa_mi.paths import package_path
+from caa_mi_experiment.trial import WaypointsError, parse_waypoints
 from caa_mi_sim.grid import inside, world_to_cells
 
 FREE = 0
@@ -112,17 +114,12 @@ def parse_world(data, source="world"):
         world.solids.append(Box(str(entry.get("name", "obstacle_%d" % i)),
                                 _numbers(entry.get("center"), 2, where + ".center"), size,
                                 float(entry.get("yaw", 0.0)), bool(entry.get("mapped", False))))
-    names = set()
-    for i, entry in enumerate(data.get("waypoints") or []):
-        where = "%s: waypoints[%d]" % (source, i)
-        if not isinstance(entry, dict) or "name" not in entry:
-            raise WorldError("%s: expected a mapping with a name and a position" % where)
-        name = str(entry["name"])
-        if name in names:
-            raise WorldError("%s: waypoint %s is defined twice" % (where, name))
-        names.add(name)
-        world.waypoints.append(Waypoint(name, _numbers(entry.get("position"), 2,
-                                                       where + ".position")))
+    try:
+        world.waypoints = [Waypoint(name, (x, y))
+                           for name, x, y in parse_waypoints(data.get("waypoints"), source)]
+    except WaypointsError as error:
+        raise WorldError(str(error)) from None
+    names = {w.name for w in world.waypoints}
     for i, entry in enumerate(data.get("boxes") or []):
         where = "%s: boxes[%d]" % (source, i)
         if not isinstance(entry, dict):
@@ -151,8 +148,7 @@ def _inside(world, point):
 
 def default_world_path():
     """The arena that ships with the package (worlds/arena.yaml)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    return os.path.normpath(os.path.join(here, "..", "..", "worlds", "arena.yaml"))
+    return package_path("caa_mi_sim", "worlds/arena.yaml", __file__)
 
 
 def _read_yaml(path):

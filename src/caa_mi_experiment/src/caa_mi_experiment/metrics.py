@@ -1,0 +1,627 @@
+"""The metrics of one trial, computed from its bag.
+
+Two halves. :func:`compute_metrics` is a pure computation from plain time series (a
+:class:`TrialRecord`), so it is tested without ROS and analyses a simulated and a human
+trial alike. :func:`read_trial_bag` fills a TrialRecord from a bag recorded by the trial
+launch (``config/record.yaml``); it imports rosbag only when called, and any bag it cannot
+analyse raises one :class:`TrialBagError` that names the file and what to do.
+
+Conventions of every metric (see :data:`METRIC_KEYS` and :func:`compute_metrics`):
+
+* The trial runs from its ``trial_start`` event to its ``trial_end`` event. A bag without
+  ``trial_end`` (the run was killed) ends at its last message, with outcome
+  ``interrupted``; "during the trial" means ``start <= t <= end``.
+* Instants (window edges) are seconds after ``trial_start``; durations are seconds. Times
+  are sim time, as every message is stamped; floats are rounded to microseconds.
+* Each time series is sample-and-hold: a value holds until the next one.
+"""
+import math
+import os
+import struct
+from dataclasses import dataclass, field
+from typing import List, NamedTuple, Optional, Tuple
+
+from caa_mi.availability import AvailabilityState
+from caa_mi.loa import Initiator, Level
+from caa_mi.signals import SamplerTimeouts
+from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END, TRIAL_START,
+                                     WAYPOINT_VISITED, WaypointTracker)
+
+# caa_mi_msgs/SecondaryTaskEvent types, mirrored so this
+# module needs no built messages (a unit test checks they agree with the messages).
+SECONDARY_START = 0
+SECONDARY_END = 1
+SECONDARY_QUESTION = 2
+SECONDARY_ANSWER = 3
+SECONDARY_MISSED = 4
+
+#: A ground-truth step longer than this (m) in one sample is a pose reset, not motion.
+MAX_PATH_STEP_M = 1.0
+
+#: An availability sample older than this (s) reads as unknown, as the controller reads it.
+AVAILABILITY_TIMEOUT_S = SamplerTimeouts().availability_timeout
+
+OUTCOMES = (COMPLETED, TIMED_OUT, INTERRUPTED)
+
+#: The keys of the metrics dict, in output order.
+METRIC_KEYS = (
+    "participant", "controller", "seed", "operator",
+    "outcome", "complete", "timed_out", "completion_time_s",
+    "waypoints_total", "waypoints_visited", "waypoints_visited_events",
+    "loa_switches", "operator_switches", "ai_switches", "system_switches",
+    "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop",
+    "time_stop_s", "time_teleop_s", "time_autonomy_s",
+    "collisions", "path_length_m",
+    "secondary_answers", "secondary_correct", "secondary_missed", "secondary_accuracy",
+    "time_unavailable_s", "noise_windows", "secondary_windows",
+    "controller_tick_rate_hz",
+)
+
+
+class Event(NamedTuple):
+    """A caa_mi_msgs/TrialEvent."""
+    t: float
+    name: str
+    detail: str = ""
+
+
+class LoaChange(NamedTuple):
+    """A caa_mi_msgs/LoaState: level, previous_level and initiator as numbers."""
+    t: float
+    level: int
+    previous: int
+    initiator: int
+
+
+class AvailabilitySample(NamedTuple):
+    """A caa_mi_msgs/Availability: state, yaw and cognitive_availability (deg)."""
+    t: float
+    state: int
+    yaw: float
+    cognitive_availability: float
+
+
+class DiagnosticsSample(NamedTuple):
+    """The plotted fields of one caa_mi_msgs/ControllerDiagnostics tick."""
+    t: float
+    error: float
+    error_average: float
+    state: int
+
+
+class NoiseSample(NamedTuple):
+    """laser_noise/active (std_msgs/Bool)."""
+    t: float
+    active: bool
+
+
+class SecondaryEvent(NamedTuple):
+    """A caa_mi_msgs/SecondaryTaskEvent with its session's running counts."""
+    t: float
+    type: int
+    correct: bool = False
+    answers: int = 0
+    correct_answers: int = 0
+    missed: int = 0
+
+
+class Position(NamedTuple):
+    """The robot's ground-truth position in the map frame (m)."""
+    t: float
+    x: float
+    y: float
+
+
+class CollisionCount(NamedTuple):
+    """The simulator's cumulative collision count (std_msgs/UInt32)."""
+    t: float
+    count: int
+
+
+@dataclass
+class TrialRecord:
+    """What a trial's bag holds, as plain time series (t in seconds of sim time).
+
+    The info fields are caa_mi_msgs/TrialInfo's; waypoints are (name, x, y) in visiting
+    order (names from the info, positions from the first poses of the ``waypoints``
+    PoseArray), empty when the bag has no positions. start_time and end_time span the
+    whole bag; info_time is when the info was stamped. Plain tuples work wherever the
+    NamedTuples above are expected.
+    """
+
+    participant: str = ""
+    controller: str = ""
+    seed: int = 0
+    operator: str = ""
+    world: str = ""
+    waypoint_names: List[str] = field(default_factory=list)
+    waypoint_radius: float = 0.0
+    timeout: float = 0.0
+    schedule_yaml: str = ""
+    participant_yaml: str = ""
+    waypoints: List[Tuple[str, float, float]] = field(default_factory=list)
+    info_time: Optional[float] = None
+    start_time: float = 0.0
+    end_time: float = 0.0
+    events: List[Event] = field(default_factory=list)
+    loa: List[LoaChange] = field(default_factory=list)
+    availability: List[AvailabilitySample] = field(default_factory=list)
+    diagnostics: List[DiagnosticsSample] = field(default_factory=list)
+    noise: List[NoiseSample] = field(default_factory=list)
+    secondary: List[SecondaryEvent] = field(default_factory=list)
+    positions: List[Position] = field(default_factory=list)
+    collisions: List[CollisionCount] = field(default_factory=list)
+
+
+class TrialBagError(ValueError):
+    """A bag that cannot be analysed; the message names the file and what to do."""
+
+
+# --------------------------------------------------------------------------- computation
+
+def trial_window(record):
+    """Return (start, end, outcome, ended) of the trial in ``record``.
+
+    start: the first trial_start event, else the info's stamp, else the bag's start.
+    end: the first trial_end event at or after start, whose detail is the outcome (an
+    unknown detail counts as interrupted); without one (ended False) the bag's last message
+    and outcome interrupted. end is never before start.
+    """
+    events = sorted((Event(*e) for e in record.events), key=lambda e: e.t)
+    starts = [e.t for e in events if e.name == TRIAL_START]
+    if starts:
+        start = starts[0]
+    elif record.info_time is not None:
+        start = record.info_time
+    else:
+        start = record.start_time
+    for e in events:
+        if e.name == TRIAL_END and e.t >= start:
+            outcome = e.detail if e.detail in OUTCOMES else INTERRUPTED
+            return start, e.t, outcome, True
+    return start, max(start, record.end_time), INTERRUPTED, False
+
+
+def _during(samples, start, end):
+    return [s for s in samples if start <= s[0] <= end]
+
+
+def _held_durations(changes, start, end, initial=None, max_hold=math.inf):
+    """Seconds each value held in [start, end] of a sample-and-hold series.
+
+    changes: (t, value) sorted by t. Before the first change the value is ``initial``
+    (None: counted nowhere); a value holds until the next change, or for max_hold at most.
+    """
+    totals = {}
+
+    def add(value, a, b):
+        a, b = max(a, start), min(b, end)
+        if value is not None and b > a:
+            totals[value] = totals.get(value, 0.0) + (b - a)
+
+    if changes:
+        add(initial, -math.inf, changes[0][0])
+    else:
+        add(initial, -math.inf, math.inf)
+    for i, (t, value) in enumerate(changes):
+        following = changes[i + 1][0] if i + 1 < len(changes) else math.inf
+        add(value, t, min(following, t + max_hold))
+    return totals
+
+
+def _availability_at(samples, t, timeout):
+    """The latest availability state at t, or UNKNOWN when none is younger than timeout."""
+    latest = None
+    for s in samples:
+        if s.t > t:
+            break
+        latest = s
+    if latest is None or t - latest.t > timeout:
+        return AvailabilityState.UNKNOWN
+    return latest.state
+
+
+def _windows(edges, start, end):
+    """[[on, off], ...] relative to start from (t, on) edges sorted by t.
+
+    Repeated values are not edges. A window that had not closed by the trial's end has off
+    None; windows that close before the trial or open after it are left out.
+    """
+    windows, opened = [], None
+    for t, on in edges:
+        if t > end:
+            break
+        if on and opened is None:
+            opened = t
+        elif not on and opened is not None:
+            if t >= start:
+                windows.append([opened - start, t - start])
+            opened = None
+    if opened is not None:
+        windows.append([opened - start, None])
+    return windows
+
+
+def _path_length(positions):
+    length = 0.0
+    for a, b in zip(positions, positions[1:]):
+        step = math.hypot(b.x - a.x, b.y - a.y)
+        if step <= MAX_PATH_STEP_M:
+            length += step
+    return length
+
+
+def _collision_increase(counts, start, end):
+    """Collisions counted during the trial from a cumulative counter.
+
+    The baseline is the latest count at or before start (0 when none: the counter starts at
+    0). A drop in the counter (the simulator restarted) starts a new count rather than
+    subtracting from the total.
+    """
+    previous = 0
+    for c in counts:
+        if c.t > start:
+            break
+        previous = c.count
+    total = 0
+    for c in counts:
+        if start < c.t <= end:
+            total += max(0, c.count - previous)
+            previous = c.count
+    return total
+
+
+def _round(value):
+    return round(value, 6) if isinstance(value, float) else value
+
+
+def compute_metrics(record):
+    """Compute the metrics of one trial from its :class:`TrialRecord`.
+
+    Returns a JSON-serialisable dict with exactly :data:`METRIC_KEYS`:
+
+    * participant, controller, seed, operator: from the trial's info.
+    * outcome: the trial_end event's detail (completed, timed_out, interrupted), interrupted
+      when the bag has no trial_end; complete: the bag reached the trial's end (completed or timed out); timed_out: outcome is
+      timed_out.
+    * completion_time_s: trial_start to trial_end (to the bag's last message without one).
+    * waypoints_total: waypoints in the info. waypoints_visited: recomputed from the ground
+      truth during the trial with :class:`caa_mi_experiment.trial.WaypointTracker` and the info's
+      radius (None when the bag has no waypoint positions); waypoints_visited_events: the
+      waypoint_visited events during the trial, which should agree.
+    * loa_switches, operator_switches, ai_switches, system_switches: LoaState messages
+      during the trial whose level differs from their previous_level, by initiator (the
+      mixer's start-up state has level == previous_level, so it is not a switch).
+    * ai_switches_to_teleop: AI switches into TELEOP; ai_switches_to_teleop_unavailable:
+      those while the latest availability state was UNAVAILABLE (a sample older than
+      :data:`AVAILABILITY_TIMEOUT_S` reads as unknown, as the controller reads it).
+    * time_stop_s, time_teleop_s, time_autonomy_s: seconds in each level between start and
+      end; before the first LoaState the level is that message's previous_level.
+    * collisions: the increase of the cumulative collision count during the trial.
+    * path_length_m: the ground-truth path length during the trial, ignoring any step
+      longer than :data:`MAX_PATH_STEP_M` in one sample (a pose reset or teleport is not
+      distance driven).
+    * secondary_answers, secondary_correct, secondary_missed: ANSWER events, correct ANSWER
+      events and MISSED events during the trial; secondary_accuracy: correct / answers,
+      None without answers.
+    * time_unavailable_s: seconds the availability state was UNAVAILABLE during the trial
+      (each sample holds until the next, for AVAILABILITY_TIMEOUT_S at most).
+    * noise_windows, secondary_windows: [start, end] in trial time of each laser-noise period
+      (laser_noise/active true) and secondary-task session (START to END) overlapping the
+      trial; end None when it was still open when the trial ended.
+    * controller_tick_rate_hz: controller diagnostics per second of sim time in [start, end)
+      (None for a trial of zero length): shows the controller ran at its rate in sim time.
+    """
+    start, end, outcome, _ended = trial_window(record)
+    duration = end - start
+
+    def ordered(samples, kind):
+        return sorted((kind(*s) for s in samples), key=lambda s: s.t)
+
+    events = ordered(record.events, Event)
+    loa = ordered(record.loa, LoaChange)
+    availability = ordered(record.availability, AvailabilitySample)
+    diagnostics = ordered(record.diagnostics, DiagnosticsSample)
+    noise = ordered(record.noise, NoiseSample)
+    secondary = ordered(record.secondary, SecondaryEvent)
+    positions = ordered(record.positions, Position)
+    collisions = ordered(record.collisions, CollisionCount)
+
+    switches = [c for c in _during(loa, start, end) if c.level != c.previous]
+    by_initiator = {i: sum(c.initiator == i for c in switches) for i in Initiator}
+    ai_to_teleop = [c for c in switches
+                    if c.initiator == Initiator.AI and c.level == Level.TELEOP]
+    ai_to_teleop_unavailable = [
+        c for c in ai_to_teleop
+        if _availability_at(availability, c.t, AVAILABILITY_TIMEOUT_S)
+        == AvailabilityState.UNAVAILABLE]
+
+    levels = _held_durations([(c.t, c.level) for c in loa], start, end,
+                             initial=loa[0].previous if loa else None)
+    states = _held_durations([(s.t, s.state) for s in availability], start, end,
+                             max_hold=AVAILABILITY_TIMEOUT_S)
+
+    if record.waypoints:
+        tracker = WaypointTracker(record.waypoints, record.waypoint_radius)
+        for p in _during(positions, start, end):
+            tracker.update(p.x, p.y, p.t)
+        visited = len(tracker.visited)
+    else:
+        # Names without positions: what was visited cannot be recomputed.
+        visited = None if record.waypoint_names else 0
+
+    in_trial = _during(secondary, start, end)
+    answers = [s for s in in_trial if s.type == SECONDARY_ANSWER]
+    correct = sum(bool(s.correct) for s in answers)
+
+    secondary_edges = [(s.t, s.type == SECONDARY_START) for s in secondary
+                       if s.type in (SECONDARY_START, SECONDARY_END)]
+    ticks = sum(start <= d.t < end for d in diagnostics)
+
+    metrics = {
+        "participant": record.participant,
+        "controller": record.controller,
+        "seed": int(record.seed),
+        "operator": record.operator,
+        "outcome": outcome,
+        # Complete: the bag holds the whole trial, to its end (a timed-out trial ran to its
+        # end too); false for an interrupted one, whose metrics cover only what was run.
+        "complete": outcome in (COMPLETED, TIMED_OUT),
+        "timed_out": outcome == TIMED_OUT,
+        "completion_time_s": duration,
+        "waypoints_total": len(record.waypoint_names),
+        "waypoints_visited": visited,
+        "waypoints_visited_events": sum(e.name == WAYPOINT_VISITED
+                                        for e in _during(events, start, end)),
+        "loa_switches": len(switches),
+        "operator_switches": by_initiator[Initiator.OPERATOR],
+        "ai_switches": by_initiator[Initiator.AI],
+        "system_switches": by_initiator[Initiator.SYSTEM],
+        "ai_switches_to_teleop_unavailable": len(ai_to_teleop_unavailable),
+        "ai_switches_to_teleop": len(ai_to_teleop),
+        "time_stop_s": levels.get(Level.STOP, 0.0),
+        "time_teleop_s": levels.get(Level.TELEOP, 0.0),
+        "time_autonomy_s": levels.get(Level.AUTONOMY, 0.0),
+        "collisions": _collision_increase(collisions, start, end),
+        "path_length_m": _path_length(_during(positions, start, end)),
+        "secondary_answers": len(answers),
+        "secondary_correct": correct,
+        "secondary_missed": sum(s.type == SECONDARY_MISSED for s in in_trial),
+        "secondary_accuracy": correct / len(answers) if answers else None,
+        "time_unavailable_s": states.get(AvailabilityState.UNAVAILABLE, 0.0),
+        "noise_windows": _windows([(s.t, bool(s.active)) for s in noise], start, end),
+        "secondary_windows": _windows(secondary_edges, start, end),
+        "controller_tick_rate_hz": ticks / duration if duration > 0 else None,
+    }
+    for key in ("noise_windows", "secondary_windows"):
+        metrics[key] = [[_round(a), _round(b)] for a, b in metrics[key]]
+    return {key: _round(metrics[key]) for key in METRIC_KEYS}
+
+
+# --------------------------------------------------------------------------- the bag
+
+#: What a trial bag must or may hold: key -> (topic relative to the trial's namespace, type).
+BAG_TOPICS = {
+    "info": ("trial/info", "caa_mi_msgs/TrialInfo"),
+    "events": ("trial/events", "caa_mi_msgs/TrialEvent"),
+    "loa": ("loa_state", "caa_mi_msgs/LoaState"),
+    "availability": ("availability", "caa_mi_msgs/Availability"),
+    "diagnostics": ("mi_controller/diagnostics", "caa_mi_msgs/ControllerDiagnostics"),
+    "noise": ("laser_noise/active", "std_msgs/Bool"),
+    "secondary": ("secondary_task/events", "caa_mi_msgs/SecondaryTaskEvent"),
+    "positions": ("ground_truth", "nav_msgs/Odometry"),
+    "collisions": ("collisions", "std_msgs/UInt32"),
+    "waypoints": ("waypoints", "geometry_msgs/PoseArray"),
+}
+
+_REINDEX_HINT = ("run `rosbag reindex %s` (it keeps the original as *.orig.bag) to recover "
+                 "the messages of its complete chunks, then analyse it again")
+
+
+def _file_header_index_pos(path):
+    """The index_pos field of a rosbag 2.0 file header, or None when it is unreadable."""
+    try:
+        with open(path, "rb") as stream:
+            data = stream.read(4096)
+    except OSError:
+        return None
+    offset = 13  # after the "#ROSBAG V2.0\n" magic
+    if len(data) < offset + 4:
+        return None
+    (header_len,) = struct.unpack_from("<I", data, offset)
+    header = data[offset + 4:offset + 4 + header_len]
+    while len(header) >= 4:
+        (field_len,) = struct.unpack_from("<I", header)
+        name, _, value = header[4:4 + field_len].partition(b"=")
+        if name == b"index_pos" and len(value) == 8:
+            return struct.unpack("<Q", value)[0]
+        header = header[4 + field_len:]
+    return None
+
+
+def _unindexed_error(path):
+    """Why rosbag called ``path`` unindexed, told apart from the header, with the cure."""
+    index_pos = _file_header_index_pos(path)
+    size = os.path.getsize(path)
+    if index_pos is None:
+        why = "its rosbag file header is unreadable, so it is not a valid bag"
+        return TrialBagError("%s: %s; record the trial again or use another copy"
+                             % (path, why))
+    if index_pos == 0:
+        why = ("is unindexed: its recording was not closed (rosbag record was killed, or "
+               "is still recording)")
+    elif index_pos > size:
+        why = ("is truncated: it ends at byte %d but its index starts at byte %d (an "
+               "incomplete copy or a full disk)" % (size, index_pos))
+    else:
+        why = "has a damaged index"
+    return TrialBagError("%s: the bag %s; %s" % (path, why, _REINDEX_HINT % path))
+
+
+def _open_bag(path):
+    """Open ``path`` with rosbag, turning every failure into a TrialBagError."""
+    import rosbag  # imports rospy, so only when a bag is actually read
+
+    if not os.path.exists(path):
+        hint = ""
+        if os.path.exists(path + ".active"):
+            hint = ("; %s.active exists: its recording was not closed (rosbag record is "
+                    "still running or was killed); once it has stopped, run `rosbag reindex "
+                    "%s.active`, rename it to %s and analyse that" % (path, path, path))
+        raise TrialBagError("%s: no such file%s" % (path, hint))
+    if os.path.isdir(path):
+        raise TrialBagError("%s: is a directory, not a bag file" % path)
+    try:
+        with open(path, "rb") as stream:
+            magic = stream.read(13)
+    except OSError as error:
+        raise TrialBagError("%s: cannot read: %s" % (path, error.strerror)) from None
+    if not magic:
+        raise TrialBagError("%s: the file is empty, not a bag; record the trial again" % path)
+    if magic != b"#ROSBAG V2.0\n":
+        raise TrialBagError("%s: not a rosbag (it does not start with '#ROSBAG V2.0'); "
+                            "give the .bag file that the trial recorded" % path)
+    try:
+        return rosbag.Bag(path)
+    except rosbag.ROSBagUnindexedException:
+        raise _unindexed_error(path) from None
+    except (rosbag.ROSBagException, OSError, struct.error, ValueError) as error:
+        raise TrialBagError("%s: cannot read the bag: %s; %s"
+                            % (path, error, _REINDEX_HINT % path)) from None
+
+
+def _resolve_topics(path, types):
+    """Map each key of BAG_TOPICS to the topic it has in the bag (or None when absent).
+
+    A trial under a namespace records its topics under it, so the namespace is taken from
+    the one trial/info topic and every other topic is looked up under it. Raises
+    TrialBagError when there is no trial/info, several, or a topic of the wrong type.
+    """
+    suffix = "/" + BAG_TOPICS["info"][0]
+    infos = sorted(t for t in types if ("/" + t.lstrip("/")).endswith(suffix))
+    if not infos:
+        raise TrialBagError("%s: the bag has no %s topic (%s), so it is not a trial "
+                            "recording; record trials with trial.launch record:=true "
+                            "(it has: %s)" % (path, BAG_TOPICS["info"][0],
+                                              BAG_TOPICS["info"][1],
+                                              ", ".join(sorted(types)) or "nothing"))
+    if len(infos) > 1:
+        raise TrialBagError("%s: the bag holds several trials (%s); record one trial per bag"
+                            % (path, ", ".join(infos)))
+    namespace = infos[0][:-len(BAG_TOPICS["info"][0])]
+    resolved = {}
+    for key, (relative, expected) in BAG_TOPICS.items():
+        candidates = [namespace + relative]
+        if namespace.strip("/") == "":
+            candidates += [relative, "/" + relative]
+        topic = next((c for c in candidates if c in types), None)
+        if topic is not None and types[topic] != expected:
+            raise TrialBagError("%s: topic %s is %s, expected %s; this bag was not recorded "
+                                "by this system" % (path, topic, types[topic], expected))
+        resolved[key] = topic
+    return resolved
+
+
+def _stamp(message, received):
+    """The message's header stamp, or when it was recorded when it has no (set) stamp."""
+    header = getattr(message, "header", None)
+    if header is not None and not header.stamp.is_zero():
+        return header.stamp.to_sec()
+    return received.to_sec()
+
+
+def _convert(record, key, message, t):
+    """Append ``message`` (of BAG_TOPICS[key]) to ``record``."""
+    m = message
+    if key == "info":
+        if record.info_time is None:
+            record.info_time = t
+            record.participant, record.controller = m.participant, m.controller
+            record.seed, record.operator, record.world = int(m.seed), m.operator, m.world
+            record.waypoint_names = list(m.waypoints)
+            record.waypoint_radius, record.timeout = float(m.waypoint_radius), float(m.timeout)
+            record.schedule_yaml, record.participant_yaml = m.schedule_yaml, m.participant_yaml
+    elif key == "events":
+        record.events.append(Event(t, m.name, m.detail))
+    elif key == "loa":
+        record.loa.append(LoaChange(t, int(m.level), int(m.previous_level), int(m.initiator)))
+    elif key == "availability":
+        record.availability.append(AvailabilitySample(t, int(m.state), float(m.yaw),
+                                                      float(m.cognitive_availability)))
+    elif key == "diagnostics":
+        record.diagnostics.append(DiagnosticsSample(t, float(m.error), float(m.error_average),
+                                                    int(m.state)))
+    elif key == "noise":
+        record.noise.append(NoiseSample(t, bool(m.data)))
+    elif key == "secondary":
+        record.secondary.append(SecondaryEvent(t, int(m.type), bool(m.correct), int(m.answers),
+                                               int(m.correct_answers), int(m.missed)))
+    elif key == "positions":
+        p = m.pose.pose.position
+        record.positions.append(Position(t, float(p.x), float(p.y)))
+    elif key == "collisions":
+        record.collisions.append(CollisionCount(t, int(m.data)))
+    elif key == "waypoints":
+        # Latched, so it may arrive again on a reconnect: the first one is the trial's.
+        if not record.waypoints:
+            record.waypoints = [(None, float(p.position.x), float(p.position.y))
+                                for p in m.poses]
+
+
+def read_trial_bag(path):
+    """Read a trial's bag into a :class:`TrialRecord`.
+
+    Reads only the topics of :data:`BAG_TOPICS`, under the namespace of its trial/info.
+    A bag cut short (no trial_end event) is read as far as it goes. Raises
+    :class:`TrialBagError`, naming the file and what to do, for a missing file, a file that
+    is not a bag, an unindexed or truncated bag (``rosbag reindex`` recovers it), a bag
+    that fails part-way, a bag without trial/info, or a topic of an unexpected type.
+    """
+    with _open_bag(path) as bag:
+        types = {topic: info.msg_type
+                 for topic, info in bag.get_type_and_topic_info().topics.items()}
+        resolved = _resolve_topics(path, types)
+        keys = {topic: key for key, topic in resolved.items() if topic is not None}
+        record = TrialRecord()
+        if bag.get_message_count() > 0:
+            record.start_time, record.end_time = bag.get_start_time(), bag.get_end_time()
+        messages = bag.read_messages(topics=list(keys))
+        while True:
+            try:
+                topic, message, received = next(messages)
+            except StopIteration:
+                break
+            except Exception as error:  # pylint: disable=broad-except
+                # A damaged chunk surfaces as whatever rosbag, lz4, bz2 or genpy raise on it
+                # (ROSBagException, DeserializationError, struct.error, ...): all mean the
+                # same to the user. Only reading is guarded, so a bug below still shows.
+                raise TrialBagError("%s: the bag is damaged (%s: %s); %s"
+                                    % (path, type(error).__name__, error,
+                                       _REINDEX_HINT % path)) from None
+            try:
+                _convert(record, keys[topic], message, _stamp(message, received))
+            except AttributeError as error:
+                # The bag carries its own message definitions; a field read here is absent
+                # when the bag was recorded with another version of the project's messages.
+                raise TrialBagError("%s: a message on %s lacks a field (%s): the bag was "
+                                    "recorded with other message definitions than "
+                                    "caa_mi_msgs has now" % (path, topic, error)) from None
+    if record.info_time is None:
+        raise TrialBagError("%s: the topic %s holds no message, so the trial is unknown; "
+                            "record trials with trial.launch record:=true"
+                            % (path, resolved["info"]))
+    if record.waypoints:
+        # The simulator publishes all of the world's waypoints in visiting order; a trial
+        # may visit only the first N of them (the director's ~waypoint_count), which its
+        # info names.
+        if len(record.waypoints) < len(record.waypoint_names):
+            raise TrialBagError("%s: %s has %d waypoints but the trial's info names %d; the "
+                                "bag mixes two trials" % (path, resolved["waypoints"],
+                                                          len(record.waypoints),
+                                                          len(record.waypoint_names)))
+        if not record.waypoint_radius > 0:
+            raise TrialBagError("%s: the trial's info has waypoint_radius %r, which must be "
+                                "> 0" % (path, record.waypoint_radius))
+        record.waypoints = [(name, x, y) for name, (_, x, y)
+                            in zip(record.waypoint_names, record.waypoints)]
+    return record

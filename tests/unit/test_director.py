@@ -1,0 +1,150 @@
+"""The trial director's rules (caa_mi_experiment.director), without ROS: its states, when a
+session starts, when the degradations fire, and how it ends."""
+import pytest
+
+from caa_mi_experiment.director import (BASELINE_STACK, TRIAL_STACK, Director, DirectorEvent,
+                                        DirectorParameters, DirectorState)
+from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START,
+                                     SECONDARY_TASK_START, TIMED_OUT, TRIAL_END, TRIAL_START,
+                                     WAYPOINT_VISITED, TrialSchedule)
+
+# Two waypoints 20 m apart: halfway between them the robot is on a leg.
+WAYPOINTS = [("A", 0.0, 0.0), ("B", 20.0, 0.0)]
+SCHEDULE = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
+                         noise_start=45.0, noise_period=15.0)
+
+
+def director(session="trial", **overrides):
+    parameters = DirectorParameters(session=session, **overrides).validate()
+    waypoints = WAYPOINTS if session == "trial" else []
+    return Director(parameters, SCHEDULE, waypoints)
+
+
+def names(events):
+    return [e.name for e in events]
+
+
+def started(d, now=0.0):
+    """Every component heard from, then the start delay: the trial starts at now + delay."""
+    for component in TRIAL_STACK | BASELINE_STACK:
+        d.saw(component)
+    events = d.tick(now)
+    if d.p.start_delay:
+        assert events == [] and d.state is DirectorState.WAITING_FOR_START
+        events = d.tick(now + d.p.start_delay)
+    assert d.state is DirectorState.RUNNING and d.start == now + d.p.start_delay
+    return events
+
+
+def test_waits_for_every_component_then_the_start_delay():
+    d = director()
+    assert d.state is DirectorState.WAITING_FOR_STACK
+    assert d.missing == sorted(TRIAL_STACK)
+    for component in sorted(TRIAL_STACK)[:-1]:
+        d.saw(component)
+        assert d.tick(1.0) == []
+    assert d.missing == [sorted(TRIAL_STACK)[-1]]
+    d.saw(sorted(TRIAL_STACK)[-1])
+    assert d.tick(10.0) == []
+    assert d.tick(11.9) == []
+    events = d.tick(12.0)
+    assert names(events) == [TRIAL_START]
+    assert "participant 1, controller caa_mi, seed 1" == events[0].detail
+    assert d.start == 12.0
+
+
+def test_a_start_on_request_waits_for_the_experimenter():
+    d = director(start_on_request=True)
+    for component in TRIAL_STACK:
+        d.saw(component)
+    assert d.tick(0.0) == [] and d.tick(100.0) == []
+    assert d.state is DirectorState.WAITING_FOR_START
+    assert d.request_start() is True
+    assert d.request_start() is False  # once is enough
+    assert names(d.tick(100.1)) == [TRIAL_START]
+
+
+def test_waypoints_count_in_order_and_the_last_completes():
+    d = director()
+    started(d)
+    assert d.pose(20.0, 0.0, 3.0) == []  # B before A does not count
+    assert d.pose(0.2, 0.1, 4.0) == [DirectorEvent(WAYPOINT_VISITED, "A")]
+    assert d.pose(19.5, 0.0, 30.0) == [DirectorEvent(WAYPOINT_VISITED, "B")]
+    assert d.tick(30.1) == [DirectorEvent(TRIAL_END, COMPLETED)]
+    assert d.state is DirectorState.FINISHED and d.outcome == COMPLETED
+    assert d.tick(31.0) == [] and d.shutdown() == []
+    progress = d.progress(31.0)
+    assert (progress.waypoints_visited, progress.waypoints_total, progress.done) == (2, 2, True)
+
+
+def test_the_secondary_task_waits_for_a_leg_and_the_noise_keeps_its_offset():
+    d = director(start_delay=0.0)
+    started(d)
+    d.pose(0.0, 0.0, 1.0)  # at A: visited, but standing there
+    assert d.tick(50.0) == []  # due at 40 s, but the robot is at a waypoint
+    d.pose(10.0, 0.0, 51.0)
+    assert d.tick(52.0) == [DirectorEvent(SECONDARY_TASK_START, "60 s")]
+    # Drawn 5 s after the task's due time: 5 s after its actual start.
+    assert d.tick(56.9) == []
+    assert d.tick(57.0) == [DirectorEvent(LASER_NOISE_START, "15 s")]
+    assert d.tick(80.0) == []  # each fires once
+
+
+def test_no_secondary_task_without_a_long_enough_leg_ahead():
+    d = director(start_delay=0.0, secondary_min_leg=5.0)
+    started(d)
+    d.pose(0.0, 0.0, 1.0)
+    d.pose(16.0, 0.0, 45.0)  # 4 m before B
+    assert d.tick(45.0) == []
+
+
+@pytest.mark.parametrize("overrides", [{"degradations": False},
+                                       {"experimenter_degradations": True}])
+def test_degradations_off_or_the_experimenters(overrides):
+    d = director(start_delay=0.0, **overrides)
+    started(d)
+    d.pose(0.0, 0.0, 1.0)
+    d.pose(10.0, 0.0, 2.0)
+    assert d.tick(100.0) == []
+
+
+def test_the_timeout_ends_the_trial():
+    d = director(start_delay=0.0, timeout=60.0)
+    started(d, now=5.0)
+    assert d.tick(64.9) == []
+    assert d.tick(65.0) == [DirectorEvent(TRIAL_END, TIMED_OUT)]
+
+
+def test_a_stop_before_the_start_or_after_the_end_does_nothing():
+    d = director()
+    assert d.request_stop(1.0) == []
+    started(d)
+    assert d.request_stop(5.0) == [DirectorEvent(TRIAL_END, INTERRUPTED)]
+    assert d.request_stop(6.0) == [] and d.outcome == INTERRUPTED
+
+
+def test_a_shutdown_while_running_interrupts_once():
+    d = director()
+    assert d.shutdown() == []
+    started(d)
+    assert d.shutdown() == [DirectorEvent(TRIAL_END, INTERRUPTED)]
+    assert d.shutdown() == []
+
+
+def test_a_baseline_is_the_secondary_task_alone():
+    d = director(session="baseline", start_delay=0.0)
+    assert d.missing == sorted(BASELINE_STACK)
+    d.secondary_active(False)
+    assert names(d.tick(3.0)) == [TRIAL_START, SECONDARY_TASK_START]
+    assert d.secondary_active(True) == []
+    assert d.tick(30.0) == []  # no waypoints to complete
+    assert d.secondary_active(False) == [DirectorEvent(TRIAL_END, COMPLETED)]
+
+
+def test_the_parameters_name_what_is_out_of_range():
+    with pytest.raises(ValueError, match="session"):
+        DirectorParameters(session="practice").validate()
+    with pytest.raises(ValueError, match="participant"):
+        DirectorParameters(participant="../x").validate()
+    with pytest.raises(ValueError, match="waypoint_radius"):
+        DirectorParameters(waypoint_radius=0).validate()
