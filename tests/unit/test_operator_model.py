@@ -10,10 +10,11 @@ import yaml
 from caa_mi.loa import Level
 from caa_mi.teleop import apply_deadzone
 from caa_mi_sim.operator_model import (GOAL_ABORTED, GOAL_ACTIVE, MIRRORED, SAME, Action,
-                                       Observation, OperatorProfile, PopulationError, Question,
-                                       SimulatedOperator, StickMapping, check_profile,
-                                       draw_profile, load_population, parse_population,
-                                       profile_from_yaml, profile_to_yaml)
+                                       ActionKind, Observation, OperatorProfile, Phase,
+                                       PopulationError, Question, SimulatedOperator,
+                                       StickMapping, check_profile, draw_profile,
+                                       load_population, parse_population, profile_from_yaml,
+                                       profile_to_yaml)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 POPULATION = os.path.join(ROOT, "src", "caa_mi_sim", "config", "operator_population.yaml")
@@ -450,6 +451,29 @@ def test_after_the_last_waypoint_it_is_done():
     assert all(a == Action() for _, a, _ in h.run(3.0))
 
 
+def test_the_phases_run_a_leg_and_a_count_per_waypoint_in_order_then_done():
+    op = operator(waypoints=[("A", 3.0, 0.0), ("B", 3.0, 6.0)], autonomy_preference=1.0,
+                  count_time=2.0)
+    h = Harness(op, started=False, level=Level.AUTONOMY)
+    phases = [op.phase]
+
+    def run(seconds):
+        for _ in range(int(round(seconds / DT))):
+            h.run(DT)
+            if op.phase is not phases[-1]:
+                phases.append(op.phase)
+
+    run(1.0)
+    h.shown["started"] = True
+    run(2.0)
+    h.shown["pose"] = (3.0, 0.2, 0.0)  # at A
+    run(4.0)
+    h.shown["pose"] = (3.0, 5.8, 0.0)  # at B
+    run(4.0)
+    assert phases == [Phase.WAITING, Phase.LEG, Phase.COUNTING, Phase.LEG, Phase.COUNTING,
+                      Phase.DONE]
+
+
 def test_an_aborted_goal_is_clicked_again_at_most_every_five_seconds():
     op = operator(autonomy_preference=1.0, reaction_time=0.5)
     h = Harness(op, level=Level.AUTONOMY, goal_status=GOAL_ABORTED)
@@ -564,6 +588,19 @@ def test_secondary_task_in_teleop_hands_over_then_looks_away(side):
     h.follow = False
     h.shown["level"] = Level.TELEOP
     assert all(a.linear_axis == 0.0 and a.angular_axis == 0.0 for _, a, _ in h.run(2.0))
+
+
+def test_at_the_secondary_tasks_start_it_decides_to_hand_over_before_it_looks_away():
+    op = operator(autonomy_preference=0.0, handover_probability=1.0, reaction_time=0.5)
+    h = Harness(op, level=Level.TELEOP, plan=straight_plan())
+    h.run(2.0)
+    assert op.pending == []  # the first goal clicked, nothing left to do
+    h.shown["secondary_active"] = True
+    h.run(DT)
+    (press_at, *press), (look_at, *look) = op.pending
+    assert press == [ActionKind.BUTTON, Level.AUTONOMY]
+    assert look == [ActionKind.ATTEND_SECONDARY, None]
+    assert press_at < look_at  # the press is seen to take before the eyes leave
 
 
 def test_without_handover_it_looks_away_in_teleop_without_pressing():
@@ -695,6 +732,7 @@ def test_a_secondary_task_only_operator_answers_without_any_pose():
         assert t - start == pytest.approx(answer_time, abs=2 * DT)
     assert all(a.goal is None and a.button is None and a.linear_axis == 0.0
                for _, a, _ in h.log)
+    assert op.phase is Phase.WAITING  # no primary task to begin
 
 
 def test_the_same_seed_gives_the_same_operator():

@@ -37,6 +37,7 @@ Every parameter is drawn per participant from population ranges
 (config/operator_population.yaml);
 reaction times delay every decision. Times are the simulation's.
 """
+import enum
 import math
 import random
 from dataclasses import asdict, dataclass, fields
@@ -51,6 +52,23 @@ GOAL_ABORTED = 4
 SAME, MIRRORED = 0, 1  # caa_mi_msgs/SecondaryTaskQuestion
 BACK_OFF = 0.25        # fraction of full stick backwards when an obstacle is too close ahead
 DRIVE_PATIENCE_FACTOR = 4  # teleop without a metre of progress for this x stall_patience: autonomy
+
+
+class Phase(enum.Enum):
+    """Where the operator is in the primary task."""
+
+    WAITING = "waiting"    # for the start; a secondary-task-only session stays here
+    LEG = "leg"            # on the way to the next waypoint
+    COUNTING = "counting"  # at a waypoint, counting its boxes
+    DONE = "done"          # every waypoint visited
+
+
+class ActionKind(enum.Enum):
+    """What a decision does once the operator's reaction time has passed."""
+
+    BUTTON = "button"                      # press the LOA button of the payload's level
+    GOAL = "goal"                          # click the payload (x, y, yaw) as the goal
+    ATTEND_SECONDARY = "attend_secondary"  # turn to the secondary screen
 
 
 class PopulationError(ValueError):
@@ -266,10 +284,10 @@ class SimulatedOperator:
         self.stick = stick or StickMapping()
         self.rng = random.Random("operator-%d-%d" % (profile.participant, int(seed)))
         self.index = 0                 # next waypoint
-        self.phase = "waiting"         # waiting, leg, counting, done
+        self.phase = Phase.WAITING
         self.count_until = 0.0
         self.leg_level = None
-        self.pending = []              # (due time, kind, payload)
+        self.pending = []              # (due time, ActionKind, payload)
         self.last_t = None
         self.last_level = None
         self.last_goal_click = -math.inf
@@ -300,7 +318,7 @@ class SimulatedOperator:
 
     def _press_for(self, t, level, current):
         if current is not None and int(current) != int(level):
-            self._schedule(t, "button", level)
+            self._schedule(t, ActionKind.BUTTON, level)
 
     # --- the primary task ------------------------------------------------------------------
 
@@ -310,38 +328,38 @@ class SimulatedOperator:
         return (x, y, yaw)
 
     def _start_leg(self, t, obs):
-        self.phase = "leg"
+        self.phase = Phase.LEG
         self.drive_mark = None
         self.stall_decision = None
         self.last_goal_click = t  # an old goal shown aborted must not add a second click
-        self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
+        self._schedule(t, ActionKind.GOAL, self._goal_for(self.index, obs.pose))
         self.leg_level = Level.AUTONOMY if self.rng.random() < self.profile.autonomy_preference \
             else Level.TELEOP
         self._press_for(t, self.leg_level, obs.level)
 
     def _primary(self, t, obs, action):
         p = self.profile
-        if self.phase == "waiting":
+        if self.phase is Phase.WAITING:
             self._start_leg(t, obs)
             return
-        if self.phase == "done":
+        if self.phase is Phase.DONE:
             return
         name, wx, wy = self.waypoints[self.index]
         distance = math.hypot(wx - obs.pose[0], wy - obs.pose[1])
-        if self.phase == "leg" and distance <= self.radius:
-            self.phase = "counting"
+        if self.phase is Phase.LEG and distance <= self.radius:
+            self.phase = Phase.COUNTING
             self.count_until = t + p.count_time * self.rng.uniform(0.7, 1.3)
-        if self.phase == "counting":
+        if self.phase is Phase.COUNTING:
             if t >= self.count_until:
                 self.index += 1
                 if self.index == len(self.waypoints):
-                    self.phase = "done"
+                    self.phase = Phase.DONE
                 else:
                     self._start_leg(t, obs)
             return
         if obs.goal_status == GOAL_ABORTED and t - self.last_goal_click > 5.0:
             self.last_goal_click = t  # the click itself follows after the reaction time
-            self._schedule(t, "goal", self._goal_for(self.index, obs.pose))
+            self._schedule(t, ActionKind.GOAL, self._goal_for(self.index, obs.pose))
         if obs.level == Level.AUTONOMY:
             if obs.speed < 0.05 and obs.goal_status == GOAL_ACTIVE:
                 # Each stall_patience of a stall it decides again: patience runs out.
@@ -352,7 +370,7 @@ class SimulatedOperator:
                     if self.rng.random() < p.takeover_probability:
                         self.leg_level = Level.TELEOP
                         self.drive_mark = None  # its own driving gets its full patience
-                        self._schedule(t, "button", Level.TELEOP)
+                        self._schedule(t, ActionKind.BUTTON, Level.TELEOP)
             elif obs.speed > 0.1:
                 self.stall_decision = None
         elif obs.level == Level.TELEOP:
@@ -364,7 +382,7 @@ class SimulatedOperator:
                 self.drive_mark = (t, distance)
                 self.leg_level = Level.AUTONOMY
                 self.stall_decision = t + p.reaction_time + p.stall_patience  # let it try
-                self._schedule(t, "button", Level.AUTONOMY)
+                self._schedule(t, ActionKind.BUTTON, Level.AUTONOMY)
 
     def _drive(self, obs, waypoint, distance):
         """Pure pursuit along the displayed plan (or straight at the waypoint without one)."""
@@ -417,9 +435,9 @@ class SimulatedOperator:
             self.secondary_seen = True
             delay = p.reaction_time
             if obs.level == Level.TELEOP and self.rng.random() < p.handover_probability:
-                self._schedule(t, "button", Level.AUTONOMY)
+                self._schedule(t, ActionKind.BUTTON, Level.AUTONOMY)
                 delay += 0.5  # a look that the switch happened, then away
-            self._schedule(t, "attend_secondary", None, delay)
+            self._schedule(t, ActionKind.ATTEND_SECONDARY, None, delay)
         elif not obs.secondary_active and self.secondary_seen:
             self.secondary_seen = False
             self.on_secondary = False
@@ -451,7 +469,7 @@ class SimulatedOperator:
         if self.on_secondary and obs.secondary_active and self.rng.random() < p.attention_pull:
             self.glance_until = max(self.glance_until, t + p.reaction_time + 1.0)
             if obs.level == Level.TELEOP and self.rng.random() < p.handover_probability:
-                self._schedule(t, "button", Level.AUTONOMY)
+                self._schedule(t, ActionKind.BUTTON, Level.AUTONOMY)
 
     # --- the tick ----------------------------------------------------------------------------
 
@@ -474,13 +492,13 @@ class SimulatedOperator:
         due = [item for item in self.pending if item[0] <= t]
         self.pending = [item for item in self.pending if item[0] > t]
         for _, kind, payload in due:
-            if kind == "button" and action.button is None:
+            if kind is ActionKind.BUTTON and action.button is None:
                 if obs.level != payload:
                     action.button = payload
-            elif kind == "goal":
+            elif kind is ActionKind.GOAL:
                 action.goal = payload
                 self.last_goal_click = t
-            elif kind == "attend_secondary" and obs.secondary_active:
+            elif kind is ActionKind.ATTEND_SECONDARY and obs.secondary_active:
                 self.on_secondary = True
         if not self.looking_at_main(t):
             action.linear_axis = action.angular_axis = 0.0  # hands off the stick
