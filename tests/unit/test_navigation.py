@@ -11,7 +11,7 @@ from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, Costmap
 from caa_mi_sim.navigation.global_planner import plan, traversal_costs
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
 from caa_mi_sim.navigation.navigator import (GoalState, Navigator, NavigatorParameters,
-                                             goal_yaw)
+                                             RecoveryStage, goal_yaw)
 from caa_mi_sim.physics import Simulation
 from caa_mi_sim.world import parse_world, rasterize
 
@@ -235,19 +235,25 @@ def test_goal_yaw_normalises_a_nearly_unit_quaternion_and_refuses_the_rest():
             goal_yaw(*q)
 
 
-def stuck_robot(parameters, until=120.0):
+def stuck_robot(parameters, until=120.0, stages=None, moves=()):
     """Drive a navigator for a robot that never moves: (time, step) per cycle until it
-    stops being active."""
+    stops being active. ``stages``, a list, gets the recovery stage after each cycle;
+    ``moves``, (time, x), puts the robot at x from that cycle on."""
     grid = rasterize(box_world(), include_unmapped=False)
     nav = Navigator(Costmap(grid.cells, grid.resolution, grid.origin), LocalPlanner(),
                     parameters)
     pose = (-3.0, 0.0, 0.0)
     assert nav.set_goal(3.0, -3.0, 0.0, pose, 0.0).status == GoalState.ACTIVE
+    moves = dict(moves)
     steps, t = [], 0.0
     while t < until:
         t = round(t + 0.2, 6)
+        if t in moves:
+            pose = (moves[t], 0.0, 0.0)
         step = nav.update(pose, (0.0, 0.0), t)
         steps.append((t, step))
+        if stages is not None:
+            stages.append(nav.recovery)
         if step.status != GoalState.ACTIVE:
             break
     return steps
@@ -267,6 +273,28 @@ def test_no_progress_clears_then_rotates_then_aborts():
     t_end, last = steps[-1]
     assert last.status == GoalState.ABORTED and "stuck" in last.reason
     assert t_end == pytest.approx(rotating + 2 * math.pi + 5.2, abs=0.25)
+
+
+def test_recovery_stages_advance_in_their_named_order_each_named_in_the_reason():
+    stages = []
+    steps = stuck_robot(NavigatorParameters(oscillation_timeout=5.0), stages=stages)
+    order = [stage for i, stage in enumerate(stages) if i == 0 or stage is not stages[i - 1]]
+    assert order == list(RecoveryStage)
+    for (_, step), stage in zip(steps, stages):
+        if step.reason.startswith("recovery"):
+            assert step.reason == "recovery: " + stage.value
+    assert steps[-1][1].status == GoalState.ABORTED  # stuck once more after ROTATED
+
+
+def test_progress_starts_the_recoveries_over():
+    stages = []
+    steps = stuck_robot(NavigatorParameters(oscillation_timeout=5.0), until=16.0,
+                        stages=stages, moves=[(6.0, -2.0)])  # a metre of progress at 6 s
+    stage_at = {t: stage for (t, _), stage in zip(steps, stages)}
+    assert stage_at[5.8] is RecoveryStage.CLEARED and stage_at[6.0] is RecoveryStage.NONE
+    # Stuck again, it clears the costmap again rather than going on to rotate.
+    reasons = [step.reason for _, step in steps if step.reason.startswith("recovery")]
+    assert reasons == ["recovery: costmap cleared"] * 2
 
 
 def test_recovery_off_aborts_when_stuck_and_oscillation_off_never_is():

@@ -26,6 +26,16 @@ class GoalState(str, enum.Enum):
     ABORTED = "aborted"
 
 
+class RecoveryStage(enum.Enum):
+    """How far the recoveries of a stuck goal have escalated, in the order they run (a
+    recovery under way gives its value as the step's reason: "recovery: rotating")."""
+
+    NONE = "none"                # none since the goal started or last made progress
+    CLEARED = "costmap cleared"  # the laser obstacles cleared and the path replanned
+    ROTATING = "rotating"        # turning in place, one full circle
+    ROTATED = "rotated"          # both tried: stuck once more, the goal aborts
+
+
 #: How far from 1 a goal quaternion's length may be and still be normalised and used.
 QUATERNION_LENGTH_TOLERANCE = 0.01
 #: How far from vertical (1 - cos of the angle) the goal's z axis may be: move_base's 1e-3.
@@ -107,6 +117,7 @@ class Navigator:
         self.path = None
         self.status = GoalState.IDLE
         self.reason = ""
+        self.recovery = RecoveryStage.NONE
 
     def set_goal(self, x, y, yaw, pose, now):
         """Start a new goal (replacing any); return the Step (ABORTED at once if unplannable
@@ -119,8 +130,7 @@ class Navigator:
         self._plan_ok_at = now
         self._valid_cmd_at = now
         self._progress = (pose[0], pose[1], now)
-        self._recovery = 0  # 0 none yet, 1 cleared, 2 rotated
-        self._rotate_until = None
+        self.recovery = RecoveryStage.NONE
         self._xy_reached = False
         self.path = None
         result = self._replan(pose, now)
@@ -164,6 +174,12 @@ class Navigator:
                 return True
         return False
 
+    def _recovering(self):
+        """The Step of the recovery under way, its reason named by the stage."""
+        rotating = self.recovery is RecoveryStage.ROTATING
+        return Step(0.0, self.p.recovery_rotation_speed if rotating else 0.0, GoalState.ACTIVE,
+                    "recovery: %s" % self.recovery.value)
+
     def _finish(self, status, reason=""):
         self.status = status
         self.reason = reason
@@ -186,10 +202,10 @@ class Navigator:
                 return self._finish(GoalState.SUCCEEDED, "goal reached")
             speed = max(self.local.p.min_rot_vel, min(self.local.p.max_rot_vel, abs(error)))
             return Step(0.0, math.copysign(speed, error), GoalState.ACTIVE)
-        if self._rotate_until is not None:
+        if self.recovery is RecoveryStage.ROTATING:
             if now < self._rotate_until:
-                return Step(0.0, p.recovery_rotation_speed, GoalState.ACTIVE, "recovery: rotating")
-            self._rotate_until = None
+                return self._recovering()
+            self.recovery = RecoveryStage.ROTATED
             self._progress = (pose[0], pose[1], now)
             self._valid_cmd_at = now
             self._replan(pose, now)
@@ -204,7 +220,7 @@ class Navigator:
         px, py, _ = self._progress
         if math.hypot(pose[0] - px, pose[1] - py) >= p.oscillation_distance:
             self._progress = (pose[0], pose[1], now)
-            self._recovery = 0
+            self.recovery = RecoveryStage.NONE
         no_progress = (p.oscillation_timeout > 0
                        and now - self._progress[2] > p.oscillation_timeout)
         if command is not None:
@@ -220,14 +236,14 @@ class Navigator:
         # Stuck: escalate the recoveries, each with a fresh allowance of time.
         self._progress = (pose[0], pose[1], now)
         self._valid_cmd_at = now
-        if self._recovery == 0:
-            self._recovery = 1
+        if self.recovery is RecoveryStage.NONE:
+            self.recovery = RecoveryStage.CLEARED
             self.costmap.clear_obstacles()
             self._replan(pose, now)
-            return Step(0.0, 0.0, GoalState.ACTIVE, "recovery: costmap cleared")
-        if self._recovery == 1:
-            self._recovery = 2
-            self._rotate_until = now + 2 * math.pi / p.recovery_rotation_speed
-            return Step(0.0, p.recovery_rotation_speed, GoalState.ACTIVE, "recovery: rotating")
+            return self._recovering()
+        if self.recovery is RecoveryStage.CLEARED:
+            self.recovery = RecoveryStage.ROTATING
+            self._rotate_until = now + 2 * math.pi / p.recovery_rotation_speed  # while ROTATING
+            return self._recovering()
         return self._finish(GoalState.ABORTED, "stuck: no progress after clearing the costmap and "
                             "rotating in place")
