@@ -1,1 +1,1 @@
-../src/caa_mi_sim/launch/baseline.launch
+../src/caa_mi_experiment/launch/baseline.launch

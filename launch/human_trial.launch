@@ -1,1 +1,1 @@
-../src/caa_mi_sim/launch/human_trial.launch
+../src/caa_mi_experiment/launch/human_trial.launch

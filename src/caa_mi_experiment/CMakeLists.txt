@@ -19,5 +19,7 @@ catkin_install_python(PROGRAMS
   scripts/trial_metrics
   DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
-install(DIRECTORY config
+# launch/: the protocol's own launch files, which need nothing of the simulation (the
+# workspace's launch/ links to them).
+install(DIRECTORY config launch
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})

@@ -12,7 +12,7 @@
     <rosparam command="load" file="$(find caa_mi_sim)/config/move_base.yaml"/>
     <remap from="cmd_vel" to="cmd_vel_nav"/>
   </node>
-  <include file="$(find caa_mi)/launch/robot.launch">
+  <include file="$(find caa_mi_sim)/launch/robot.launch">
     <arg name="world" value="$(find caa_mi_sim)/worlds/arena.yaml"/>
     <arg name="initial_level" value="autonomy"/>
     <arg name="remote_station" value="true"/>

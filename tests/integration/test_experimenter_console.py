@@ -1,4 +1,4 @@
-"""The experimenter console in a real terminal (tmux) on human_trial.launch, as an
+"""The experimenter console in a real terminal (tmux) on sim_human_trial.launch, as an
 experimenter uses it: the console shows the trial waiting and the planned schedule; the
 key s starts the trial and n triggers the laser noise, and the screen and the topics
 (trial/events, laser_noise/active) show both happened."""
@@ -36,7 +36,7 @@ def test_console_starts_the_trial_and_triggers_the_noise(tmp_path):
     started = []
     try:
         launch = Process(["roslaunch", "-p", str(port), "--screen",
-                          launch_file("human_trial.launch"), "webcam:=false", "joystick:=false",
+                          launch_file("sim_human_trial.launch"), "webcam:=false", "joystick:=false",
                           "rviz:=false", "camera:=false", "record:=false", "stimuli:=" + stimuli,
                           "tlx_file:=%s" % (tmp_path / "tlx.csv"), "port:=%d" % free_port()],
                          env)

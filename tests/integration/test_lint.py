@@ -44,7 +44,7 @@ print(json.dumps(problems))
 # <node> and $(find) of each file, whatever its if/unless, and checks that the node exists,
 # that the package resolves, and that each package installing the file depends on it.
 CHECK_EVERY_BRANCH = """
-import json, re, sys
+import json, os, re, sys
 import xml.etree.ElementTree as ElementTree
 import rospkg, roslib.packages
 from catkin_pkg.package import parse_package
@@ -72,6 +72,16 @@ for name in files:
                     rospack.get_path(match.group(1))
                 except rospkg.ResourceNotFound:
                     found.append("$(find %s): no such package" % match.group(1))
+        # An included file of another package, named by $(find), must exist there.
+        include = find.match(element.get("file") or "") if element.tag == "include" else None
+        rest = element.get("file", "")[include.end():] if include else ""
+        if include and "$(" not in rest:
+            try:
+                path = rospack.get_path(include.group(1)) + rest
+                if not os.path.isfile(path):
+                    found.append("include %s: no such file" % element.get("file"))
+            except rospkg.ResourceNotFound:
+                pass  # said above
     for p in packages:
         for missing in sorted(used - exec_depends[p]):
             found.append("%s/package.xml lacks exec_depend %s" % (p, missing))
@@ -154,10 +164,14 @@ def test_roslaunch_check_every_launch_file_by_path(tmp_path):
     assert problems == {}, "roslaunch-check (by path) reports:\n" + _listed(problems)
 
 
-@pytest.mark.parametrize("package", sorted(OWN_LAUNCH_FILES))
+@pytest.mark.parametrize("package", sorted(OWN_LAUNCH_FILES) + ["caa_mi_tests"])
 def test_every_node_and_package_of_every_branch_resolves(tmp_path, package):
-    files = [os.path.join(ROOT, "src", package, "launch", name)
-             for name in OWN_LAUNCH_FILES[package]]
+    if package == "caa_mi_tests":  # the tests' own: they include the packages' by $(find)
+        files = sorted(glob.glob(os.path.join(ROOT, "tests", "rostest", "*.test"))
+                       + glob.glob(os.path.join(ROOT, "tests", "integration", "*.launch")))
+    else:
+        files = [os.path.join(ROOT, "src", package, "launch", name)
+                 for name in OWN_LAUNCH_FILES[package]]
     proc = _in(os.path.join(ROOT, "devel", "setup.bash"),
                [sys.executable, "-c", CHECK_EVERY_BRANCH, package] + files, tmp_path)
     problems = _problems(proc)

@@ -1,6 +1,7 @@
 """A launch file's <arg> default that a node's parameter takes is the node's own default: a
 value set in two places must not drift (issue 17). Where a launch file sets a parameter
-from an argument with a plain default, that default equals the parameter struct's."""
+from an argument with a plain default, that default equals the parameter struct's; where it
+passes an argument on to a file it includes, the two defaults are equal."""
 import dataclasses
 import glob
 import os
@@ -38,10 +39,13 @@ NODE_PARAMETERS = {
     ("caa_mi_experiment", "secondary_task"): (SecondaryTaskParameters,),
     ("caa_mi_sim", "laser_noise"): (LaserNoiseParameters,),
 }
-#: What a launch file's caller chooses for each trial, not a tuned default: the node's own
-#: default serves a bare rosrun (the trial director's operator is "simulated" there, the
-#: human trial's launch says "human"); the arguments are the trial's identity.
-TRIAL_IDENTITY = {"participant", "controller", "operator", "seed", "participant_file", "world"}
+#: What each launch file chooses for its own kind of session, not a tuned default: the
+#: node's own default serves a bare rosrun (the trial director's operator is "simulated"
+#: there, a human trial's launch says "human"; a person's baseline has the presenter, the
+#: simulated one not; a human trial records by default, names its bag by controller, and has
+#: the operator's webcam and display).
+SESSION_CHOICES = {"participant", "controller", "operator", "seed", "participant_file", "world",
+                   "presenter", "record", "bag", "stimuli", "session", "webcam", "rviz"}
 ARG = re.compile(r"^\$\(arg ([A-Za-z0-9_]+)\)$")
 
 
@@ -81,7 +85,7 @@ def test_launch_argument_defaults_equal_the_nodes_defaults(path):
     drifted = []
     for key, name, arg, default in defaulted_parameters(path):
         defaults = struct_defaults(NODE_PARAMETERS[key])
-        if name not in defaults or name in TRIAL_IDENTITY:
+        if name not in defaults or name in SESSION_CHOICES:
             continue  # a parameter the struct does not hold (a file, a topic list)
         # roslaunch types a <param value> as YAML does (true, 60, 1.5); a node reads a text
         # parameter as the text.
@@ -95,4 +99,56 @@ def test_launch_argument_defaults_equal_the_nodes_defaults(path):
         if not same:
             drifted.append("%s/%s ~%s = %r, but <arg %s> defaults to %r"
                            % (key[0], key[1], name, expected, arg, default))
+    assert drifted == [], "\n".join(drifted)
+
+
+def included_arguments(path):
+    """(included file, its argument, this file's default) for each <include> of a launch
+    file of the packages that passes an argument with a plain default on under its own
+    name (<arg name="A" value="$(arg A)"/>)."""
+    root = ElementTree.parse(path).getroot()
+    args = {a.get("name"): a.get("default") for a in root.findall("arg")}
+    found = []
+    for include in root.iter("include"):
+        match = re.match(r"^\$\(find ([a-z_]+)\)/launch/([a-z_]+\.launch)$", include.get("file"))
+        if not match:
+            continue
+        inner = os.path.join(ROOT, "src", match.group(1), "launch", match.group(2))
+        for arg in include.findall("arg"):
+            passed = ARG.match(arg.get("value") or "")
+            if not passed or passed.group(1) != arg.get("name"):
+                continue  # a value of its own, or another argument's (a choice)
+            default = args.get(arg.get("name"))
+            if default is not None and "$(" not in default:
+                found.append((inner, arg.get("name"), default))
+    return found
+
+
+def same_value(a, b):
+    """Two launch defaults as roslaunch types them: 15 and 15.0 are the same number."""
+    a, b = yaml.safe_load(a), yaml.safe_load(b)
+    if all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in (a, b)):
+        return a == pytest.approx(b, rel=1e-9)
+    return a == b
+
+
+def test_the_check_finds_arguments_passed_to_includes():
+    found = [f for path in LAUNCH_FILES for f in included_arguments(path)]
+    assert any(f[0].endswith("protocol.launch") and f[1] == "timeout" for f in found)
+
+
+@pytest.mark.parametrize("path", LAUNCH_FILES, ids=os.path.basename)
+def test_arguments_passed_to_an_include_keep_its_defaults(path):
+    drifted = []
+    for inner, name, default in included_arguments(path):
+        if name in SESSION_CHOICES:
+            continue
+        inner_args = {a.get("name"): a.get("default")
+                      for a in ElementTree.parse(inner).getroot().findall("arg")}
+        theirs = inner_args.get(name)
+        if theirs is None or "$(" in theirs:
+            continue  # a required argument, or one its own file derives
+        if not same_value(default, theirs):
+            drifted.append("<arg %s> defaults to %r, but %s's to %r"
+                           % (name, default, os.path.relpath(inner, ROOT), theirs))
     assert drifted == [], "\n".join(drifted)

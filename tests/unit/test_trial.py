@@ -426,13 +426,20 @@ def test_the_launch_files_pass_the_recorders_free_space_default():
     import xml.etree.ElementTree as ET
 
     from caa_mi_experiment.recorder import MIN_FREE_MB
-    for name in ("trial.launch", "baseline.launch"):
-        root = ET.parse(os.path.join(ROOT, "launch", name)).getroot()
-        arg = root.find("arg[@name='record_min_free']")
+    # Every launch file that offers record_min_free defaults it to the recorder's minimum
+    # (test_launch_defaults checks that the includes pass it on).
+    offering = [name for name in sorted(os.listdir(os.path.join(ROOT, "launch")))
+                if ET.parse(os.path.join(ROOT, "launch", name)).getroot()
+                .find("arg[@name='record_min_free']") is not None]
+    assert {"protocol.launch", "trial.launch", "sim_baseline.launch"} <= set(offering)
+    for name in offering:
+        arg = ET.parse(os.path.join(ROOT, "launch", name)).getroot() \
+            .find("arg[@name='record_min_free']")
         assert float(arg.get("default")) == MIN_FREE_MB, name
-        node = root.find("node[@name='trial_recorder']")
-        assert "--min-free $(arg record_min_free)" in node.get("args"), name
-        assert node.get("required") == "true", name  # a stopped recording ends the trial
+    node = ET.parse(os.path.join(ROOT, "launch", "protocol.launch")).getroot() \
+        .find("node[@name='trial_recorder']")
+    assert "--min-free $(arg record_min_free)" in node.get("args")
+    assert node.get("required") == "true"  # a stopped recording ends the trial
 
 
 def test_read_waypoints_of_a_world_file_in_order():

@@ -1,8 +1,8 @@
 <!--
   One trial of the experiment: simulation, both navigation instances, laser noise, the
-  mixer, teleoperation, the MI / CAA-MI controller, the secondary task, the trial director
-  (schedule of degradations, waypoints, end of the trial) and, optionally, the recorder and
-  the operator's display. The same file serves a person and the simulated operator:
+  mixer, teleoperation, the MI / CAA-MI controller, and caa_mi_experiment's protocol (the
+  secondary task, the trial director: schedule of degradations, waypoints, end of the trial;
+  optionally the presenter and the recorder), and optionally the operator's display. The same file serves a person and the simulated operator:
     roslaunch launch/trial.launch operator:=human webcam:=true rviz:=true record:=true
     roslaunch launch/trial.launch operator:=simulated controller:=mi real_time_factor:=0
   (run_trial does the second with its own master and collects bag and metrics).
@@ -43,6 +43,12 @@
   <arg name="stimuli" default="" doc="a stimulus set (make_stimuli) the secondary task draws from; empty: drawn freely"/>
   <arg name="start_on_request" default="false" doc="trial_start waits for trial/start (the experimenter's console)"/>
   <arg name="experimenter_degradations" default="false" doc="the experimenter fires the drawn schedule from the console"/>
+  <arg name="presenter" default="false" doc="serve the secondary task's pairs and the TLX form to a person (needs stimuli)"/>
+  <arg name="port" default="8080" doc="the presenter's and the TLX form's port"/>
+  <arg name="bind" default="127.0.0.1" doc="the presenter's address: loopback, or a LAN address for a tablet"/>
+  <arg name="allowed_hosts" default="" doc="the presenter's extra Host names or addresses, comma-separated (a tablet on the LAN)"/>
+  <arg name="allowed_origins" default="" doc="other origins (http://host:port) whose pages may post to the presenter, comma-separated"/>
+  <arg name="tlx_file" default="$(optenv HOME /tmp)/caa_mi_trials/tlx.csv" doc="where the TLX form appends ratings"/>
 
   <include file="$(dirname)/navigation.launch">
     <arg name="world" value="$(arg world)"/>
@@ -84,36 +90,34 @@
     </node>
   </group>
 
-  <node pkg="caa_mi_experiment" type="secondary_task" name="secondary_task" output="screen">
-    <rosparam command="load" file="$(find caa_mi_experiment)/config/secondary_task.yaml"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="duration" value="$(arg secondary_duration)"/>
-    <param name="stimuli" value="$(arg stimuli)"/>
-  </node>
-
-  <node pkg="caa_mi_experiment" type="trial_director" name="trial_director" output="screen" required="true">
-    <rosparam command="load" file="$(find caa_mi_experiment)/config/director.yaml"/>
-    <param name="participant" value="$(arg participant)"/>
-    <param name="controller" value="$(arg controller)"/>
-    <param name="operator" value="$(arg operator)"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="world" value="$(arg world)"/>
-    <param name="participant_file" value="$(arg participant_file)"/>
-    <param name="waypoint_count" value="$(arg waypoints)"/>
-    <param name="timeout" value="$(arg timeout)"/>
-    <param name="degradations" value="$(arg degradations)"/>
-    <param name="secondary_duration" value="$(arg secondary_duration)"/>
-    <param name="secondary_earliest" value="$(arg secondary_earliest)"/>
-    <param name="secondary_latest" value="$(arg secondary_latest)"/>
-    <param name="noise_period" value="$(arg noise_period)"/>
-    <param name="start_on_request" value="$(arg start_on_request)"/>
-    <param name="experimenter_degradations" value="$(arg experimenter_degradations)"/>
-  </node>
-
-  <!-- Required: a recording that stops (a full disk) ends the trial at once, saying why. -->
-  <node if="$(arg record)" pkg="caa_mi_experiment" type="trial_recorder" name="trial_recorder"
-        args="--bag $(arg bag) --camera $(arg record_camera) --min-free $(arg record_min_free)"
-        output="log" required="true"/>
+  <include file="$(find caa_mi_experiment)/launch/protocol.launch">
+    <arg name="operator" value="$(arg operator)"/>
+    <arg name="controller" value="$(arg controller)"/>
+    <arg name="participant" value="$(arg participant)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="participant_file" value="$(arg participant_file)"/>
+    <arg name="world" value="$(arg world)"/>
+    <arg name="waypoints" value="$(arg waypoints)"/>
+    <arg name="timeout" value="$(arg timeout)"/>
+    <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="secondary_earliest" value="$(arg secondary_earliest)"/>
+    <arg name="secondary_latest" value="$(arg secondary_latest)"/>
+    <arg name="noise_period" value="$(arg noise_period)"/>
+    <arg name="degradations" value="$(arg degradations)"/>
+    <arg name="start_on_request" value="$(arg start_on_request)"/>
+    <arg name="experimenter_degradations" value="$(arg experimenter_degradations)"/>
+    <arg name="stimuli" value="$(arg stimuli)"/>
+    <arg name="presenter" value="$(arg presenter)"/>
+    <arg name="port" value="$(arg port)"/>
+    <arg name="bind" value="$(arg bind)"/>
+    <arg name="allowed_hosts" value="$(arg allowed_hosts)"/>
+    <arg name="allowed_origins" value="$(arg allowed_origins)"/>
+    <arg name="tlx_file" value="$(arg tlx_file)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="record_camera" value="$(arg record_camera)"/>
+    <arg name="record_min_free" value="$(arg record_min_free)"/>
+  </include>
 
   <include if="$(arg rviz)" file="$(find caa_mi)/launch/display.launch"/>
 </launch>

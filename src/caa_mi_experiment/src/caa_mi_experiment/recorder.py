@@ -11,7 +11,8 @@ leaving an unindexed .active bag. So this starts only with --min-free MB free on
 disk, checks that space twice a second while recording, stops rosbag (its bag closed)
 before the disk is full, and ends with an error line saying why (exit 3 for a full disk, 1
 when rosbag stopped for another reason) whenever the recording stops before it was asked
-to: trial.launch and baseline.launch make this node required, so the trial ends with it.
+to: protocol.launch, which every trial and baseline includes, makes this node required, so
+the trial ends with it.
 """
 import argparse
 import os

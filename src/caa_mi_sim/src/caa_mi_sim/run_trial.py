@@ -7,7 +7,7 @@ not as a failure), stops everything it started, and leaves in --out:
 trial.bag, metrics.json (computed from the bag), timeline.png, participant.yaml (the drawn
 operator) and launch.log. Ctrl-C ends the trial cleanly: the bag is closed and readable,
 and the metrics of what was run are written, marked incomplete. With --baseline it runs
-the participant's secondary-task-only session instead (launch/baseline.launch, no robot),
+the participant's secondary-task-only session instead (launch/sim_baseline.launch, no robot),
 with the same outputs and controller "baseline".
 
 The trial needs --min-free MB free on the disk of --out to start, and ends at once, the bag
@@ -237,7 +237,7 @@ class TrialRun:
 
     def launch_file(self):
         """The launch file this run starts."""
-        return launch_file("baseline.launch" if self.args.baseline else "trial.launch")
+        return launch_file("sim_baseline.launch" if self.args.baseline else "trial.launch")
 
     def launch_arguments(self):
         """The launch file's arguments for this run."""

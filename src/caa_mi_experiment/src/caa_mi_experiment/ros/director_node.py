@@ -50,8 +50,8 @@ def read_trial_waypoints(p):
     except WaypointsError as error:
         fatal("parameter ~world: %s" % error)
     if p.waypoint_count > len(every_waypoint):
-        fatal("parameter ~waypoint_count = %d but %s has %d waypoints"
-              % (p.waypoint_count, p.world, len(every_waypoint)))
+        fatal("parameter ~waypoint_count = %d but the world has %d waypoints (%s)"
+              % (p.waypoint_count, len(every_waypoint), p.world))
     return every_waypoint[:p.waypoint_count or None]
 
 

@@ -1,10 +1,11 @@
 <!--
-  One trial of the paper's experiment with a person at the controls: trial.launch with
-  operator:=human, the secondary task drawn from a stimulus set and shown by the presenter
-  (a web page for the second screen), and the trial started and its degradations fired by
-  the experimenter from the console, which runs in a terminal of its own:
-    rosrun caa_mi_experiment make_stimuli   (once, into ~/caa_mi_stimuli: see the README)
-    roslaunch caa_mi_sim human_trial.launch participant:=P01 controller:=caa_mi webcam:=true
+  One trial of the paper's experiment with a person at the controls of the simulated robot,
+  as the paper ran it: trial.launch with operator:=human, the secondary task drawn from a
+  stimulus set and shown by the presenter (a web page for the second screen), and the trial
+  started and its degradations fired by the experimenter from the console, which runs in a
+  terminal of its own (on a lab robot: caa_mi_experiment's human_trial.launch instead):
+    rosrun caa_mi_experiment make_stimuli   (once, into ~/caa_mi_stimuli: see docs/)
+    roslaunch caa_mi_sim sim_human_trial.launch participant:=P01 controller:=caa_mi webcam:=true
     rosrun caa_mi_experiment experimenter_console                                    (second terminal)
   then open http://127.0.0.1:8080/ full screen on the second screen, and
   http://127.0.0.1:8080/tlx after the trial. The bag goes to bag:= (record is on).
@@ -31,7 +32,7 @@
   <arg name="secondary_duration" default="60"/>
   <arg name="timeout" default="600"/>
 
-  <include file="$(dirname)/trial.launch">
+  <include file="$(find caa_mi_sim)/launch/trial.launch">
     <arg name="operator" value="human"/>
     <arg name="participant" value="$(arg participant)"/>
     <arg name="controller" value="$(arg controller)"/>
@@ -50,16 +51,11 @@
     <arg name="bag" value="$(arg bag)"/>
     <arg name="secondary_duration" value="$(arg secondary_duration)"/>
     <arg name="timeout" value="$(arg timeout)"/>
+    <arg name="presenter" value="true"/>
+    <arg name="tlx_file" value="$(arg tlx_file)"/>
+    <arg name="port" value="$(arg port)"/>
+    <arg name="bind" value="$(arg bind)"/>
+    <arg name="allowed_hosts" value="$(arg allowed_hosts)"/>
+    <arg name="allowed_origins" value="$(arg allowed_origins)"/>
   </include>
-
-  <node pkg="caa_mi_experiment" type="secondary_task_presenter" name="secondary_task_presenter" output="screen" required="true">
-    <param name="stimuli" value="$(arg stimuli)"/>
-    <param name="tlx_file" value="$(arg tlx_file)"/>
-    <param name="port" value="$(arg port)"/>
-    <param name="bind" value="$(arg bind)"/>
-    <param name="allowed_hosts" value="$(arg allowed_hosts)"/>
-    <param name="allowed_origins" value="$(arg allowed_origins)"/>
-    <param name="participant" value="$(arg participant)"/>
-    <param name="controller" value="$(arg controller)"/>
-  </node>
 </launch>

@@ -1,11 +1,13 @@
 <!--
-  The paper's baseline: a secondary-task-only session, no robot. The secondary task runs
-  for secondary_duration; the operator (simulated, or a person at the presenter) answers.
-    roslaunch launch/baseline.launch operator:=human record:=true presenter:=true stimuli:=$HOME/caa_mi_stimuli
-  run_trial with its baseline option does it with the simulated operator, bag and metrics.
+  The paper's baseline in the simulation's clock, with the simulated operator answering (or
+  a person, operator:=human presenter:=true): sim_clock, the simulated operator and the real
+  availability filter on its head pose, and caa_mi_experiment's baseline.launch (the
+  secondary task alone, no robot).
+    roslaunch caa_mi_sim sim_baseline.launch participant:=3 record:=true real_time_factor:=0
+  run_trial with its baseline option does it with its own master, bag and metrics.
 -->
 <launch>
-  <arg name="operator" default="human" doc="human or simulated"/>
+  <arg name="operator" default="simulated" doc="simulated, or human (at the presenter)"/>
   <arg name="participant" default="1"/>
   <arg name="seed" default="1"/>
   <arg name="participant_file" default=""/>
@@ -44,39 +46,21 @@
     </node>
   </group>
 
-  <node pkg="caa_mi_experiment" type="secondary_task" name="secondary_task" output="screen">
-    <rosparam command="load" file="$(find caa_mi_experiment)/config/secondary_task.yaml"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="duration" value="$(arg secondary_duration)"/>
-    <param name="session" value="baseline"/>
-    <param name="stimuli" value="$(arg stimuli)"/>
-  </node>
-
-  <node if="$(arg presenter)" pkg="caa_mi_experiment" type="secondary_task_presenter"
-        name="secondary_task_presenter" output="screen" required="true">
-    <param name="stimuli" value="$(arg stimuli)"/>
-    <param name="port" value="$(arg port)"/>
-    <param name="bind" value="$(arg bind)"/>
-    <param name="allowed_hosts" value="$(arg allowed_hosts)"/>
-    <param name="allowed_origins" value="$(arg allowed_origins)"/>
-    <param name="tlx_file" value="$(arg tlx_file)"/>
-    <param name="participant" value="$(arg participant)"/>
-    <param name="controller" value="baseline"/>
-  </node>
-
-  <node pkg="caa_mi_experiment" type="trial_director" name="trial_director" output="screen" required="true">
-    <rosparam command="load" file="$(find caa_mi_experiment)/config/director.yaml"/>
-    <param name="session" value="baseline"/>
-    <param name="participant" value="$(arg participant)"/>
-    <param name="controller" value="baseline"/>
-    <param name="operator" value="$(arg operator)"/>
-    <param name="seed" value="$(arg seed)"/>
-    <param name="participant_file" value="$(arg participant_file)"/>
-    <param name="secondary_duration" value="$(arg secondary_duration)"/>
-    <param name="start_on_request" value="$(arg presenter)"/>
-  </node>
-
-  <!-- Required: a recording that stops (a full disk) ends the session at once, saying why. -->
-  <node if="$(arg record)" pkg="caa_mi_experiment" type="trial_recorder" name="trial_recorder"
-        args="--bag $(arg bag) --min-free $(arg record_min_free)" output="log" required="true"/>
+  <include file="$(find caa_mi_experiment)/launch/baseline.launch">
+    <arg name="operator" value="$(arg operator)"/>
+    <arg name="participant" value="$(arg participant)"/>
+    <arg name="seed" value="$(arg seed)"/>
+    <arg name="participant_file" value="$(arg participant_file)"/>
+    <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="record" value="$(arg record)"/>
+    <arg name="bag" value="$(arg bag)"/>
+    <arg name="record_min_free" value="$(arg record_min_free)"/>
+    <arg name="stimuli" value="$(arg stimuli)"/>
+    <arg name="presenter" value="$(arg presenter)"/>
+    <arg name="port" value="$(arg port)"/>
+    <arg name="bind" value="$(arg bind)"/>
+    <arg name="allowed_hosts" value="$(arg allowed_hosts)"/>
+    <arg name="allowed_origins" value="$(arg allowed_origins)"/>
+    <arg name="tlx_file" value="$(arg tlx_file)"/>
+  </include>
 </launch>

@@ -1,0 +1,1 @@
+../src/caa_mi_experiment/launch/protocol.launch

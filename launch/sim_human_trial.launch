@@ -1,0 +1,1 @@
+../src/caa_mi_sim/launch/sim_human_trial.launch
