@@ -108,6 +108,13 @@ def test_the_experiment_needs_nothing_of_the_simulation():
     assert "caa_mi_sim" not in names
     assert {"caa_mi_sim", "pybullet", "pybullet_data"} & all_imports_of("caa_mi_experiment") \
         == set()
+    launch_files = glob.glob(os.path.join(ROOT, "src", "caa_mi_experiment", "launch", "*"))
+    assert {"protocol.launch", "human_trial.launch", "baseline.launch"} <= \
+        {os.path.basename(f) for f in launch_files}
+    for path in launch_files:  # every element and attribute (the comments may point there)
+        for element in ElementTree.parse(path).getroot().iter():
+            values = list(element.attrib.values()) + [element.text or ""]
+            assert not [v for v in values if "caa_mi_sim" in v], (path, element.attrib)
 
 
 @pytest.mark.parametrize("package", ["caa_mi", "caa_mi_experiment", "caa_mi_sim", "caa_mi_msgs",
