@@ -41,7 +41,7 @@ def test_two_short_trials_on_a_local_cluster(tmp_path):
     output = proc.stdout + proc.stderr
     assert proc.returncode == 0, "run_experiment failed:\n%s" % output[-6000:]
 
-    from caa_mi_experiment.analysis import read_trials_csv
+    from caa_mi_experiment.analysis.rows import read_trials_csv
     rows = read_trials_csv(str(out / "trials.csv"))
     assert sorted((r["participant"], r["controller"], r["order"], r["seed"]) for r in rows) == [
         ("1", "caa_mi", 2, 1001), ("1", "mi", 1, 1001)], rows

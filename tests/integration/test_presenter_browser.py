@@ -17,7 +17,7 @@ import pytest
 from processes import Process, own_master, wait_until
 
 from caa_mi_experiment import tlx
-from caa_mi_experiment.analysis import read_tlx_csv
+from caa_mi_experiment.analysis.rows import read_tlx_csv
 from caa_mi_experiment.stimuli_cli import main as make_stimuli
 from caa_mi_sim.run_trial import free_port
 

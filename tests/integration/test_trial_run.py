@@ -171,7 +171,7 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
 
 
 def test_analyze_reads_the_real_bag_as_run_trial_did(short_trial, tmp_path):
-    from caa_mi_experiment.analysis import read_trials_csv
+    from caa_mi_experiment.analysis.rows import read_trials_csv
     from caa_mi_experiment.analyze_cli import main as analyze
     assert analyze([str(short_trial / "trial.bag"), "--out", str(tmp_path)]) == 0
     metrics = json.loads((short_trial / "metrics.json").read_text())

@@ -11,18 +11,25 @@ import pytest
 from scipy import stats
 
 from caa_mi.loa import Initiator, Level
-from caa_mi_experiment import analysis as a
+from caa_mi_experiment.analysis.plots import box_plots
+from caa_mi_experiment.analysis.report import summary_json, summary_markdown
+from caa_mi_experiment.analysis.rows import (TRIAL_COLUMNS, order_by_start, read_tlx_csv,
+                                             read_trials_csv, trial_row, write_trials_csv)
+from caa_mi_experiment.analysis.stats import (METRICS, SCIPY_WILCOXON_CURRENT, TLX_METRICS,
+                                              describe, paired_t_test, summarize,
+                                              wilcoxon_fallback, wilcoxon_test)
+from caa_mi_experiment.analysis.sweeps import sweep_markdown, sweep_plot, sweep_summary
 from caa_mi_experiment import analyze_cli
 from caa_mi_experiment import metrics as m
 
 
 def row(participant, controller, complete=True, **values):
     """A trial row with every metric 0 except ``values``."""
-    metrics = {key: 0 for key in a.TRIAL_COLUMNS}
+    metrics = {key: 0 for key in TRIAL_COLUMNS}
     metrics.update(participant=participant, controller=controller, complete=complete,
                    timed_out=False, secondary_accuracy=None)
     metrics.update(values)
-    return a.trial_row(metrics, bag="%s_%s.bag" % (participant, controller))
+    return trial_row(metrics, bag="%s_%s.bag" % (participant, controller))
 
 
 def metric(summary, key):
@@ -36,7 +43,7 @@ CAA_TIMES = [243.0, 245.0, 270.0, 232.0, 262.0, 241.0]
 
 # scipy 1.15+ names the normal approximation "asymptotic"; older ones (1.10, the newest for
 # Python 3.8) name it "approx".
-ASYMPTOTIC = "asymptotic" if a.SCIPY_WILCOXON_CURRENT else "approx"
+ASYMPTOTIC = "asymptotic" if SCIPY_WILCOXON_CURRENT else "approx"
 
 
 def signed_rank_sum(d, axis=-1):
@@ -49,7 +56,7 @@ def scipy_permutation_p(d):
     stats.PermutationMethod() where scipy's wilcoxon takes it, else from permutation_test
     (scipy >= 1.8) with the same statistic."""
     d = np.asarray(d, float)
-    if a.SCIPY_WILCOXON_CURRENT:
+    if SCIPY_WILCOXON_CURRENT:
         return stats.wilcoxon(d, method=stats.PermutationMethod()).pvalue
     return stats.permutation_test((d[d != 0],), signed_rank_sum, permutation_type="samples",
                                   vectorized=True, n_resamples=np.inf).pvalue
@@ -78,7 +85,7 @@ def test_means_and_sample_sds_per_controller_and_the_baseline():
     for p, correct, answers in (("A", 8, 10), ("B", 6, 10), ("C", 9, 9)):
         rows.append(row(p, "baseline", secondary_answers=answers, secondary_correct=correct,
                         secondary_accuracy=correct / answers, completion_time_s=99.0))
-    summary = a.summarize(rows)
+    summary = summarize(rows)
     assert summary["n_trials"] == {"mi": 3, "caa_mi": 2, "baseline": 3}
     time = metric(summary, "completion_time_s")["by_controller"]
     assert time["mi"] == {"n": 3, "mean": 250.0, "sd": pytest.approx(10.0), "undefined": None}
@@ -96,7 +103,7 @@ def test_means_and_sample_sds_per_controller_and_the_baseline():
 
 
 def test_paired_tests_agree_with_scipy():
-    summary = a.summarize(paired_rows())
+    summary = summarize(paired_rows())
     entry = metric(summary, "completion_time_s")
     assert entry["n_pairs"] == 6 and entry["unpaired_participants"] == []
     oracle = stats.wilcoxon(CAA_TIMES, MI_TIMES)
@@ -130,14 +137,14 @@ def test_wilcoxon_with_ties_and_zeros_matches_scipy_auto(n):
     mi = rng.integers(0, 10, n).astype(float)
     caa = mi + rng.choice([-2.0, -1.0, 0.0, 1.0, 3.0], n)
     caa[0] = mi[0]  # at least one zero difference
-    w = a.wilcoxon_test(caa, mi)
+    w = wilcoxon_test(caa, mi)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # "sample size too small for normal approximation"
         asymptotic = stats.wilcoxon(caa, mi, method=ASYMPTOTIC)
         signed = stats.wilcoxon(caa, mi, method=ASYMPTOTIC, alternative="greater")
     oracle = scipy_permutation_p(caa - mi) if n <= 13 else asymptotic.pvalue
     assert w["p"] == pytest.approx(oracle) and w["statistic"] == asymptotic.statistic
-    if a.SCIPY_WILCOXON_CURRENT:
+    if SCIPY_WILCOXON_CURRENT:
         assert w["p"] == pytest.approx(stats.wilcoxon(caa, mi).pvalue)
     assert w["n_nonzero"] == np.count_nonzero(caa - mi)
     assert ("permutation" in w["method"]) == (n <= 13)
@@ -164,17 +171,17 @@ def test_the_wilcoxon_fallback_equals_scipys_methods(d):
         warnings.simplefilter("ignore")
         asymptotic = stats.wilcoxon(d, method=ASYMPTOTIC)
         signed = stats.wilcoxon(d, method=ASYMPTOTIC, alternative="greater")
-    statistic, p, z = a.wilcoxon_fallback(d, "asymptotic")
+    statistic, p, z = wilcoxon_fallback(d, "asymptotic")
     assert (statistic, p, z) == (asymptotic.statistic, pytest.approx(asymptotic.pvalue),
                                  pytest.approx(signed.zstatistic))
     if len(d) <= 13:
-        assert a.wilcoxon_fallback(d, "permutation") == (
+        assert wilcoxon_fallback(d, "permutation") == (
             asymptotic.statistic, pytest.approx(scipy_permutation_p(d)), z)
     nonzero = d[d != 0]
     if len(np.unique(np.abs(nonzero))) == len(d):  # no ties, no zeros: exact
         exact = stats.wilcoxon(d, method="exact")
-        assert a.wilcoxon_fallback(d, "exact")[:2] == (exact.statistic,
-                                                       pytest.approx(exact.pvalue))
+        assert wilcoxon_fallback(d, "exact")[:2] == (exact.statistic,
+                                                     pytest.approx(exact.pvalue))
 
 
 def test_pairs_only_participants_with_both_and_excludes_incomplete_trials():
@@ -185,7 +192,7 @@ def test_pairs_only_participants_with_both_and_excludes_incomplete_trials():
             row("D", "mi", completion_time_s=120.0),  # no CAA-MI trial
             row("E", "mi", completion_time_s=100.0),
             row("E", "caa_mi", complete=False, completion_time_s=20.0, bag="e.bag")]
-    summary = a.summarize(rows)
+    summary = summarize(rows)
     assert summary["excluded"] == [{"participant": "E", "controller": "caa_mi",
                                     "bag": "E_caa_mi.bag",
                                     "reason": "incomplete (the trial was interrupted)"}]
@@ -195,40 +202,40 @@ def test_pairs_only_participants_with_both_and_excludes_incomplete_trials():
     oracle = stats.ttest_rel([90.0, 100.0, 80.0], [100.0, 100.0, 100.0])
     assert entry["ttest"]["p"] == pytest.approx(oracle.pvalue)
     assert entry["by_controller"]["caa_mi"]["n"] == 4  # trials, E's interrupted one left out
-    assert "E_caa_mi.bag" in a.summary_markdown(summary)
+    assert "E_caa_mi.bag" in summary_markdown(summary)
 
 
 def test_undefined_statistics_are_said_in_words_never_nan():
-    assert a.wilcoxon_test([1.0, 2.0], [1.0, 2.0])["undefined"] == \
+    assert wilcoxon_test([1.0, 2.0], [1.0, 2.0])["undefined"] == \
         "undefined: all differences are zero"
-    assert a.paired_t_test([1.0, 2.0], [1.0, 2.0])["undefined"] == \
+    assert paired_t_test([1.0, 2.0], [1.0, 2.0])["undefined"] == \
         "undefined: all differences are zero"
-    one = a.paired_t_test([3.0], [1.0])
+    one = paired_t_test([3.0], [1.0])
     assert one["undefined"] == "undefined: fewer than 2 pairs (1)" and one["t"] is None
-    assert a.wilcoxon_test([], [])["undefined"] == "undefined: fewer than 2 pairs (0)"
-    constant = a.paired_t_test([2.0, 3.0, 4.0], [1.0, 2.0, 3.0])
+    assert wilcoxon_test([], [])["undefined"] == "undefined: fewer than 2 pairs (0)"
+    constant = paired_t_test([2.0, 3.0, 4.0], [1.0, 2.0, 3.0])
     assert constant["undefined"] == "undefined: every difference is 1, so their SD is zero"
     assert constant["t"] is None and constant["d_z"] is None
     # Float noise in a subtraction is no difference.
-    assert a.paired_t_test([0.3, 0.7], [0.1 + 0.2, 0.7])["undefined"] == \
+    assert paired_t_test([0.3, 0.7], [0.1 + 0.2, 0.7])["undefined"] == \
         "undefined: all differences are zero"
-    assert a.describe([5.0]) == {"n": 1, "mean": 5.0, "sd": None,
-                                 "undefined": "SD undefined: fewer than 2 values"}
-    assert a.describe([])["undefined"] == "undefined: no values"
+    assert describe([5.0]) == {"n": 1, "mean": 5.0, "sd": None,
+                               "undefined": "SD undefined: fewer than 2 values"}
+    assert describe([])["undefined"] == "undefined: no values"
 
     rows = [row("A", "mi", loa_switches=3), row("A", "caa_mi", loa_switches=3),
             row("B", "mi", loa_switches=4), row("B", "caa_mi", loa_switches=4)]
-    summary = a.summarize(rows)
-    text = a.summary_json(summary)
+    summary = summarize(rows)
+    text = summary_json(summary)
     assert "NaN" not in text and "Infinity" not in text
     assert json.loads(text)["metrics"][1]["wilcoxon"]["undefined"] == \
         "undefined: all differences are zero"
-    markdown = a.summary_markdown(summary)
+    markdown = summary_markdown(summary)
     assert "LOA switches: 2 pairs; Wilcoxon undefined: all differences are zero" in markdown
     assert "Secondary task: accuracy (%): 0 pairs; Wilcoxon undefined: fewer than 2 pairs" \
         in markdown
     with pytest.raises(ValueError, match="holds nan"):
-        a.summary_json({"x": [1.0, float("nan")]})
+        summary_json({"x": [1.0, float("nan")]})
 
 
 # --------------------------------------------------------------------------- NASA-TLX
@@ -244,11 +251,11 @@ TLX = ("participant,controller,mental,physical,temporal,performance,effort,frust
 def test_tlx_file_raw_score_and_its_paired_tests(tmp_path):
     path = tmp_path / "tlx.csv"
     path.write_text(TLX)
-    tlx = a.read_tlx_csv(str(path))
+    tlx = read_tlx_csv(str(path))
     assert [(r["participant"], r["controller"], r["line"]) for r in tlx] == [
         ("P01", "mi", 2), ("P01", "caa_mi", 3), ("P02", "mi", 5), ("P02", "caa_mi", 6)]
     assert tlx[0]["tlx_raw"] == pytest.approx(240 / 6) and tlx[3]["effort"] == 40.0
-    summary = a.summarize(paired_rows(), tlx=tlx)
+    summary = summarize(paired_rows(), tlx=tlx)
     raw = metric(summary, "tlx_raw")
     assert raw["by_controller"]["mi"]["mean"] == pytest.approx((240 / 6 + 200 / 6) / 2)
     caa = [150 / 6, 185.5 / 6]
@@ -256,7 +263,7 @@ def test_tlx_file_raw_score_and_its_paired_tests(tmp_path):
     assert raw["ttest"]["p"] == pytest.approx(oracle.pvalue)
     frustration = metric(summary, "tlx_frustration")
     assert frustration["by_controller"]["caa_mi"]["mean"] == 25.0
-    assert "NASA-TLX frustration" in a.summary_markdown(summary)
+    assert "NASA-TLX frustration" in summary_markdown(summary)
 
 
 HEADER = "participant,controller,mental,physical,temporal,performance,effort,frustration\n"
@@ -282,7 +289,7 @@ def test_malformed_tlx_file_names_the_line_and_the_fault(tmp_path, text, line, w
     path = tmp_path / "tlx.csv"
     path.write_text(text)
     with pytest.raises(ValueError) as error:
-        a.read_tlx_csv(str(path))
+        read_tlx_csv(str(path))
     message = str(error.value)
     assert message.startswith(str(path) + ": ") and "\n" not in message
     if line is not None:
@@ -292,7 +299,7 @@ def test_malformed_tlx_file_names_the_line_and_the_fault(tmp_path, text, line, w
 
 def test_missing_tlx_file(tmp_path):
     with pytest.raises(ValueError, match="cannot read the NASA-TLX file"):
-        a.read_tlx_csv(str(tmp_path / "none.csv"))
+        read_tlx_csv(str(tmp_path / "none.csv"))
 
 
 # --------------------------------------------------------------------------- trials.csv
@@ -301,17 +308,17 @@ def test_trials_csv_round_trip(tmp_path):
     rows = paired_rows()[:2] + [
         row("P09", "baseline", secondary_answers=7, secondary_correct=6,
             secondary_accuracy=6 / 7, loa_switches=4),
-        a.trial_row(dict(row("P10", "mi", complete=False, timed_out=True,
-                             completion_time_s=12.345678, path_length_m=1 / 3,
-                             waypoints_visited=None)), order=2, bag="dir/with,comma.bag")]
+        trial_row(dict(row("P10", "mi", complete=False, timed_out=True,
+                           completion_time_s=12.345678, path_length_m=1 / 3,
+                           waypoints_visited=None)), order=2, bag="dir/with,comma.bag")]
     assert rows[2]["loa_switches"] is None and rows[2]["secondary_correct"] == 6
     path = str(tmp_path / "trials.csv")
-    a.write_trials_csv(rows, path)
+    write_trials_csv(rows, path)
     with open(path) as stream:
-        assert stream.readline().strip() == ",".join(a.TRIAL_COLUMNS)
-    back = a.read_trials_csv(path)
+        assert stream.readline().strip() == ",".join(TRIAL_COLUMNS)
+    back = read_trials_csv(path)
     assert back == [dict(r) for r in rows]
-    assert all(type(x[k]) is type(y[k]) for x, y in zip(back, rows) for k in a.TRIAL_COLUMNS)
+    assert all(type(x[k]) is type(y[k]) for x, y in zip(back, rows) for k in TRIAL_COLUMNS)
 
 
 @pytest.mark.parametrize("edit, line, column, what", [
@@ -330,14 +337,14 @@ def test_trials_csv_round_trip(tmp_path):
 ])
 def test_malformed_trials_csv_names_line_and_column(tmp_path, edit, line, column, what):
     path = str(tmp_path / "trials.csv")
-    a.write_trials_csv(paired_rows()[:2], path)
+    write_trials_csv(paired_rows()[:2], path)
     with open(path) as stream:
         lines = stream.read().splitlines()
     edit(lines)
     with open(path, "w") as stream:
         stream.write("\n".join(lines) + "\n")
     with pytest.raises(ValueError) as error:
-        a.read_trials_csv(path)
+        read_trials_csv(path)
     message = str(error.value)
     assert message.startswith("%s: line %d" % (path, line)) and what in message
     if column is not None:
@@ -346,7 +353,7 @@ def test_malformed_trials_csv_names_line_and_column(tmp_path, edit, line, column
 
 def test_trial_row_rejects_a_bad_order():
     with pytest.raises(ValueError, match="order must be a positive integer"):
-        a.trial_row({}, order=0)
+        trial_row({}, order=0)
 
 
 def test_order_by_start_needs_distinct_wall_clock_stamps():
@@ -356,14 +363,14 @@ def test_order_by_start_needs_distinct_wall_clock_stamps():
               ("d", "P2", "mi", 5.5), ("e", "P2", "caa_mi", 5.6),  # sim time: unknown
               ("f", "P3", "mi", wall), ("g", "P3", "caa_mi", wall),  # equal: unknown
               ("h", "P4", "mi", None)]
-    assert a.order_by_start(trials) == {"a": 2, "b": 1, "c": None, "d": None, "e": None,
-                                        "f": None, "g": None, "h": None}
+    assert order_by_start(trials) == {"a": 2, "b": 1, "c": None, "d": None, "e": None,
+                                      "f": None, "g": None, "h": None}
 
 
 # --------------------------------------------------------------------------- markdown
 
 def test_markdown_table_beside_the_papers_figures():
-    text = a.summary_markdown(a.summarize(paired_rows()))
+    text = summary_markdown(summarize(paired_rows()))
     header = ("| metric | MI sim mean (SD) | CAA-MI sim mean (SD) | baseline sim | paper MI | "
               "paper CAA-MI | paper baseline | Wilcoxon p | t-test p |")
     assert header in text
@@ -380,7 +387,7 @@ def test_markdown_table_beside_the_papers_figures():
         "| Completion time (s) | %.1f (%.1f) |" % (mean, sd))
     assert "%.3f |" % stats.wilcoxon(CAA_TIMES, MI_TIMES).pvalue in lines["| Completion time (s)"]
     assert "AI switches: 6 pairs; Wilcoxon undefined: all differences are zero" in text
-    assert "| MI human mean (SD) |" in a.summary_markdown(a.summarize(paired_rows()), "human")
+    assert "| MI human mean (SD) |" in summary_markdown(summarize(paired_rows()), "human")
 
 
 # --------------------------------------------------------------------------- sweeps
@@ -395,7 +402,7 @@ def test_sweep_difference_and_ci_by_hand(tmp_path):
 
     results = {0.5: trials([1, 2, 3, 6]), 0.1: trials([4]),
                0.3: trials([2, 2]) + [row("X", "mi", collisions=1)]}
-    sweep = a.sweep_summary(results, metrics=["collisions", "completion_time_s"])
+    sweep = sweep_summary(results, metrics=["collisions", "completion_time_s"])
     assert sweep["values"] == [0.1, 0.3, 0.5]
     points = sweep["metrics"][0]["points"]
     # n = 4: mean 3, SD sqrt(14/3), t(0.975, 3) = 3.182446305284263.
@@ -406,20 +413,20 @@ def test_sweep_difference_and_ci_by_hand(tmp_path):
     assert points[0]["undefined"] == "undefined: fewer than 2 pairs (1)"
     assert points[0]["mean_difference"] == 4.0 and points[0]["ci_low"] is None
     assert (points[1]["ci_low"], points[1]["ci_high"], points[1]["unpaired"]) == (2.0, 2.0, 1)
-    table = a.sweep_markdown(sweep, varied="noise")
+    table = sweep_markdown(sweep, varied="noise")
     assert "| metric | noise | pairs | CAA-MI − MI mean | 95% CI |" in table
     assert "| Collisions | 0.5 | 4 | 3.000 | [%.3f, %.3f] |" % (3 - half, 3 + half) in table
     assert "| Collisions | 0.1 | 1 | 4.000 | undefined: fewer than 2 pairs (1) |" in table
     json.dumps(sweep, allow_nan=False)
     png = tmp_path / "sweep.png"
-    a.sweep_plot(sweep, str(png), varied="noise")
+    sweep_plot(sweep, str(png), varied="noise")
     assert png.stat().st_size > 5000
     with pytest.raises(ValueError, match="unknown metric 'speed'"):
-        a.sweep_summary(results, metrics=["speed"])
+        sweep_summary(results, metrics=["speed"])
 
 
 def test_sweep_keeps_the_order_of_named_values():
-    sweep = a.sweep_summary({"high": paired_rows(), "low": paired_rows()})
+    sweep = sweep_summary({"high": paired_rows(), "low": paired_rows()})
     assert sweep["values"] == ["high", "low"]
 
 
@@ -430,9 +437,9 @@ def test_box_plot_per_metric(tmp_path):
     tlx_path.write_text(TLX)
     rows = paired_rows() + [row("P00", "baseline", secondary_correct=9, secondary_answers=10,
                                 secondary_accuracy=0.9)]
-    paths = a.box_plots(rows, str(tmp_path), tlx=a.read_tlx_csv(str(tlx_path)))
+    paths = box_plots(rows, str(tmp_path), tlx=read_tlx_csv(str(tlx_path)))
     names = sorted(os.path.basename(p) for p in paths)
-    assert names == sorted("box_%s.png" % k for k in list(a.METRICS) + list(a.TLX_METRICS))
+    assert names == sorted("box_%s.png" % k for k in list(METRICS) + list(TLX_METRICS))
     import matplotlib.image
     image = matplotlib.image.imread(str(tmp_path / "box_completion_time_s.png"))
     assert image.shape[:2] == (450, 600)
@@ -524,7 +531,7 @@ def test_analyze_writes_the_table_csv_json_and_plots(bags, tmp_path, capsys):
     assert status == 0, err
     assert stdout.startswith("analyze: 6 trials (1 incomplete, excluded)")
     assert err.count("\n") == 1 and "p3_caa_cut.bag: the trial was interrupted" in err
-    rows = {os.path.basename(r["bag"]): r for r in a.read_trials_csv(str(out / "trials.csv"))}
+    rows = {os.path.basename(r["bag"]): r for r in read_trials_csv(str(out / "trials.csv"))}
     assert rows["p1_mi.bag"]["order"] == 2 and rows["p1_caa.bag"]["order"] == 1
     assert rows["p2_mi.bag"]["order"] == 1 and rows["p2_caa.bag"]["order"] == 2
     assert rows["p4_mi.bag"]["order"] is None  # sim time: no order
@@ -545,7 +552,7 @@ def test_analyze_writes_the_table_csv_json_and_plots(bags, tmp_path, capsys):
     assert "| paper MI |" in markdown and "243.5 (24.4)" in markdown
     assert "Incomplete trials, excluded from every statistic (1):" in markdown
     assert bags["p3_caa_cut"] in markdown
-    for key in a.METRICS:
+    for key in METRICS:
         assert (out / ("box_%s.png" % key)).stat().st_size > 1000
 
 
@@ -563,7 +570,7 @@ def test_analyze_info_overrides_and_tlx(bags, tmp_path, capsys):
                              "--out", out)
     assert status == 0, err
     assert "line 4 names %s" % os.path.join(folder, "absent.bag") in err
-    rows = a.read_trials_csv(str(out / "trials.csv"))
+    rows = read_trials_csv(str(out / "trials.csv"))
     assert [(r["participant"], r["controller"], r["order"]) for r in rows] == [
         ("P9", "caa_mi", 2), ("P9", "mi", None)]  # P9's stamps: sim time and wall: no order
     summary = json.loads((out / "summary.json").read_text())
@@ -582,7 +589,7 @@ def test_analyze_bad_inputs_are_one_line_and_exit_2(bags, tmp_path, capsys):
 
     status, stdout, err = run_cli(capsys, bags["p1_mi"], bad, "--skip-bad", "--out", out)
     assert status == 0 and err.startswith("analyze: warning: skipping: %s" % bad)
-    assert len(a.read_trials_csv(str(out / "trials.csv"))) == 1
+    assert len(read_trials_csv(str(out / "trials.csv"))) == 1
 
     status, _, err = run_cli(capsys, bad, "--skip-bad", "--out", out)
     assert status == 2 and err.endswith("analyze: error: no bag could be analysed\n")

@@ -567,7 +567,7 @@ def test_main_writes_the_summary_and_reports_failures(tmp_path, capsys):
     for name in ("trials.csv", "summary.md", "summary.json", "experiment.json",
                  "box_completion_time_s.png"):
         assert (out / name).is_file(), name
-    from caa_mi_experiment.analysis import read_trials_csv
+    from caa_mi_experiment.analysis.rows import read_trials_csv
     rows = read_trials_csv(str(out / "trials.csv"))
     assert sorted((r["participant"], r["controller"], r["order"]) for r in rows) == [
         ("1", "baseline", None), ("1", "caa_mi", 2), ("1", "mi", 1),

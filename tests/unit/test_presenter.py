@@ -14,7 +14,7 @@ import urllib.request
 
 import pytest
 
-from caa_mi_experiment.analysis import read_tlx_csv
+from caa_mi_experiment.analysis.rows import read_tlx_csv
 from caa_mi_experiment.presenter import (MAX_QUESTION_ID, PresenterServer, PresenterState,
                                          Unavailable)
 from caa_mi_experiment.stimuli_cli import main as make_stimuli

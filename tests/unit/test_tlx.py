@@ -4,7 +4,7 @@ import threading
 import pytest
 
 from caa_mi_experiment import tlx
-from caa_mi_experiment.analysis import read_tlx_csv
+from caa_mi_experiment.analysis.rows import read_tlx_csv
 
 GOOD = {"participant": "P01", "controller": "caa_mi", "mental": "55", "physical": "10",
         "temporal": "40", "performance": "30", "effort": "50", "frustration": "35"}

@@ -9,7 +9,11 @@ import argparse
 import os
 import sys
 
-from caa_mi_experiment import analysis
+from caa_mi_experiment.analysis.plots import box_plots
+from caa_mi_experiment.analysis.report import summary_json, summary_markdown
+from caa_mi_experiment.analysis.rows import (order_by_start, read_info_csv, read_tlx_csv,
+                                             trial_row, write_trials_csv)
+from caa_mi_experiment.analysis.stats import summarize
 from caa_mi_experiment.metrics import TrialBagError, compute_metrics, read_trial_bag
 
 EXIT_BAD_INPUT = 2
@@ -66,7 +70,7 @@ def _info_index(info_path):
     """{realpath of the bag: info row} from the --info CSV."""
     base = os.path.dirname(os.path.abspath(info_path))
     index = {}
-    for row in analysis.read_info_csv(info_path):
+    for row in read_info_csv(info_path):
         bag = os.path.expanduser(row["bag"])
         candidates = [bag] if os.path.isabs(bag) else [os.path.join(base, bag), bag]
         path = next((c for c in candidates if os.path.exists(c)), candidates[0])
@@ -87,7 +91,7 @@ def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
         info = _info_index(args.info) if args.info else {}
-        tlx = analysis.read_tlx_csv(args.tlx) if args.tlx else None
+        tlx = read_tlx_csv(args.tlx) if args.tlx else None
     except ValueError as error:
         return _fail(error)
 
@@ -122,30 +126,30 @@ def main(argv=None):
     if not trials:
         return _fail("no bag could be analysed")
 
-    stamped = analysis.order_by_start(
+    stamped = order_by_start(
         [(real, m["participant"], m["controller"], record.info_time)
          for _, real, record, m, _ in trials])
     rows = []
     for bag, real, _, metrics, override in trials:
         order = override["order"] if override and override["order"] else stamped[real]
-        rows.append(analysis.trial_row(metrics, order=order, bag=bag))
+        rows.append(trial_row(metrics, order=order, bag=bag))
 
-    summary = analysis.summarize(rows, tlx=tlx)
+    summary = summarize(rows, tlx=tlx)
     label = _data_label({m["operator"] for _, _, _, m, _ in trials})
     out = args.out
     target = out
     try:
         os.makedirs(out, exist_ok=True)
         target = os.path.join(out, "trials.csv")
-        analysis.write_trials_csv(rows, target)
+        write_trials_csv(rows, target)
         target = os.path.join(out, "summary.md")
         with open(target, "w", encoding="utf-8") as stream:
-            stream.write(analysis.summary_markdown(summary, label=label))
+            stream.write(summary_markdown(summary, label=label))
         target = os.path.join(out, "summary.json")
         with open(target, "w", encoding="utf-8") as stream:
-            stream.write(analysis.summary_json(summary) + "\n")
+            stream.write(summary_json(summary) + "\n")
         target = out
-        plots = analysis.box_plots(rows, out, tlx=tlx)
+        plots = box_plots(rows, out, tlx=tlx)
     except OSError as error:
         return _fail("%s: cannot write: %s" % (error.filename or target, error.strerror))
     incomplete = len(summary["excluded"])

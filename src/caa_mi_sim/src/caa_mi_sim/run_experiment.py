@@ -542,8 +542,8 @@ def _clock(seconds):
 # --------------------------------------------------------------------------- the outputs
 
 def trial_rows(plan, relative_to):
-    """analysis.trial_row for every planned trial that has metrics (bags relative)."""
-    from caa_mi_experiment.analysis import trial_row
+    """analysis.rows.trial_row for every planned trial that has metrics (bags relative)."""
+    from caa_mi_experiment.analysis.rows import trial_row
     rows = []
     for trial in plan:
         metrics = read_metrics(trial.out)
@@ -564,11 +564,14 @@ def write_outputs(directory, plan, failures, extra=None):
     failures: [{"trial", "reason"}] listed in summary.md and summary.json, since a trial
     that never produced metrics has no row. Returns (rows, summary, markdown).
     """
-    from caa_mi_experiment import analysis
+    from caa_mi_experiment.analysis.plots import box_plots
+    from caa_mi_experiment.analysis.report import summary_json, summary_markdown
+    from caa_mi_experiment.analysis.rows import write_trials_csv
+    from caa_mi_experiment.analysis.stats import summarize
     rows = trial_rows(plan, directory)
-    analysis.write_trials_csv(rows, os.path.join(directory, "trials.csv"))
-    summary = analysis.summarize(rows)
-    markdown = analysis.summary_markdown(summary)
+    write_trials_csv(rows, os.path.join(directory, "trials.csv"))
+    summary = summarize(rows)
+    markdown = summary_markdown(summary)
     if failures:
         markdown += "\n## Failed trials (no result)\n\n" + "\n".join(
             _failure_lines(failures)) + "\n"
@@ -578,15 +581,17 @@ def write_outputs(directory, plan, failures, extra=None):
     with open(os.path.join(directory, "summary.md"), "w", encoding="utf-8") as stream:
         stream.write(markdown)
     with open(os.path.join(directory, "summary.json"), "w", encoding="utf-8") as stream:
-        stream.write(analysis.summary_json(record) + "\n")
-    analysis.box_plots(rows, directory)
+        stream.write(summary_json(record) + "\n")
+    box_plots(rows, directory)
     return rows, summary, markdown
 
 
 def write_sweep_outputs(out, sweep, plan, failures):
     """Per value: the outputs of :func:`write_outputs` in its directory; in ``out``:
     sweep.md, sweep.png, and trials.csv, summary.md, summary.json over all values."""
-    from caa_mi_experiment import analysis
+    from caa_mi_experiment.analysis import sweeps
+    from caa_mi_experiment.analysis.report import summary_json
+    from caa_mi_experiment.analysis.rows import write_trials_csv
     results, sections, summaries = OrderedDict(), [], OrderedDict()
     for value in sweep.values:
         group = sweep.directory(value)
@@ -602,18 +607,18 @@ def write_sweep_outputs(out, sweep, plan, failures):
         sections.append("## %s = %s (%s/)\n\n%s" % (
             sweep.name, format_value(value), group,
             re.sub(r"^(#+) ", r"\1## ", markdown, flags=re.MULTILINE)))
-    sweep_summary = analysis.sweep_summary(results)
-    table = analysis.sweep_markdown(sweep_summary, varied=sweep.name)
+    sweep_summary = sweeps.sweep_summary(results)
+    table = sweeps.sweep_markdown(sweep_summary, varied=sweep.name)
     with open(os.path.join(out, "sweep.md"), "w", encoding="utf-8") as stream:
         stream.write("# CAA-MI minus MI against %s\n\n%s" % (sweep.name, table))
-    analysis.sweep_plot(sweep_summary, os.path.join(out, "sweep.png"), varied=sweep.name)
-    analysis.write_trials_csv(trial_rows(plan, out), os.path.join(out, "trials.csv"))
+    sweeps.sweep_plot(sweep_summary, os.path.join(out, "sweep.png"), varied=sweep.name)
+    write_trials_csv(trial_rows(plan, out), os.path.join(out, "trials.csv"))
     with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as stream:
         stream.write("# Sweep of %s\n\n%s\n%s" % (sweep.name, table, "\n".join(sections)))
     record = OrderedDict([("vary", sweep.name), ("sweep", sweep_summary),
                           ("by_value", summaries), ("failed", failures)])
     with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as stream:
-        stream.write(analysis.summary_json(record) + "\n")
+        stream.write(summary_json(record) + "\n")
     return table
 
 

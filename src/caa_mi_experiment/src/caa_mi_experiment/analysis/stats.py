@@ -1,0 +1,343 @@
+"""The statistics of the paper's table: descriptive statistics per controller and the paired
+tests of CAA-MI against MI, over trial rows (:mod:`caa_mi_experiment.analysis.rows`).
+
+The conventions (complete trials only, sample SDs, pairing by participant, accuracy in
+percent, undefined statistics in words) are those of :mod:`caa_mi_experiment.analysis`.
+"""
+import math
+import warnings
+from collections import OrderedDict
+
+import numpy as np
+from scipy import stats
+
+from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONTROLLERS, MI
+
+#: metric -> (label, unit, scale from the row's value, decimals in the table). Order is
+#: the table's.
+METRICS = OrderedDict([
+    ("completion_time_s", ("Completion time", "s", 1.0, 1)),
+    ("loa_switches", ("LOA switches", "", 1.0, 2)),
+    ("ai_switches", ("AI switches", "", 1.0, 2)),
+    ("ai_switches_to_teleop_unavailable", ("AI switches to teleop while unavailable", "",
+                                           1.0, 2)),
+    ("operator_switches", ("Operator switches", "", 1.0, 2)),
+    ("collisions", ("Collisions", "", 1.0, 2)),
+    ("path_length_m", ("Path length", "m", 1.0, 1)),
+    ("secondary_correct", ("Secondary task: correct answers", "", 1.0, 2)),
+    ("secondary_accuracy", ("Secondary task: accuracy", "%", 100.0, 1)),
+    ("time_autonomy_s", ("Time in autonomy", "s", 1.0, 1)),
+])
+TLX_METRICS = OrderedDict([
+    ("tlx_raw", ("NASA-TLX (raw)", "", 1.0, 1)),
+    ("tlx_frustration", ("NASA-TLX frustration", "", 1.0, 1)),
+])
+#: The metrics the baseline session has (with a TLX file that rates it: the TLX ones too).
+BASELINE_METRICS = ("secondary_correct", "secondary_accuracy")
+
+#: The paper's published figures: controller -> metric -> (mean, SD), in the units of
+#: :data:`METRICS` (accuracy in percent).
+PAPER = {
+    MI: {"completion_time_s": (242.0, 21.8), "loa_switches": (6.4, 3.8),
+         "ai_switches": (2.0, 1.6), "secondary_correct": (7.6, 3.1),
+         "secondary_accuracy": (84.2, 15.6)},
+    CAA_MI: {"completion_time_s": (243.5, 24.4), "loa_switches": (5.5, 3.4),
+             "ai_switches": (1.75, 1.5), "secondary_correct": (8.5, 3.5),
+             "secondary_accuracy": (87.2, 18.9)},
+    BASELINE: {"secondary_correct": (8.6, 3.1), "secondary_accuracy": (82.9, 14.2)},
+}
+
+#: Differences are rounded to this many decimals before testing, so that float noise in a
+#: subtraction (or a participant mean) is not mistaken for a difference; metrics are
+#: themselves rounded to microseconds.
+DIFFERENCE_DECIMALS = 9
+
+UNDEFINED_NO_VALUES = "undefined: no values"
+UNDEFINED_ONE_VALUE = "undefined: fewer than 2 values"
+UNDEFINED_ALL_ZERO = "undefined: all differences are zero"
+
+
+def undefined_pairs(n):
+    """Why a paired statistic of ``n`` pairs (fewer than 2) is undefined, in words."""
+    return "undefined: fewer than 2 pairs (%d)" % n
+
+
+def _undefined_constant(value):
+    return ("undefined: every difference is %s, so their SD is zero" % number_text(value))
+
+
+def number_text(value):
+    """A float as short text that still reads back to the same value."""
+    text = "%.6g" % value
+    return text if float(text) == value else repr(float(value))
+
+
+def is_complete(row):
+    """Whether a trial row counts in the statistics (it ran to its end)."""
+    # Only an explicit false excludes: a hand-written baseline row may leave it empty.
+    return row.get("complete") is not False
+
+
+def metric_value(row, metric, scale):
+    """The row's value of ``metric`` times ``scale`` as a float, or None where it has none."""
+    value = row.get(metric)
+    if value is None or isinstance(value, bool):
+        return None
+    return float(value) * scale
+
+
+def describe(values):
+    """n, mean and sample SD (ddof=1) of ``values``, with the reason when one is undefined.
+
+    Returns {"n", "mean", "sd", "undefined"}: mean None without values, sd None with fewer
+    than 2; undefined says why in words (None when both are defined).
+    """
+    n = len(values)
+    if n == 0:
+        return {"n": 0, "mean": None, "sd": None, "undefined": UNDEFINED_NO_VALUES}
+    mean = float(np.mean(values))
+    if n < 2:
+        return {"n": 1, "mean": mean, "sd": None, "undefined": "SD " + UNDEFINED_ONE_VALUE}
+    return {"n": n, "mean": mean, "sd": float(np.std(values, ddof=1)), "undefined": None}
+
+
+def _scipy_wilcoxon_is_current():
+    """Whether stats.wilcoxon takes method="asymptotic" and stats.PermutationMethod()
+    (scipy 1.15+). Older ones (1.10 is the newest for Python 3.8) call the first "approx"
+    and lack the second; :func:`wilcoxon_fallback` computes the test there."""
+    if not hasattr(stats, "PermutationMethod"):
+        return False
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            stats.wilcoxon([1.0, -2.0, 3.0], method="asymptotic")
+    except ValueError:  # "method must be one of ..."
+        return False
+    return True
+
+
+#: Whether :func:`wilcoxon_test` calls scipy's wilcoxon for every method it names.
+SCIPY_WILCOXON_CURRENT = _scipy_wilcoxon_is_current()
+
+
+def _wilcoxon_method(differences):
+    """The method scipy's "auto" picks for these differences, chosen here so it can be
+    named: exact without ties or zeros (n <= 50), an exact permutation test with them for
+    n <= 13, else the normal approximation. Returns ("exact", "permutation" or
+    "asymptotic", its name in the report)."""
+    n = len(differences)
+    nonzero = np.abs(differences[differences != 0])
+    has_zeros = len(nonzero) < n
+    has_ties = len(np.unique(nonzero)) < len(nonzero)
+    if n > 50:
+        return "asymptotic", "normal approximation"
+    if not (has_ties or has_zeros):
+        return "exact", "exact"
+    if n <= 13:
+        return "permutation", "exact permutation: ties or zero differences"
+    return "asymptotic", "normal approximation: ties or zero differences"
+
+
+def wilcoxon_fallback(differences, method):
+    """(statistic, p, z) of the two-sided Wilcoxon signed-rank test of ``differences`` as
+    scipy 1.15's wilcoxon computes them, for a scipy without its methods (see
+    SCIPY_WILCOXON_CURRENT). Zero differences are dropped (zero_method "wilcox").
+
+    method: "exact" (scipy's own, unchanged since 1.10; no ties or zeros), "permutation"
+    (every sign flip of the differences, as stats.PermutationMethod() enumerates them for
+    n <= 13) or "asymptotic" (the normal approximation, tie-corrected, no continuity
+    correction). statistic: the smaller signed-rank sum; z: the normal approximation's Z of
+    the positive rank sum, positive when the differences are mostly positive.
+    """
+    nonzero = differences[differences != 0]
+    n = len(nonzero)
+    ranks = stats.rankdata(np.abs(nonzero))
+    r_plus = float(np.sum(ranks[nonzero > 0]))
+    statistic = min(r_plus, float(np.sum(ranks[nonzero < 0])))
+    _, ties = np.unique(np.abs(nonzero), return_counts=True)
+    variance = n * (n + 1.0) * (2.0 * n + 1.0) - np.sum(ties ** 3 - ties) / 2
+    z = (r_plus - n * (n + 1.0) * 0.25) / math.sqrt(variance / 24)
+    if method == "exact":
+        p = stats.wilcoxon(differences, method="exact").pvalue
+    elif method == "asymptotic":
+        p = 2 * stats.norm.sf(abs(z))
+    else:
+        # The positive rank sum of each of the 2^n sign patterns; the p-value as
+        # permutation_test takes it: twice the smaller tail, within its tolerance.
+        positive = (np.arange(2 ** n)[:, None] >> np.arange(n)) & 1
+        null = positive @ ranks
+        gamma = abs(np.finfo(float).eps * 100 * r_plus)
+        tails = min(np.count_nonzero(null <= r_plus + gamma),
+                    np.count_nonzero(null >= r_plus - gamma))
+        p = min(1.0, 2 * tails / len(null))
+    return statistic, float(p), float(z)
+
+
+def wilcoxon_test(caa_mi, mi):
+    """Wilcoxon signed-rank test of paired samples (CAA-MI minus MI) with scipy.
+
+    Zero differences are dropped (zero_method "wilcox"). Returns {"test", "n_pairs",
+    "n_nonzero", "statistic" (scipy's: the smaller of the signed-rank sums), "p", "method",
+    "z", "r", "effect_size", "undefined"}. z is the normal approximation's Z without
+    continuity correction (positive when CAA-MI is larger) and r = Z / sqrt(N) over the N
+    non-zero differences. Undefined (fewer than 2 pairs, or all differences zero): the
+    numbers are None and undefined says why.
+    """
+    differences = np.round(np.asarray(caa_mi, float) - np.asarray(mi, float),
+                           DIFFERENCE_DECIMALS)
+    n = len(differences)
+    nonzero = int(np.count_nonzero(differences))
+    result = {"test": "Wilcoxon signed-rank (scipy.stats.wilcoxon, zero differences "
+                      "dropped)",
+              "n_pairs": n, "n_nonzero": nonzero, "statistic": None, "p": None,
+              "method": None, "z": None, "r": None,
+              "effect_size": "r = Z/sqrt(N), Z from the normal approximation (no continuity "
+                             "correction), N = the non-zero differences",
+              "undefined": None}
+    if n < 2:
+        result["undefined"] = undefined_pairs(n)
+        return result
+    if nonzero == 0:
+        result["undefined"] = UNDEFINED_ALL_ZERO
+        return result
+    method, method_name = _wilcoxon_method(differences)
+    if SCIPY_WILCOXON_CURRENT:
+        with warnings.catch_warnings():
+            # scipy warns that the normal approximation is poor for small n; the report
+            # names the method, so the warning would only be noise on the terminal.
+            warnings.simplefilter("ignore")
+            test = stats.wilcoxon(differences, method=stats.PermutationMethod()
+                                  if method == "permutation" else method)
+            # The one-sided form returns the signed Z; its two-sided form is always -|Z|.
+            signed = stats.wilcoxon(differences, method="asymptotic", alternative="greater")
+        statistic, p, z = float(test.statistic), float(test.pvalue), float(signed.zstatistic)
+    else:
+        statistic, p, z = wilcoxon_fallback(differences, method)
+    result.update(statistic=statistic, p=p, method=method_name, z=z, r=z / math.sqrt(nonzero))
+    return result
+
+
+def paired_t_test(caa_mi, mi):
+    """Paired t-test (scipy.stats.ttest_rel) of CAA-MI against MI, with Cohen's d_z.
+
+    Returns {"test", "n_pairs", "t", "df", "p", "mean_difference", "sd_difference", "d_z",
+    "undefined"}; d_z = mean difference / SD of the differences. Undefined (fewer than 2
+    pairs, all differences zero, or equal differences, whose SD is zero): t, p and d_z are
+    None and undefined says why.
+    """
+    differences = np.round(np.asarray(caa_mi, float) - np.asarray(mi, float),
+                           DIFFERENCE_DECIMALS)
+    n = len(differences)
+    result = {"test": "paired t-test (scipy.stats.ttest_rel)", "n_pairs": n, "t": None,
+              "df": None, "p": None, "mean_difference": None, "sd_difference": None,
+              "d_z": None, "undefined": None}
+    if n < 2:
+        result["undefined"] = undefined_pairs(n)
+        if n == 1:
+            result["mean_difference"] = float(differences[0])
+        return result
+    mean, sd = float(np.mean(differences)), float(np.std(differences, ddof=1))
+    result.update(mean_difference=mean, sd_difference=sd, df=n - 1)
+    if not np.any(differences):
+        result["undefined"] = UNDEFINED_ALL_ZERO
+        return result
+    if sd == 0.0:
+        result["undefined"] = _undefined_constant(float(differences[0]))
+        return result
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # precision warnings: the rounding above handles them
+        test = stats.ttest_rel(np.asarray(caa_mi, float), np.asarray(mi, float))
+    result.update(t=float(test.statistic), df=int(test.df), p=float(test.pvalue),
+                  d_z=mean / sd)
+    return result
+
+
+def _per_participant(rows, metric, scale, controller):
+    """{participant: mean of the metric over their rows of controller} (values present)."""
+    sums = {}
+    for row in rows:
+        if row.get("controller") != controller or not row.get("participant"):
+            continue
+        value = metric_value(row, metric, scale)
+        if value is not None:
+            sums.setdefault(row["participant"], []).append(value)
+    return {p: float(np.mean(v)) for p, v in sums.items()}
+
+
+def paired_values(rows, metric, scale):
+    """(participants, caa_mi values, mi values, unpaired participants) of one metric: each
+    participant's mean per controller, paired over the participants who have both."""
+    caa = _per_participant(rows, metric, scale, CAA_MI)
+    mi = _per_participant(rows, metric, scale, MI)
+    both = sorted(set(caa) & set(mi))
+    unpaired = sorted(set(caa) ^ set(mi))
+    return both, [caa[p] for p in both], [mi[p] for p in both], unpaired
+
+
+def _metric_summary(rows, metric, spec):
+    label, unit, scale, decimals = spec
+    controllers = [MI, CAA_MI]
+    baseline_values = [v for v in (metric_value(r, metric, scale) for r in rows
+                                   if r.get("controller") == BASELINE) if v is not None]
+    if metric in BASELINE_METRICS or baseline_values:
+        controllers.append(BASELINE)
+    by_controller = OrderedDict()
+    for controller in controllers:
+        values = [v for v in (metric_value(r, metric, scale) for r in rows
+                              if r.get("controller") == controller) if v is not None]
+        by_controller[controller] = describe(values)
+    participants, caa, mi, unpaired = paired_values(rows, metric, scale)
+    return OrderedDict([
+        ("metric", metric), ("label", label), ("unit", unit), ("decimals", decimals),
+        ("by_controller", by_controller),
+        ("paper", {c: {"mean": PAPER[c][metric][0], "sd": PAPER[c][metric][1]}
+                   for c in CONTROLLERS if metric in PAPER[c]}),
+        ("n_pairs", len(participants)), ("unpaired_participants", unpaired),
+        ("wilcoxon", wilcoxon_test(caa, mi)), ("ttest", paired_t_test(caa, mi)),
+    ])
+
+
+def summarize(rows, tlx=None):
+    """The paper's table and tests for a set of trial rows (and NASA-TLX ratings).
+
+    rows: trial rows (:func:`trial_row`, :func:`read_trials_csv`); tlx: rows of
+    :func:`read_tlx_csv` or None. Incomplete trials are left out and listed under
+    "excluded"; rows of other controllers (an FLL file) are listed under "ignored". For
+    each metric of :data:`METRICS` (and :data:`TLX_METRICS` with tlx): n, mean and SD per
+    controller (baseline where it has the metric), the paper's figures, and the Wilcoxon
+    and paired t-tests of CAA-MI against MI over the participants with both
+    (:func:`wilcoxon_test`, :func:`paired_t_test`). JSON-serialisable, without NaN.
+    """
+    rows = list(rows)
+    known = [r for r in rows if r.get("controller") in CONTROLLERS]
+    ignored = [{"participant": r.get("participant"), "controller": r.get("controller"),
+                "bag": r.get("bag")} for r in rows if r.get("controller") not in CONTROLLERS]
+    excluded = [{"participant": r.get("participant"), "controller": r.get("controller"),
+                 "bag": r.get("bag"), "reason": "incomplete (the trial was interrupted)"}
+                for r in known if not is_complete(r)]
+    included = [r for r in known if is_complete(r)]
+    counts = {}
+    for r in included:
+        key = (r.get("participant") or "", r["controller"])
+        counts[key] = counts.get(key, 0) + 1
+    metrics = [_metric_summary(included, m, spec) for m, spec in METRICS.items()]
+    if tlx is not None:
+        tlx = list(tlx)
+        tlx_rows = [dict(r, tlx_frustration=r["frustration"]) for r in tlx]
+        metrics += [_metric_summary(tlx_rows, m, spec) for m, spec in TLX_METRICS.items()]
+    return OrderedDict([
+        ("difference", "CAA-MI minus MI, per participant"),
+        ("n_trials", OrderedDict((c, sum(r["controller"] == c for r in included))
+                                 for c in CONTROLLERS)),
+        ("n_timed_out", sum(bool(r.get("timed_out")) for r in included)),
+        ("participants", sorted({r["participant"] for r in included if r.get("participant")})),
+        ("without_participant", sum(not r.get("participant") for r in included)),
+        ("repeated", [{"participant": p, "controller": c, "trials": n}
+                      for (p, c), n in sorted(counts.items()) if n > 1 and p]),
+        ("excluded", excluded),
+        ("ignored", ignored),
+        ("tlx", tlx is not None),
+        ("n_tlx", len(tlx) if tlx is not None else 0),
+        ("metrics", metrics),
+    ])
+
