@@ -1,6 +1,7 @@
 """The analysis of a set of trials: descriptive statistics and paired tests against scipy
 called directly, undefined cases in words, the NASA-TLX and trials CSV files, the paper's
 table, parameter sweeps, box plots, and the analyze CLI on synthetic bags."""
+import errno
 import json
 import math
 import os
@@ -12,7 +13,7 @@ from scipy import stats
 
 from caa_mi.loa import Initiator, Level
 from caa_mi_experiment.analysis.plots import box_plots
-from caa_mi_experiment.analysis.report import summary_json, summary_markdown
+from caa_mi_experiment.analysis.report import summary_json, summary_markdown, write_report
 from caa_mi_experiment.analysis.rows import (TRIAL_COLUMNS, order_by_start, read_tlx_csv,
                                              read_trials_csv, trial_row, write_trials_csv)
 from caa_mi_experiment.analysis.stats import (METRICS, SCIPY_WILCOXON_CURRENT, TLX_METRICS,
@@ -390,6 +391,39 @@ def test_markdown_table_beside_the_papers_figures():
     assert "| MI human mean (SD) |" in summary_markdown(summarize(paired_rows()), "human")
 
 
+# --------------------------------------------------------------------------- the report
+
+def test_write_report_writes_the_rows_the_markdown_the_json_and_the_plots(tmp_path):
+    rows = paired_rows()
+    markdown = "# a report\n"
+    record = dict(summarize(rows), failed=["x"])
+    paths = write_report(str(tmp_path), rows, markdown, record)
+    assert read_trials_csv(str(tmp_path / "trials.csv")) == [dict(r) for r in rows]
+    assert (tmp_path / "summary.md").read_text() == markdown
+    assert (tmp_path / "summary.json").read_text() == summary_json(record) + "\n"
+    assert json.loads((tmp_path / "summary.json").read_text())["failed"] == ["x"]
+    assert sorted(paths) == sorted(str(tmp_path / ("box_%s.png" % k)) for k in METRICS)
+    assert all(os.path.getsize(p) > 1000 for p in paths)
+
+    bare = tmp_path / "bare"
+    bare.mkdir()
+    assert write_report(str(bare), rows, markdown, record, plots=False) == []
+    assert sorted(p.name for p in bare.iterdir()) == ["summary.json", "summary.md",
+                                                      "trials.csv"]
+
+
+def test_write_report_names_the_file_a_full_disk_stopped(tmp_path):
+    if not os.path.exists("/dev/full"):
+        pytest.skip("no /dev/full here")
+    # /dev/full opens, then fails the write with ENOSPC and no file name, as a full disk does.
+    (tmp_path / "summary.json").symlink_to("/dev/full")
+    with pytest.raises(OSError) as error:
+        write_report(str(tmp_path), paired_rows(), "# a report\n", {"n": 1})
+    assert error.value.errno == errno.ENOSPC
+    assert error.value.filename == str(tmp_path / "summary.json")
+    assert (tmp_path / "summary.md").read_text() == "# a report\n"  # written before it
+
+
 # --------------------------------------------------------------------------- sweeps
 
 def test_sweep_difference_and_ci_by_hand(tmp_path):
@@ -612,4 +646,12 @@ def test_analyze_bad_inputs_are_one_line_and_exit_2(bags, tmp_path, capsys):
     blocked.write_text("")
     status, _, err = run_cli(capsys, bags["p1_mi"], "--out", blocked / "sub")
     assert status == 2 and "cannot write" in err and err.count("\n") == 1
+
+    if os.path.exists("/dev/full"):
+        full = tmp_path / "full"
+        full.mkdir()
+        (full / "summary.md").symlink_to("/dev/full")
+        status, _, err = run_cli(capsys, bags["p1_mi"], "--out", full)
+        assert status == 2 and err == "analyze: error: %s: cannot write: %s\n" % (
+            full / "summary.md", os.strerror(errno.ENOSPC))
 

@@ -9,10 +9,8 @@ import argparse
 import os
 import sys
 
-from caa_mi_experiment.analysis.plots import box_plots
-from caa_mi_experiment.analysis.report import summary_json, summary_markdown
-from caa_mi_experiment.analysis.rows import (order_by_start, read_info_csv, read_tlx_csv,
-                                             trial_row, write_trials_csv)
+from caa_mi_experiment.analysis.report import summary_markdown, write_report
+from caa_mi_experiment.analysis.rows import order_by_start, read_info_csv, read_tlx_csv, trial_row
 from caa_mi_experiment.analysis.stats import summarize
 from caa_mi_experiment.metrics import TrialBagError, compute_metrics, read_trial_bag
 
@@ -137,21 +135,11 @@ def main(argv=None):
     summary = summarize(rows, tlx=tlx)
     label = _data_label({m["operator"] for _, _, _, m, _ in trials})
     out = args.out
-    target = out
     try:
         os.makedirs(out, exist_ok=True)
-        target = os.path.join(out, "trials.csv")
-        write_trials_csv(rows, target)
-        target = os.path.join(out, "summary.md")
-        with open(target, "w", encoding="utf-8") as stream:
-            stream.write(summary_markdown(summary, label=label))
-        target = os.path.join(out, "summary.json")
-        with open(target, "w", encoding="utf-8") as stream:
-            stream.write(summary_json(summary) + "\n")
-        target = out
-        plots = box_plots(rows, out, tlx=tlx)
+        plots = write_report(out, rows, summary_markdown(summary, label=label), summary, tlx=tlx)
     except OSError as error:
-        return _fail("%s: cannot write: %s" % (error.filename or target, error.strerror))
+        return _fail("%s: cannot write: %s" % (error.filename or out, error.strerror))
     incomplete = len(summary["excluded"])
     print("%s: %d trials (%d incomplete, excluded) -> %s: trials.csv, summary.md, "
           "summary.json, %d box plots" % (PROG, len(rows), incomplete, out, len(plots)))

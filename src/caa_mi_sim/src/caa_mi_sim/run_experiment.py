@@ -564,12 +564,9 @@ def write_outputs(directory, plan, failures, extra=None):
     failures: [{"trial", "reason"}] listed in summary.md and summary.json, since a trial
     that never produced metrics has no row. Returns (rows, summary, markdown).
     """
-    from caa_mi_experiment.analysis.plots import box_plots
-    from caa_mi_experiment.analysis.report import summary_json, summary_markdown
-    from caa_mi_experiment.analysis.rows import write_trials_csv
+    from caa_mi_experiment.analysis.report import summary_markdown, write_report
     from caa_mi_experiment.analysis.stats import summarize
     rows = trial_rows(plan, directory)
-    write_trials_csv(rows, os.path.join(directory, "trials.csv"))
     summary = summarize(rows)
     markdown = summary_markdown(summary)
     if failures:
@@ -578,11 +575,7 @@ def write_outputs(directory, plan, failures, extra=None):
     record = OrderedDict(summary)
     record["failed"] = failures
     record.update(extra or {})
-    with open(os.path.join(directory, "summary.md"), "w", encoding="utf-8") as stream:
-        stream.write(markdown)
-    with open(os.path.join(directory, "summary.json"), "w", encoding="utf-8") as stream:
-        stream.write(summary_json(record) + "\n")
-    box_plots(rows, directory)
+    write_report(directory, rows, markdown, record)
     return rows, summary, markdown
 
 
@@ -590,8 +583,7 @@ def write_sweep_outputs(out, sweep, plan, failures):
     """Per value: the outputs of :func:`write_outputs` in its directory; in ``out``:
     sweep.md, sweep.png, and trials.csv, summary.md, summary.json over all values."""
     from caa_mi_experiment.analysis import sweeps
-    from caa_mi_experiment.analysis.report import summary_json
-    from caa_mi_experiment.analysis.rows import write_trials_csv
+    from caa_mi_experiment.analysis.report import write_report
     results, sections, summaries = OrderedDict(), [], OrderedDict()
     for value in sweep.values:
         group = sweep.directory(value)
@@ -612,13 +604,12 @@ def write_sweep_outputs(out, sweep, plan, failures):
     with open(os.path.join(out, "sweep.md"), "w", encoding="utf-8") as stream:
         stream.write("# CAA-MI minus MI against %s\n\n%s" % (sweep.name, table))
     sweeps.sweep_plot(sweep_summary, os.path.join(out, "sweep.png"), varied=sweep.name)
-    write_trials_csv(trial_rows(plan, out), os.path.join(out, "trials.csv"))
-    with open(os.path.join(out, "summary.md"), "w", encoding="utf-8") as stream:
-        stream.write("# Sweep of %s\n\n%s\n%s" % (sweep.name, table, "\n".join(sections)))
     record = OrderedDict([("vary", sweep.name), ("sweep", sweep_summary),
                           ("by_value", summaries), ("failed", failures)])
-    with open(os.path.join(out, "summary.json"), "w", encoding="utf-8") as stream:
-        stream.write(summary_json(record) + "\n")
+    # No box plots over all values: each value's directory has its own.
+    write_report(out, trial_rows(plan, out),
+                 "# Sweep of %s\n\n%s\n%s" % (sweep.name, table, "\n".join(sections)), record,
+                 plots=False)
     return table
 
 

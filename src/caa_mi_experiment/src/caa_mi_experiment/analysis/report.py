@@ -1,9 +1,12 @@
 """summary.md and summary.json: a :func:`caa_mi_experiment.analysis.stats.summarize` as
-Markdown (the paper's table beside the paper's figures, then the tests) and as strict JSON."""
+Markdown (the paper's table beside the paper's figures, then the tests) and as strict JSON;
+and :func:`write_report`, the files of a report that analyze and run_experiment both write."""
 import json
 import math
+import os
 
-from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONTROLLERS, MI
+from caa_mi_experiment.analysis.plots import box_plots
+from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONTROLLERS, MI, write_trials_csv
 from caa_mi_experiment.analysis.stats import number_text
 
 
@@ -135,3 +138,31 @@ def summary_markdown(summary, label="sim"):
               "d_z = mean difference / SD of the differences. SDs are sample SDs (ddof=1)."]
     return "\n".join(lines) + "\n"
 
+
+
+def write_report(directory, rows, markdown, record, tlx=None, plots=True):
+    """Write a set of trials' report into the existing ``directory``; return the plots' paths.
+
+    The files: trials.csv (the trial rows), summary.md (the text ``markdown``), summary.json
+    (``record``: a :func:`caa_mi_experiment.analysis.stats.summarize`, with whatever the
+    caller adds, as :func:`summary_json`) and, with plots, box_<metric>.png
+    (:func:`caa_mi_experiment.analysis.plots.box_plots`, with tlx the TLX metrics' too).
+    An OSError names the file being written, the directory for a plot: a write that fails
+    part-way (a full disk) has no file name of its own.
+    """
+    target = directory
+    try:
+        target = os.path.join(directory, "trials.csv")
+        write_trials_csv(rows, target)
+        target = os.path.join(directory, "summary.md")
+        with open(target, "w", encoding="utf-8") as stream:
+            stream.write(markdown)
+        target = os.path.join(directory, "summary.json")
+        with open(target, "w", encoding="utf-8") as stream:
+            stream.write(summary_json(record) + "\n")
+        target = directory
+        return box_plots(rows, directory, tlx=tlx) if plots else []
+    except OSError as error:
+        if error.filename is None:
+            error.filename = target
+        raise
