@@ -98,7 +98,7 @@ def test_every_import_is_declared(package):
 def test_the_check_sees_imports():
     assert {"rospy", "numpy", "fuzzylite"} <= imports_of("caa_mi")
     assert {"pybullet", "actionlib", "scipy"} <= imports_of("caa_mi_sim")
-    assert {"rospy", "rosbag", "matplotlib"} <= imports_of("caa_mi_experiment")
+    assert {"rospy", "scipy", "matplotlib"} <= imports_of("caa_mi_experiment")
 
 
 def test_the_experiment_needs_nothing_of_the_simulation():

@@ -160,8 +160,8 @@ def test_bag_missing_topic_and_corrupt_bag(tmp_path, capsys):
     corrupt = tmp_path / "corrupt.bag"
     corrupt.write_bytes(b"#ROSBAG V2.0\n" + b"\x00garbage" * 10)
     status, _, err = run_cli(capsys, str(corrupt))
-    # rosbag finds no index in it: the message says so and how to rebuild one.
-    assert status == 2 and "rosbag reindex" in err and "Traceback" not in err
+    # Its header is garbage: the message says it is no valid bag (caa_mi.bag_io).
+    assert status == 2 and "not a valid bag" in err and "Traceback" not in err
 
 
 def test_fuzzy_only_locks_out_of_range_values_and_says_so_once(tmp_path, capsys):

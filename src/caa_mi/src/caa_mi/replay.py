@@ -15,6 +15,7 @@ recorded LOA goes on as recorded.
 import math
 from dataclasses import dataclass
 
+from caa_mi.bag_io import damaged_bag, open_bag
 from caa_mi.controller import MixedInitiativeController, TickInput
 from caa_mi.csv_io import read_csv
 from caa_mi.loa import Level
@@ -126,33 +127,15 @@ def read_series_csv(path):
                                              allow_empty=True))
 
 
-def is_bag(path):
-    """True when ``path`` starts with the rosbag 2.0 magic."""
-    try:
-        with open(path, "rb") as stream:
-            return stream.read(13) == b"#ROSBAG V2.0\n"
-    except OSError:
-        return False
-
-
 def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
     """Yield :class:`TickInput` sampled at ``rate`` Hz from a bag, t relative to its start.
 
     topics: overrides of :data:`DEFAULT_BAG_TOPICS`; a name matches with or without its
-    leading slash.
+    leading slash. A bag that cannot be opened or read raises ReplayInputError
+    (:func:`caa_mi.bag_io.open_bag`, :func:`caa_mi.bag_io.damaged_bag`).
     """
-    import rosbag  # imports rospy, so only when a bag is actually read
-
     wanted = dict(DEFAULT_BAG_TOPICS, **(topics or {}))
-    try:
-        bag = rosbag.Bag(path)
-    except rosbag.ROSBagUnindexedException:
-        raise ReplayInputError("%s: the bag is not indexed (its recording was cut short): run "
-                               "`rosbag reindex %s` and replay the reindexed bag"
-                               % (path, path)) from None
-    except Exception as error:  # ROSBagException, ROSBagFormatException, OSError
-        raise ReplayInputError("%s: cannot read the bag: %s" % (path, error)) from None
-    with bag:
+    with open_bag(path, ReplayInputError) as bag:
         present = bag.get_type_and_topic_info().topics
         resolved = {}
         for key, name in wanted.items():
@@ -175,9 +158,7 @@ def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
         except ReplayInputError:
             raise
         except Exception as error:  # rosbag, genpy and struct errors on damaged records
-            raise ReplayInputError("%s: the bag is damaged (%s: %s): `rosbag check %s` and "
-                                   "`rosbag reindex` may recover it"
-                                   % (path, type(error).__name__, error, path)) from None
+            raise damaged_bag(path, error, ReplayInputError) from None
 
 
 def _sample_bag(bag, resolved, rate, timeouts):

@@ -4,12 +4,13 @@ import csv
 import dataclasses
 import sys
 
+from caa_mi.bag_io import is_bag
 from caa_mi.controller import ControllerParameters
 from caa_mi.csv_io import escaped
 from caa_mi.fuzzy import RuleBaseError, load_rule_base
 from caa_mi.replay import (DEFAULT_BAG_TOPICS, FUZZY_COLUMNS, SERIES_OUTPUT_COLUMNS,
-                           ReplayInputError, format_number, is_bag, read_bag_series,
-                           read_series_csv, replay_fuzzy, replay_series)
+                           ReplayInputError, format_number, read_bag_series, read_series_csv,
+                           replay_fuzzy, replay_series)
 
 EXIT_BAD_INPUT = 2
 

@@ -3,8 +3,9 @@
 Two halves. :func:`compute_metrics` is a pure computation from plain time series (a
 :class:`TrialRecord`), so it is tested without ROS and analyses a simulated and a human
 trial alike. :func:`read_trial_bag` fills a TrialRecord from a bag recorded by the trial
-launch (``config/record.yaml``); it imports rosbag only when called, and any bag it cannot
-analyse raises one :class:`TrialBagError` that names the file and what to do.
+launch (``config/record.yaml``); it opens the bag with :func:`caa_mi.bag_io.open_bag` (rosbag
+is imported only then), and any bag it cannot analyse raises one :class:`TrialBagError` that
+names the file and what to do.
 
 Conventions of every metric (see :data:`METRIC_KEYS` and :func:`compute_metrics`):
 
@@ -16,12 +17,11 @@ Conventions of every metric (see :data:`METRIC_KEYS` and :func:`compute_metrics`
 * Each time series is sample-and-hold: a value holds until the next one.
 """
 import math
-import os
-import struct
 from dataclasses import dataclass, field
 from typing import List, NamedTuple, Optional, Tuple
 
 from caa_mi.availability import AvailabilityState
+from caa_mi.bag_io import damaged_bag, open_bag
 from caa_mi.loa import Initiator, Level
 from caa_mi.signals import SamplerTimeouts
 from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END, TRIAL_START,
@@ -414,81 +414,6 @@ BAG_TOPICS = {
     "waypoints": ("waypoints", "geometry_msgs/PoseArray"),
 }
 
-_REINDEX_HINT = ("run `rosbag reindex %s` (it keeps the original as *.orig.bag) to recover "
-                 "the messages of its complete chunks, then analyse it again")
-
-
-def _file_header_index_pos(path):
-    """The index_pos field of a rosbag 2.0 file header, or None when it is unreadable."""
-    try:
-        with open(path, "rb") as stream:
-            data = stream.read(4096)
-    except OSError:
-        return None
-    offset = 13  # after the "#ROSBAG V2.0\n" magic
-    if len(data) < offset + 4:
-        return None
-    (header_len,) = struct.unpack_from("<I", data, offset)
-    header = data[offset + 4:offset + 4 + header_len]
-    while len(header) >= 4:
-        (field_len,) = struct.unpack_from("<I", header)
-        name, _, value = header[4:4 + field_len].partition(b"=")
-        if name == b"index_pos" and len(value) == 8:
-            return struct.unpack("<Q", value)[0]
-        header = header[4 + field_len:]
-    return None
-
-
-def _unindexed_error(path):
-    """Why rosbag called ``path`` unindexed, told apart from the header, with the cure."""
-    index_pos = _file_header_index_pos(path)
-    size = os.path.getsize(path)
-    if index_pos is None:
-        why = "its rosbag file header is unreadable, so it is not a valid bag"
-        return TrialBagError("%s: %s; record the trial again or use another copy"
-                             % (path, why))
-    if index_pos == 0:
-        why = ("is unindexed: its recording was not closed (rosbag record was killed, or "
-               "is still recording)")
-    elif index_pos > size:
-        why = ("is truncated: it ends at byte %d but its index starts at byte %d (an "
-               "incomplete copy or a full disk)" % (size, index_pos))
-    else:
-        why = "has a damaged index"
-    return TrialBagError("%s: the bag %s; %s" % (path, why, _REINDEX_HINT % path))
-
-
-def _open_bag(path):
-    """Open ``path`` with rosbag, turning every failure into a TrialBagError."""
-    import rosbag  # imports rospy, so only when a bag is actually read
-
-    if not os.path.exists(path):
-        hint = ""
-        if os.path.exists(path + ".active"):
-            hint = ("; %s.active exists: its recording was not closed (rosbag record is "
-                    "still running or was killed); once it has stopped, run `rosbag reindex "
-                    "%s.active`, rename it to %s and analyse that" % (path, path, path))
-        raise TrialBagError("%s: no such file%s" % (path, hint))
-    if os.path.isdir(path):
-        raise TrialBagError("%s: is a directory, not a bag file" % path)
-    try:
-        with open(path, "rb") as stream:
-            magic = stream.read(13)
-    except OSError as error:
-        raise TrialBagError("%s: cannot read: %s" % (path, error.strerror)) from None
-    if not magic:
-        raise TrialBagError("%s: the file is empty, not a bag; record the trial again" % path)
-    if magic != b"#ROSBAG V2.0\n":
-        raise TrialBagError("%s: not a rosbag (it does not start with '#ROSBAG V2.0'); "
-                            "give the .bag file that the trial recorded" % path)
-    try:
-        return rosbag.Bag(path)
-    except rosbag.ROSBagUnindexedException:
-        raise _unindexed_error(path) from None
-    except (rosbag.ROSBagException, OSError, struct.error, ValueError) as error:
-        raise TrialBagError("%s: cannot read the bag: %s; %s"
-                            % (path, error, _REINDEX_HINT % path)) from None
-
 
 def _resolve_topics(path, types):
     """Map each key of BAG_TOPICS to the topic it has in the bag (or None when absent).
@@ -577,7 +502,7 @@ def read_trial_bag(path):
     is not a bag, an unindexed or truncated bag (``rosbag reindex`` recovers it), a bag
     that fails part-way, a bag without trial/info, or a topic of an unexpected type.
     """
-    with _open_bag(path) as bag:
+    with open_bag(path, TrialBagError) as bag:
         types = {topic: info.msg_type
                  for topic, info in bag.get_type_and_topic_info().topics.items()}
         resolved = _resolve_topics(path, types)
@@ -592,12 +517,9 @@ def read_trial_bag(path):
             except StopIteration:
                 break
             except Exception as error:  # pylint: disable=broad-except
-                # A damaged chunk surfaces as whatever rosbag, lz4, bz2 or genpy raise on it
-                # (ROSBagException, DeserializationError, struct.error, ...): all mean the
-                # same to the user. Only reading is guarded, so a bug below still shows.
-                raise TrialBagError("%s: the bag is damaged (%s: %s); %s"
-                                    % (path, type(error).__name__, error,
-                                       _REINDEX_HINT % path)) from None
+                # Whatever a damaged chunk raises (see damaged_bag). Only reading is
+                # guarded, so a bug below still shows.
+                raise damaged_bag(path, error, TrialBagError) from None
             try:
                 _convert(record, keys[topic], message, _stamp(message, received))
             except AttributeError as error:
