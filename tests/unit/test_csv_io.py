@@ -1,7 +1,7 @@
-"""The project's one CSV reader and its formula-injection escaping."""
+"""The project's one CSV reader, its number cells and its formula-injection escaping."""
 import pytest
 
-from caa_mi.csv_io import (check_participant_id, escape_cell, escaped, read_csv,
+from caa_mi.csv_io import (check_participant_id, escape_cell, escaped, finite_number, read_csv,
                            unescape_cell)
 
 
@@ -56,6 +56,41 @@ def test_malformed_files_name_the_line(tmp_path, content, message):
     path.write_bytes(content)
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):
         list(read_csv(str(path), ("a",), "test file"))
+
+
+class Refused(ValueError):
+    """A caller's own exception class."""
+
+
+def test_need_rows_refuses_a_header_without_data(tmp_path):
+    path = tmp_path / "t.csv"
+    path.write_text("a,b\n\n")
+    assert list(read_csv(str(path), ("a",), "test file")) == []
+    with pytest.raises(Refused, match="^%s: no data rows after the header$" % path):
+        list(read_csv(str(path), ("a",), "test file", Refused, need_rows=True))
+    path.write_text("a,b\n1,2\n")
+    assert len(list(read_csv(str(path), ("a",), "test file", Refused, need_rows=True))) == 1
+    path.write_text("")  # no header at all: that is said first
+    with pytest.raises(Refused, match="the file is empty"):
+        list(read_csv(str(path), ("a",), "test file", Refused, need_rows=True))
+
+
+@pytest.mark.parametrize("text, value", [("1", 1.0), ("-2.5", -2.5), ("1e3", 1000.0),
+                                         (".5", 0.5), ("+7", 7.0)])
+def test_finite_numbers(text, value):
+    assert finite_number(text) == value
+
+
+@pytest.mark.parametrize("text, message", [
+    ("ten", "'ten' is not a number"), ("", "'' is not a number"),
+    ("1,5", "'1,5' is not a number"), ("nan", "'nan' is not a finite number"),
+    ("inf", "'inf' is not a finite number"), ("-Infinity", "'-Infinity' is not a finite number"),
+    ("1e999", "'1e999' is not a finite number"),
+])
+def test_a_cell_that_is_no_finite_number_says_so(text, message):
+    with pytest.raises(ValueError) as error:
+        finite_number(text)
+    assert str(error.value) == message
 
 
 def test_a_missing_file_is_one_error(tmp_path):

@@ -1,13 +1,15 @@
 """The CSV files the project writes and reads.
 
 One reader for every CSV input: a spreadsheet's UTF-8 byte-order mark and CRLF line ends are
-accepted, and a malformed file is a ValueError naming the file and line. Every cell written
+accepted, and a malformed file is a ValueError naming the file and line; a cell that must
+hold a number is read with :func:`finite_number`. Every cell written
 is escaped against formula injection (a participant id ``=1+1`` must not run in the
 spreadsheet that opens trials.csv), and read back as it was. And the one rule for
 participant ids.
 """
 import csv
 import io
+import math
 import re
 
 PARTICIPANT_ID_RULE = ("1 to 32 letters, digits, '-' or '_', starting with a letter or digit "
@@ -48,13 +50,14 @@ def escaped(cells):
     return [escape_cell(c) for c in cells]
 
 
-def read_csv(path, required, what, error=ValueError):
+def read_csv(path, required, what, error=ValueError, need_rows=False):
     """Yield (line number, {column: text}) of each non-blank line of the CSV file ``path``.
 
     The header must name every column of ``required`` (other columns are kept); cells are
-    stripped and unescaped. A file that cannot be read, is not UTF-8, or has a row with more
-    or fewer fields than the header raises ``error`` naming the file and line; ``what`` (e.g.
-    "TLX file") says what the file should have been.
+    stripped and unescaped. A file that cannot be read, is not UTF-8, has a row with more or
+    fewer fields than the header or, with need_rows, no data line after the header raises
+    ``error`` naming the file and line; ``what`` (e.g. "TLX file") says what the file should
+    have been.
     """
     try:
         stream = open(path, encoding="utf-8-sig", newline="")
@@ -62,7 +65,7 @@ def read_csv(path, required, what, error=ValueError):
         raise error("%s: cannot read the %s: %s" % (path, what, problem.strerror)) from None
     with stream:
         try:
-            yield from _rows(stream, path, required, what, error)
+            yield from _rows(stream, path, required, what, error, need_rows)
         except UnicodeDecodeError:
             raise error("%s: line %d is not UTF-8 text (is it a binary file?), so not a %s"
                         % (path, _first_undecodable_line(path), what)) from None
@@ -71,12 +74,25 @@ def read_csv(path, required, what, error=ValueError):
 def read_csv_text(text, source, required, what, error=ValueError):
     """:func:`read_csv` of CSV ``text`` already read from ``source`` (a name for messages)."""
     yield from _rows(io.StringIO(text[1:] if text.startswith("\ufeff") else text), source,
-                     required, what, error)
+                     required, what, error, False)
 
 
-def _rows(stream, source, required, what, error):
+def finite_number(text):
+    """The float a cell's ``text`` holds; ValueError saying "'TEXT' is not a number" or, for
+    NaN and infinities (which float() accepts), "'TEXT' is not a finite number"."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise ValueError("%r is not a number" % text) from None
+    if not math.isfinite(value):
+        raise ValueError("%r is not a finite number" % text)
+    return value
+
+
+def _rows(stream, source, required, what, error, need_rows):
     reader = csv.reader(stream)
     header = None
+    rows = 0
     try:
         for fields in reader:
             if not any(f.strip() for f in fields):
@@ -93,6 +109,7 @@ def _rows(stream, source, required, what, error):
                 raise error("%s: line %d, column %r: missing (the line has %d fields, the "
                             "header %d)" % (source, reader.line_num, header[len(fields)],
                                             len(fields), len(header)))
+            rows += 1
             yield reader.line_num, dict(zip(header, (unescape_cell(f.strip())
                                                      for f in fields)))
     except csv.Error as problem:
@@ -101,6 +118,8 @@ def _rows(stream, source, required, what, error):
     if header is None:
         raise error("%s: the file is empty; a %s starts with a header naming the columns %s"
                     % (source, what, ", ".join(required)))
+    if need_rows and rows == 0:
+        raise error("%s: no data rows after the header" % source)
 
 
 def _first_undecodable_line(path):

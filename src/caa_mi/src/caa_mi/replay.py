@@ -17,13 +17,14 @@ from dataclasses import dataclass
 
 from caa_mi.bag_io import damaged_bag, open_bag
 from caa_mi.controller import MixedInitiativeController, TickInput
-from caa_mi.csv_io import read_csv
+from caa_mi.csv_io import finite_number, read_csv
 from caa_mi.loa import Level
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
 FUZZY_COLUMNS = ("error", "speed", "current_loa", "cognitive_availability")
 SERIES_COLUMNS = ("t", "v_expert", "v_cmd", "goal_active", "loa", "availability")
 SERIES_OUTPUT_COLUMNS = ("t", "error", "error_average", "output", "rule", "switch", "lockout")
+_WHAT = "mi_replay input"  # what an input CSV is, in read_csv's messages
 
 #: Default topics read from a bag, relative as the nodes name them.
 DEFAULT_BAG_TOPICS = {"v_expert": "cmd_vel_expert", "v_cmd": "cmd_vel",
@@ -50,29 +51,14 @@ def format_number(value):
     return format(value, ".9g")
 
 
-def _read_csv(path, columns):
-    """Yield (line number, row dict) of a CSV file that must have ``columns``."""
-    rows = 0
-    for line, row in read_csv(path, columns, "mi_replay input", ReplayInputError):
-        rows += 1
-        yield line, row
-    if rows == 0:
-        raise ReplayInputError("%s: no data rows after the header" % path)
-
-
-def _number(path, line, column, text, allow_empty=False, finite=True):
-    text = text.strip()
+def _number(path, line, column, text, allow_empty=False):
     if allow_empty and text == "":
         return None
     try:
-        value = float(text)
-    except ValueError:
-        raise ReplayInputError("%s: line %d, column %s: %r is not a number"
-                               % (path, line, column, text)) from None
-    if math.isnan(value) or (finite and math.isinf(value)):
-        raise ReplayInputError("%s: line %d, column %s: %r is not a finite number"
-                               % (path, line, column, text))
-    return value
+        return finite_number(text)
+    except ValueError as problem:
+        raise ReplayInputError("%s: line %d, column %s: %s"
+                               % (path, line, column, problem)) from None
 
 
 def replay_fuzzy(path, rule_base, note=None):
@@ -86,7 +72,7 @@ def replay_fuzzy(path, rule_base, note=None):
     """
     used = [c for c in FUZZY_COLUMNS if c in rule_base.input_names]
     noted = set()
-    for line, row in _read_csv(path, FUZZY_COLUMNS):
+    for line, row in read_csv(path, FUZZY_COLUMNS, _WHAT, ReplayInputError, need_rows=True):
         values = {c: _number(path, line, c, row[c]) for c in used}
         loa = values.get("current_loa")
         if loa is not None and loa not in tuple(Level):
@@ -106,7 +92,7 @@ def replay_fuzzy(path, rule_base, note=None):
 def read_series_csv(path):
     """Yield :class:`caa_mi.controller.TickInput` from a 5 Hz time series CSV."""
     previous_t = -math.inf
-    for line, row in _read_csv(path, SERIES_COLUMNS):
+    for line, row in read_csv(path, SERIES_COLUMNS, _WHAT, ReplayInputError, need_rows=True):
         t = _number(path, line, "t", row["t"])
         if t < previous_t:
             raise ReplayInputError("%s: line %d, column t: time goes backwards (%s after %s)"

@@ -20,7 +20,7 @@ import csv
 import math
 from collections import OrderedDict
 
-from caa_mi.csv_io import check_participant_id, escaped, read_csv
+from caa_mi.csv_io import check_participant_id, escaped, finite_number, read_csv
 from caa_mi_experiment import tlx
 
 #: The columns of trials.csv, in order.
@@ -121,13 +121,6 @@ def write_trials_csv(rows, path):
         writer.writerows(escaped(line) for line in lines)
 
 
-def _parse_float(text):
-    value = float(text)
-    if not math.isfinite(value):
-        raise ValueError("not a finite number")
-    return value
-
-
 def _parse_trial_cell(column, text):
     if text == "":
         return None
@@ -146,7 +139,7 @@ def _parse_trial_cell(column, text):
         except ValueError:
             raise ValueError("%r is not an integer" % text) from None
     try:
-        return _parse_float(text)
+        return finite_number(text)
     except ValueError:
         raise ValueError("%r is not a (finite) number" % text) from None
 
@@ -213,7 +206,7 @@ def read_tlx_csv(path):
             if text == "":
                 raise ValueError("%s, column %r: missing" % (where, scale))
             try:
-                value = _parse_float(text)
+                value = finite_number(text)
             except ValueError:
                 raise ValueError("%s, column %r: %r is not a number" % (where, scale, text)) \
                     from None
