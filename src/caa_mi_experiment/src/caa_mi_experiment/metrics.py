@@ -24,6 +24,7 @@ from caa_mi.availability import AvailabilityState
 from caa_mi.bag_io import damaged_bag, open_bag
 from caa_mi.loa import Initiator, Level
 from caa_mi.signals import SamplerTimeouts
+from caa_mi_experiment.metric_registry import TRIAL_METRICS
 from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END, TRIAL_START,
                                      WAYPOINT_VISITED, WaypointTracker)
 
@@ -43,19 +44,8 @@ AVAILABILITY_TIMEOUT_S = SamplerTimeouts().availability_timeout
 
 OUTCOMES = (COMPLETED, TIMED_OUT, INTERRUPTED)
 
-#: The keys of the metrics dict, in output order.
-METRIC_KEYS = (
-    "participant", "controller", "seed", "operator",
-    "outcome", "complete", "timed_out", "completion_time_s",
-    "waypoints_total", "waypoints_visited", "waypoints_visited_events",
-    "loa_switches", "operator_switches", "ai_switches", "system_switches",
-    "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop",
-    "time_stop_s", "time_teleop_s", "time_autonomy_s",
-    "collisions", "path_length_m",
-    "secondary_answers", "secondary_correct", "secondary_missed", "secondary_accuracy",
-    "time_unavailable_s", "noise_windows", "secondary_windows",
-    "controller_tick_rate_hz",
-)
+#: The keys of the metrics dict, in output order (the registry's).
+METRIC_KEYS = tuple(m.name for m in TRIAL_METRICS)
 
 
 class Event(NamedTuple):

@@ -33,6 +33,7 @@ from collections import namedtuple
 import caa_mi.paths
 from caa_mi.loa import Level
 from caa_mi.paths import package_path
+from caa_mi_experiment.metric_registry import BY_NAME
 from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
                                         MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
 from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
@@ -433,28 +434,26 @@ def write_results(run, outcome, wall_time):
     return metrics
 
 
-SUMMARY = [("outcome", "outcome", "%s"), ("completion_time_s", "completion time", "%.1f s"),
-           ("waypoints_visited", "waypoints visited", "%d"),
-           ("loa_switches", "LOA switches", "%d"), ("operator_switches", "  by the operator", "%d"),
-           ("ai_switches", "  by the AI", "%d"),
-           ("ai_switches_to_teleop_unavailable", "AI switches to teleop, operator away", "%d"),
-           ("time_teleop_s", "time in teleop", "%.1f s"),
-           ("time_autonomy_s", "time in autonomy", "%.1f s"),
-           ("collisions", "collisions", "%d"), ("path_length_m", "path length", "%.1f m"),
-           ("secondary_answers", "secondary-task answers", "%d"),
-           ("secondary_correct", "  correct", "%d"),
-           ("secondary_accuracy", "  accuracy", "%.1f %%")]
+#: The console summary's rows: (metric, its label here; indented where it details the row above).
+#: Each value is shown as the registry says (:meth:`caa_mi_experiment.metric_registry.Metric.show`).
+SUMMARY = [("outcome", "outcome"), ("completion_time_s", "completion time"),
+           ("waypoints_visited", "waypoints visited"),
+           ("loa_switches", "LOA switches"), ("operator_switches", "  by the operator"),
+           ("ai_switches", "  by the AI"),
+           ("ai_switches_to_teleop_unavailable", "AI switches to teleop, operator away"),
+           ("time_teleop_s", "time in teleop"), ("time_autonomy_s", "time in autonomy"),
+           ("collisions", "collisions"), ("path_length_m", "path length"),
+           ("secondary_answers", "secondary-task answers"), ("secondary_correct", "  correct"),
+           ("secondary_accuracy", "  accuracy")]
 
 
 def print_summary(metrics, out):
     """The metrics as a small table."""
     print("trial: participant %s, controller %s, seed %s" % (
         metrics.get("participant"), metrics.get("controller"), metrics.get("seed")))
-    for key, label, fmt in SUMMARY:
+    for key, label in SUMMARY:
         value = metrics.get(key)
-        if key == "secondary_accuracy" and value is not None:
-            value = 100.0 * value
-        print("  %-38s %s" % (label, "n/a" if value is None else fmt % value))
+        print("  %-38s %s" % (label, "n/a" if value is None else BY_NAME[key].show(value)))
     run = metrics["run"]
     print("  %-38s %.1f s (real-time factor %s)" % ("wall time", run["wall_time_s"],
                                                      run["real_time_factor_achieved"]))

@@ -27,12 +27,13 @@ def box_plots(rows, out_dir, tlx=None):
     gives them, are drawn beside it. Returns the paths written.
     """
     included = [r for r in rows if r.get("controller") in CONTROLLERS and is_complete(r)]
-    sources = [(m, spec, included) for m, spec in METRICS.items()]
+    sources = [(spec, included) for spec in METRICS.values()]
     if tlx is not None:
         tlx_rows = [dict(r, tlx_frustration=r["frustration"]) for r in tlx]
-        sources += [(m, spec, tlx_rows) for m, spec in TLX_METRICS.items()]
+        sources += [(spec, tlx_rows) for spec in TLX_METRICS.values()]
     paths = []
-    for metric, (label, unit, scale, _), source in sources:
+    for spec, source in sources:
+        metric, label, unit, scale = spec.name, spec.label, spec.unit, spec.scale
         data = []
         for controller in CONTROLLERS:
             values = [v for v in (metric_value(r, metric, scale) for r in source

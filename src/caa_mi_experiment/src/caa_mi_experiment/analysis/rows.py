@@ -22,6 +22,7 @@ from collections import OrderedDict
 
 from caa_mi.csv_io import check_participant_id, escaped, finite_number, read_csv
 from caa_mi_experiment import tlx
+from caa_mi_experiment.metric_registry import BY_NAME
 
 #: The columns of trials.csv, in order.
 TRIAL_COLUMNS = (
@@ -32,13 +33,9 @@ TRIAL_COLUMNS = (
     "complete", "bag",
 )
 
-_STR_COLUMNS = ("participant", "controller", "bag")
-_BOOL_COLUMNS = ("timed_out", "complete")
-_INT_COLUMNS = ("order", "seed", "waypoints_visited", "loa_switches", "operator_switches",
-                "ai_switches", "ai_switches_to_teleop_unavailable", "collisions",
-                "secondary_answers", "secondary_correct")
-_FLOAT_COLUMNS = ("completion_time_s", "time_teleop_s", "time_autonomy_s", "path_length_m",
-                  "secondary_accuracy")
+#: Each column's type: a metric's from the registry; order and bag are trials.csv's own.
+COLUMN_TYPES = dict({c: BY_NAME[c].type for c in TRIAL_COLUMNS if c not in ("order", "bag")},
+                    order=int, bag=str)
 
 MI, CAA_MI, BASELINE = "mi", "caa_mi", "baseline"
 CONTROLLERS = (MI, CAA_MI, BASELINE)
@@ -85,15 +82,7 @@ def trial_row(metrics, order=None, bag=""):
 
 def _typed(column, value):
     """The value as its column's type, so a row reads back from trials.csv unchanged."""
-    if value is None:
-        return None
-    if column in _FLOAT_COLUMNS:
-        return float(value)
-    if column in _INT_COLUMNS:
-        return int(value)
-    if column in _BOOL_COLUMNS:
-        return bool(value)
-    return str(value)
+    return None if value is None else COLUMN_TYPES[column](value)
 
 
 def _cell(value):
@@ -124,16 +113,17 @@ def write_trials_csv(rows, path):
 def _parse_trial_cell(column, text):
     if text == "":
         return None
-    if column in _STR_COLUMNS:
+    kind = COLUMN_TYPES[column]
+    if kind is str:
         return text
-    if column in _BOOL_COLUMNS:
+    if kind is bool:
         lowered = text.lower()
         if lowered in ("true", "1"):
             return True
         if lowered in ("false", "0"):
             return False
         raise ValueError("%r is not true or false" % text)
-    if column in _INT_COLUMNS:
+    if kind is int:
         try:
             return int(text)
         except ValueError:

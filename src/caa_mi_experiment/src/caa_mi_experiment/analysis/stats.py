@@ -11,27 +11,17 @@ from collections import OrderedDict
 import numpy as np
 from scipy import stats
 
+from caa_mi_experiment import metric_registry
 from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONTROLLERS, MI
 
-#: metric -> (label, unit, scale from the row's value, decimals in the table). Order is
-#: the table's.
-METRICS = OrderedDict([
-    ("completion_time_s", ("Completion time", "s", 1.0, 1)),
-    ("loa_switches", ("LOA switches", "", 1.0, 2)),
-    ("ai_switches", ("AI switches", "", 1.0, 2)),
-    ("ai_switches_to_teleop_unavailable", ("AI switches to teleop while unavailable", "",
-                                           1.0, 2)),
-    ("operator_switches", ("Operator switches", "", 1.0, 2)),
-    ("collisions", ("Collisions", "", 1.0, 2)),
-    ("path_length_m", ("Path length", "m", 1.0, 1)),
-    ("secondary_correct", ("Secondary task: correct answers", "", 1.0, 2)),
-    ("secondary_accuracy", ("Secondary task: accuracy", "%", 100.0, 1)),
-    ("time_autonomy_s", ("Time in autonomy", "s", 1.0, 1)),
-])
-TLX_METRICS = OrderedDict([
-    ("tlx_raw", ("NASA-TLX (raw)", "", 1.0, 1)),
-    ("tlx_frustration", ("NASA-TLX frustration", "", 1.0, 1)),
-])
+#: The paper's table: metric -> its :class:`caa_mi_experiment.metric_registry.Metric` (label,
+#: unit, scale from the row's value, decimals), in the table's order.
+METRICS = OrderedDict((name, metric_registry.BY_NAME[name]) for name in (
+    "completion_time_s", "loa_switches", "ai_switches", "ai_switches_to_teleop_unavailable",
+    "operator_switches", "collisions", "path_length_m", "secondary_correct",
+    "secondary_accuracy", "time_autonomy_s"))
+#: The NASA-TLX scores the table adds with a TLX file, as :data:`METRICS`.
+TLX_METRICS = OrderedDict((m.name, m) for m in metric_registry.TLX_METRICS)
 #: The metrics the baseline session has (with a TLX file that rates it: the TLX ones too).
 BASELINE_METRICS = ("secondary_correct", "secondary_accuracy")
 
@@ -274,8 +264,8 @@ def paired_values(rows, metric, scale):
     return both, [caa[p] for p in both], [mi[p] for p in both], unpaired
 
 
-def _metric_summary(rows, metric, spec):
-    label, unit, scale, decimals = spec
+def _metric_summary(rows, spec):
+    metric, scale = spec.name, spec.scale
     controllers = [MI, CAA_MI]
     baseline_values = [v for v in (metric_value(r, metric, scale) for r in rows
                                    if r.get("controller") == BASELINE) if v is not None]
@@ -288,7 +278,8 @@ def _metric_summary(rows, metric, spec):
         by_controller[controller] = describe(values)
     participants, caa, mi, unpaired = paired_values(rows, metric, scale)
     return OrderedDict([
-        ("metric", metric), ("label", label), ("unit", unit), ("decimals", decimals),
+        ("metric", metric), ("label", spec.label), ("unit", spec.unit),
+        ("decimals", spec.decimals),
         ("by_controller", by_controller),
         ("paper", {c: {"mean": PAPER[c][metric][0], "sd": PAPER[c][metric][1]}
                    for c in CONTROLLERS if metric in PAPER[c]}),
@@ -320,11 +311,11 @@ def summarize(rows, tlx=None):
     for r in included:
         key = (r.get("participant") or "", r["controller"])
         counts[key] = counts.get(key, 0) + 1
-    metrics = [_metric_summary(included, m, spec) for m, spec in METRICS.items()]
+    metrics = [_metric_summary(included, spec) for spec in METRICS.values()]
     if tlx is not None:
         tlx = list(tlx)
         tlx_rows = [dict(r, tlx_frustration=r["frustration"]) for r in tlx]
-        metrics += [_metric_summary(tlx_rows, m, spec) for m, spec in TLX_METRICS.items()]
+        metrics += [_metric_summary(tlx_rows, spec) for spec in TLX_METRICS.values()]
     return OrderedDict([
         ("difference", "CAA-MI minus MI, per participant"),
         ("n_trials", OrderedDict((c, sum(r["controller"] == c for r in included))

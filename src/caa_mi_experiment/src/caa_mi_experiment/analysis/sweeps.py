@@ -55,18 +55,18 @@ def sweep_summary(results, metrics=None, confidence=0.95):
         values = sorted(values)
     entries = []
     for metric in metrics:
-        _, _, scale, _ = METRICS[metric]
+        spec = METRICS[metric]
         points = []
         for value in values:
             included = [r for r in results[value] if is_complete(r)]
-            _, caa, mi, unpaired = paired_values(included, metric, scale)
+            _, caa, mi, unpaired = paired_values(included, metric, spec.scale)
             point = {"value": value}
             point.update(mean_ci([a - b for a, b in zip(caa, mi)], confidence))
             point["unpaired"] = len(unpaired)
             points.append(point)
-        label, unit, _, decimals = METRICS[metric]
-        entries.append(OrderedDict([("metric", metric), ("label", label), ("unit", unit),
-                                    ("decimals", decimals), ("points", points)]))
+        entries.append(OrderedDict([("metric", metric), ("label", spec.label),
+                                    ("unit", spec.unit), ("decimals", spec.decimals),
+                                    ("points", points)]))
     return OrderedDict([
         ("difference", "CAA-MI minus MI, per participant"),
         ("confidence", confidence),
