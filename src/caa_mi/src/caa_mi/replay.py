@@ -15,14 +15,16 @@ recorded LOA goes on as recorded.
 import math
 from dataclasses import dataclass
 
+from caa_mi.bag_io import damaged_bag, open_bag
 from caa_mi.controller import MixedInitiativeController, TickInput
-from caa_mi.csv_io import read_csv
+from caa_mi.csv_io import finite_number, read_csv
 from caa_mi.loa import Level
 from caa_mi.signals import SamplerTimeouts, TickSampler
 
 FUZZY_COLUMNS = ("error", "speed", "current_loa", "cognitive_availability")
 SERIES_COLUMNS = ("t", "v_expert", "v_cmd", "goal_active", "loa", "availability")
 SERIES_OUTPUT_COLUMNS = ("t", "error", "error_average", "output", "rule", "switch", "lockout")
+_WHAT = "mi_replay input"  # what an input CSV is, in read_csv's messages
 
 #: Default topics read from a bag, relative as the nodes name them.
 DEFAULT_BAG_TOPICS = {"v_expert": "cmd_vel_expert", "v_cmd": "cmd_vel",
@@ -49,29 +51,14 @@ def format_number(value):
     return format(value, ".9g")
 
 
-def _read_csv(path, columns):
-    """Yield (line number, row dict) of a CSV file that must have ``columns``."""
-    rows = 0
-    for line, row in read_csv(path, columns, "mi_replay input", ReplayInputError):
-        rows += 1
-        yield line, row
-    if rows == 0:
-        raise ReplayInputError("%s: no data rows after the header" % path)
-
-
-def _number(path, line, column, text, allow_empty=False, finite=True):
-    text = text.strip()
+def _number(path, line, column, text, allow_empty=False):
     if allow_empty and text == "":
         return None
     try:
-        value = float(text)
-    except ValueError:
-        raise ReplayInputError("%s: line %d, column %s: %r is not a number"
-                               % (path, line, column, text)) from None
-    if math.isnan(value) or (finite and math.isinf(value)):
-        raise ReplayInputError("%s: line %d, column %s: %r is not a finite number"
-                               % (path, line, column, text))
-    return value
+        return finite_number(text)
+    except ValueError as problem:
+        raise ReplayInputError("%s: line %d, column %s: %s"
+                               % (path, line, column, problem)) from None
 
 
 def replay_fuzzy(path, rule_base, note=None):
@@ -85,7 +72,7 @@ def replay_fuzzy(path, rule_base, note=None):
     """
     used = [c for c in FUZZY_COLUMNS if c in rule_base.input_names]
     noted = set()
-    for line, row in _read_csv(path, FUZZY_COLUMNS):
+    for line, row in read_csv(path, FUZZY_COLUMNS, _WHAT, ReplayInputError, need_rows=True):
         values = {c: _number(path, line, c, row[c]) for c in used}
         loa = values.get("current_loa")
         if loa is not None and loa not in tuple(Level):
@@ -105,7 +92,7 @@ def replay_fuzzy(path, rule_base, note=None):
 def read_series_csv(path):
     """Yield :class:`caa_mi.controller.TickInput` from a 5 Hz time series CSV."""
     previous_t = -math.inf
-    for line, row in _read_csv(path, SERIES_COLUMNS):
+    for line, row in read_csv(path, SERIES_COLUMNS, _WHAT, ReplayInputError, need_rows=True):
         t = _number(path, line, "t", row["t"])
         if t < previous_t:
             raise ReplayInputError("%s: line %d, column t: time goes backwards (%s after %s)"
@@ -126,33 +113,15 @@ def read_series_csv(path):
                                              allow_empty=True))
 
 
-def is_bag(path):
-    """True when ``path`` starts with the rosbag 2.0 magic."""
-    try:
-        with open(path, "rb") as stream:
-            return stream.read(13) == b"#ROSBAG V2.0\n"
-    except OSError:
-        return False
-
-
 def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
     """Yield :class:`TickInput` sampled at ``rate`` Hz from a bag, t relative to its start.
 
     topics: overrides of :data:`DEFAULT_BAG_TOPICS`; a name matches with or without its
-    leading slash.
+    leading slash. A bag that cannot be opened or read raises ReplayInputError
+    (:func:`caa_mi.bag_io.open_bag`, :func:`caa_mi.bag_io.damaged_bag`).
     """
-    import rosbag  # imports rospy, so only when a bag is actually read
-
     wanted = dict(DEFAULT_BAG_TOPICS, **(topics or {}))
-    try:
-        bag = rosbag.Bag(path)
-    except rosbag.ROSBagUnindexedException:
-        raise ReplayInputError("%s: the bag is not indexed (its recording was cut short): run "
-                               "`rosbag reindex %s` and replay the reindexed bag"
-                               % (path, path)) from None
-    except Exception as error:  # ROSBagException, ROSBagFormatException, OSError
-        raise ReplayInputError("%s: cannot read the bag: %s" % (path, error)) from None
-    with bag:
+    with open_bag(path, ReplayInputError) as bag:
         present = bag.get_type_and_topic_info().topics
         resolved = {}
         for key, name in wanted.items():
@@ -175,9 +144,7 @@ def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
         except ReplayInputError:
             raise
         except Exception as error:  # rosbag, genpy and struct errors on damaged records
-            raise ReplayInputError("%s: the bag is damaged (%s: %s): `rosbag check %s` and "
-                                   "`rosbag reindex` may recover it"
-                                   % (path, type(error).__name__, error, path)) from None
+            raise damaged_bag(path, error, ReplayInputError) from None
 
 
 def _sample_bag(bag, resolved, rate, timeouts):
