@@ -12,16 +12,16 @@ import pytest
 from scipy import stats
 
 from caa_mi.loa import Initiator, Level
+from caa_mi_experiment import analyze_cli
+from caa_mi_experiment import metrics as m
 from caa_mi_experiment.analysis.plots import box_plots
 from caa_mi_experiment.analysis.report import summary_json, summary_markdown, write_report
 from caa_mi_experiment.analysis.rows import (TRIAL_COLUMNS, order_by_start, read_tlx_csv,
                                              read_trials_csv, trial_row, write_trials_csv)
 from caa_mi_experiment.analysis.stats import (METRICS, SCIPY_WILCOXON_CURRENT, TLX_METRICS,
-                                              describe, paired_t_test, summarize,
-                                              wilcoxon_fallback, wilcoxon_test)
+                                              describe, paired_t_test, summarize, wilcoxon_fallback,
+                                              wilcoxon_test)
 from caa_mi_experiment.analysis.sweeps import sweep_markdown, sweep_plot, sweep_summary
-from caa_mi_experiment import analyze_cli
-from caa_mi_experiment import metrics as m
 
 
 def row(participant, controller, complete=True, **values):
@@ -521,7 +521,7 @@ def write_bag(path, participant="P1", controller="mi", t0=1.0, duration=100.0,
         level = new
     for k in range(3):
         write("secondary_task/events", msgs.SecondaryTaskEvent(
-            type=m.SECONDARY_ANSWER, session="trial", correct=k < correct), 20.0 + k)
+            type=m.EventType.ANSWER, session="trial", correct=k < correct), 20.0 + k)
     write("collisions", UInt32(0), 0.0)
     write("trial/events", msgs.TrialEvent(name="trial_end", detail="completed"), duration)
     write("collisions", UInt32(0), duration)

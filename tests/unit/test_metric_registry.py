@@ -22,7 +22,7 @@ def full_record():
         availability=[AvailabilitySample(1.0, 2, 50.0, 50.0)],
         diagnostics=[DiagnosticsSample(t / 5, 0.1, 0.1, 0) for t in range(50)],
         noise=[NoiseSample(2.0, True), NoiseSample(3.0, False)],
-        secondary=[SecondaryEvent(5.0, m.SECONDARY_START), SecondaryEvent(6.0, m.SECONDARY_ANSWER,
+        secondary=[SecondaryEvent(5.0, m.EventType.START), SecondaryEvent(6.0, m.EventType.ANSWER,
                                                                           True, 1, 1)],
         positions=[Position(t / 10, t / 10, 0.0) for t in range(20)])
 

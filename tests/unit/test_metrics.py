@@ -27,11 +27,11 @@ LOA = [(-2.0, TELEOP, TELEOP, SYS), (10.0, AUTO, TELEOP, OP), (30.0, TELEOP, AUT
        (40.0, AUTO, TELEOP, OP), (60.0, TELEOP, AUTO, AI), (70.0, STOP, TELEOP, SYS),
        (75.0, TELEOP, STOP, OP), (101.0, AUTO, TELEOP, OP)]
 # (trial time, type, correct): one session from 45 s that ends after the trial does.
-SECONDARY = [(45.0, m.SECONDARY_START, False), (46.0, m.SECONDARY_QUESTION, False),
-             (48.0, m.SECONDARY_ANSWER, True), (50.0, m.SECONDARY_QUESTION, False),
-             (52.0, m.SECONDARY_ANSWER, False), (54.0, m.SECONDARY_QUESTION, False),
-             (60.0, m.SECONDARY_MISSED, False), (62.0, m.SECONDARY_QUESTION, False),
-             (64.0, m.SECONDARY_ANSWER, True), (105.0, m.SECONDARY_END, False)]
+SECONDARY = [(45.0, m.EventType.START, False), (46.0, m.EventType.QUESTION, False),
+             (48.0, m.EventType.ANSWER, True), (50.0, m.EventType.QUESTION, False),
+             (52.0, m.EventType.ANSWER, False), (54.0, m.EventType.QUESTION, False),
+             (60.0, m.EventType.MISSED, False), (62.0, m.EventType.QUESTION, False),
+             (64.0, m.EventType.ANSWER, True), (105.0, m.EventType.END, False)]
 NOISE = [(-1.0, False), (50.0, True), (65.0, False)]
 COLLISIONS = [(-1.0, 2), (30.0, 3), (50.0, 4), (90.0, 6), (101.0, 8)]
 VISITS = [(15.0, "A"), (35.0, "B"), (55.0, "C")]
@@ -203,8 +203,8 @@ def test_constants_match_the_messages():
     assert tuple(AvailabilityState) == \
         (msgs.Availability.UNKNOWN, msgs.Availability.AVAILABLE, msgs.Availability.UNAVAILABLE)
     e = msgs.SecondaryTaskEvent
-    assert (m.SECONDARY_START, m.SECONDARY_END, m.SECONDARY_QUESTION, m.SECONDARY_ANSWER,
-            m.SECONDARY_MISSED) == (e.START, e.END, e.QUESTION, e.ANSWER, e.MISSED)
+    assert (m.EventType.START, m.EventType.END, m.EventType.QUESTION, m.EventType.ANSWER,
+            m.EventType.MISSED) == (e.START, e.END, e.QUESTION, e.ANSWER, e.MISSED)
     # The recorder records every topic the metrics read.
     import yaml
     with open(os.path.join(ROOT, "src", "caa_mi_experiment", "config", "record.yaml")) as stream:
@@ -349,8 +349,17 @@ def test_unindexed_and_truncated_bags_suggest_reindex(tmp_path):
 
 
 def test_damaged_chunk(trial_bag, tmp_path):
+    import rosbag
+    # Inside one chunk's lz4 data, past its record header: where the chunks lie depends on
+    # the messages' definitions, which a bag carries, so a fixed offset could hit the index.
+    with rosbag.Bag(trial_bag) as bag:
+        chunk = bag._chunks[len(bag._chunks) // 2]
+        end = bag._chunks[len(bag._chunks) // 2 + 1].pos if len(bag._chunks) > 1 \
+            else bag._index_data_pos
     data = bytearray(open(trial_bag, "rb").read())
-    for k in range(len(data) // 3, len(data) // 3 + 2000):  # inside the lz4 chunks
+    start = chunk.pos + 256
+    assert end - start > 600, "the chunk is too small to damage inside"
+    for k in range(start, start + 500):
         data[k] ^= 0x5A
     damaged = tmp_path / "damaged.bag"
     damaged.write_bytes(bytes(data))

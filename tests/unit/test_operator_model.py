@@ -8,13 +8,13 @@ import pytest
 import yaml
 
 from caa_mi.loa import Level
+from caa_mi.signals import GOAL_STATUS_ABORTED, GOAL_STATUS_ACTIVE
 from caa_mi.teleop import apply_deadzone
-from caa_mi_sim.operator_model import (GOAL_ABORTED, GOAL_ACTIVE, MIRRORED, SAME, Action,
-                                       ActionKind, Observation, OperatorProfile, Phase,
-                                       PopulationError, Question, SimulatedOperator,
-                                       StickMapping, check_profile, draw_profile,
-                                       load_population, parse_population, profile_from_yaml,
-                                       profile_to_yaml)
+from caa_mi_experiment.secondary_task import MIRRORED, SAME
+from caa_mi_sim.operator_model import (Action, ActionKind, Observation, OperatorProfile, Phase,
+                                       PopulationError, Question, SimulatedOperator, StickMapping,
+                                       check_profile, draw_profile, load_population,
+                                       parse_population, profile_from_yaml, profile_to_yaml)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 POPULATION = os.path.join(ROOT, "src", "caa_mi_sim", "config", "operator_population.yaml")
@@ -261,7 +261,7 @@ class Harness:
         self.k = 0
         self.follow = follow
         self.shown = dict(started=True, pose=(0.0, 0.0, 0.0), level=Level.AUTONOMY,
-                          goal_status=GOAL_ACTIVE)
+                          goal_status=GOAL_STATUS_ACTIVE)
         self.shown.update(shown)
         self.log = []  # (t, action, (face_found, yaw))
 
@@ -476,7 +476,7 @@ def test_the_phases_run_a_leg_and_a_count_per_waypoint_in_order_then_done():
 
 def test_an_aborted_goal_is_clicked_again_at_most_every_five_seconds():
     op = operator(autonomy_preference=1.0, reaction_time=0.5)
-    h = Harness(op, level=Level.AUTONOMY, goal_status=GOAL_ABORTED)
+    h = Harness(op, level=Level.AUTONOMY, goal_status=GOAL_STATUS_ABORTED)
     clicks = goals(h.run(23.0))
     assert len(clicks) >= 4
     assert all(g[:2] == (10.0, 0.0) for _, g in clicks)
@@ -484,7 +484,7 @@ def test_an_aborted_goal_is_clicked_again_at_most_every_five_seconds():
     assert all(5.0 <= dt <= 5.0 + 0.5 + 3 * DT for dt in intervals), intervals
     # A goal that stays active is clicked only once.
     op = operator(autonomy_preference=1.0)
-    assert len(goals(Harness(op, level=Level.AUTONOMY, goal_status=GOAL_ACTIVE)
+    assert len(goals(Harness(op, level=Level.AUTONOMY, goal_status=GOAL_STATUS_ACTIVE)
                      .run(23.0))) == 1
 
 
@@ -492,7 +492,7 @@ def test_an_aborted_goal_is_clicked_again_at_most_every_five_seconds():
 def test_a_stalled_robot_in_autonomy_is_taken_over(seed):
     op = operator(autonomy_preference=1.0, takeover_probability=1.0, stall_patience=3.0,
                   reaction_time=0.5, seed=seed)
-    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_ACTIVE)
+    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_STATUS_ACTIVE)
     presses = buttons(h.run(10.0))
     # The harness does not switch: a press that changes nothing is pressed again later.
     assert {b for _, b in presses} == {Level.TELEOP}
@@ -503,7 +503,7 @@ def test_a_stalled_robot_in_autonomy_is_taken_over(seed):
 def test_with_takeover_probability_zero_it_never_takes_over(seed):
     op = operator(autonomy_preference=1.0, takeover_probability=0.0, stall_patience=3.0,
                   seed=seed)
-    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_ACTIVE)
+    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_STATUS_ACTIVE)
     assert buttons(h.run(40.0)) == []
 
 
@@ -511,7 +511,7 @@ def test_a_long_stall_makes_it_decide_again_until_it_takes_over():
     # Half a chance at each decision: over a minute's stall (12 decisions) it takes over.
     op = operator(autonomy_preference=1.0, takeover_probability=0.5, stall_patience=5.0,
                   seed=4)
-    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_ACTIVE)
+    h = Harness(op, level=Level.AUTONOMY, speed=0.0, goal_status=GOAL_STATUS_ACTIVE)
     presses = buttons(h.run(60.0))
     assert presses and {b for _, b in presses} == {Level.TELEOP}
     assert presses[0][0] > 10.0  # seed 4 declines at the first decision, takes over later
@@ -541,7 +541,7 @@ def test_handing_over_for_lack_of_progress_gives_autonomy_its_patience():
     op = operator(autonomy_preference=1.0, takeover_probability=1.0, stall_patience=3.0,
                   reaction_time=0.5)
     # A stall in autonomy first: it takes over...
-    h = Harness(op, level=Level.AUTONOMY, plan=straight_plan(), goal_status=GOAL_ACTIVE)
+    h = Harness(op, level=Level.AUTONOMY, plan=straight_plan(), goal_status=GOAL_STATUS_ACTIVE)
     assert [b for _, b in buttons(h.run(5.0))][:1] == [Level.TELEOP]
     h.shown["level"] = Level.TELEOP  # ...drives without getting closer, and hands back
     handed = buttons(h.run(14.0))
@@ -554,7 +554,7 @@ def test_handing_over_for_lack_of_progress_gives_autonomy_its_patience():
 
 def test_a_moving_robot_is_not_taken_over():
     op = operator(autonomy_preference=1.0, takeover_probability=1.0, stall_patience=3.0)
-    h = Harness(op, level=Level.AUTONOMY, speed=0.5, goal_status=GOAL_ACTIVE)
+    h = Harness(op, level=Level.AUTONOMY, speed=0.5, goal_status=GOAL_STATUS_ACTIVE)
     assert buttons(h.run(20.0)) == []
     # Stalls shorter than the patience, each ended by motion, are not taken over either.
     for _ in range(4):

@@ -17,16 +17,13 @@ from dataclasses import dataclass
 
 import yaml
 
+from caa_mi.message_constants import message_constants
 from caa_mi.validation import require_positive
 
-
-
-class AvailabilityState(enum.IntEnum):
-    """The operator's availability, numbered as caa_mi_msgs/Availability's states."""
-
-    UNKNOWN = 0
-    AVAILABLE = 1
-    UNAVAILABLE = 2
+#: The operator's availability: caa_mi_msgs/Availability's states (UNKNOWN, AVAILABLE,
+#: UNAVAILABLE).
+AvailabilityState = enum.IntEnum("AvailabilityState", message_constants("Availability"),
+                                 module=__name__)
 
 
 @dataclass

@@ -6,7 +6,7 @@ import time
 import warnings
 
 from caa_mi.controller import TickInput
-from caa_mi.fuzzy import load_rule_base
+from caa_mi.fuzzy import CAA_MI_RULE_BASE, MI_RULE_BASE, load_rule_base
 from caa_mi.replay import replay_series
 
 
@@ -61,13 +61,13 @@ def main(argv=None):
                         help="ticks of the synthetic trial (default 18000: one hour at 5 Hz)")
     parser.add_argument("--baseline-ticks", type=int, default=3000,
                         help="ticks replayed with pyfuzzylite, which is slow (default 3000)")
-    parser.add_argument("--rule-base", default="caa_mi", help="caa_mi, mi or an FLL file")
+    parser.add_argument("--rule-base", default=CAA_MI_RULE_BASE, help="caa_mi, mi or an FLL file")
     args = parser.parse_args(argv)
     if args.ticks < 1 or args.baseline_ticks < 1:
         parser.error("--ticks and --baseline-ticks must be >= 1")
     warnings.simplefilter("ignore", DeprecationWarning)  # pyfuzzylite on numpy 1.26
     rule_base = load_rule_base(args.rule_base)
-    fallback = load_rule_base("mi")
+    fallback = load_rule_base(MI_RULE_BASE)
     inputs = synthetic_trial(args.ticks)
     seconds, rows = _time_replay(inputs, rule_base, fallback)
     evaluated = sum(1 for r in rows if not math.isnan(r.output) or r.rule)

@@ -18,10 +18,14 @@ from dataclasses import dataclass
 import fuzzylite as fl
 import numpy as np
 
+from caa_mi.message_constants import message_constants
 from caa_mi.paths import package_path
 
-#: The rule bases that ship with the package, by name.
-BUILTIN_RULE_BASES = ("caa_mi", "mi")
+#: The rule bases that ship with the package, named as the controllers they are
+#: (caa_mi_msgs/TrialInfo's CONTROLLER_*): CAA-MI, and MI, its fallback without availability.
+CAA_MI_RULE_BASE = message_constants("TrialInfo")["CONTROLLER_CAA_MI"]
+MI_RULE_BASE = message_constants("TrialInfo")["CONTROLLER_MI"]
+BUILTIN_RULE_BASES = (CAA_MI_RULE_BASE, MI_RULE_BASE)
 
 #: Name of the operator's cognitive-availability input; a rule base without it ignores
 #: availability (the MI controller).

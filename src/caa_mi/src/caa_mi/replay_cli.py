@@ -7,7 +7,7 @@ import sys
 from caa_mi.bag_io import is_bag
 from caa_mi.controller import ControllerParameters
 from caa_mi.csv_io import escaped
-from caa_mi.fuzzy import RuleBaseError, load_rule_base
+from caa_mi.fuzzy import CAA_MI_RULE_BASE, MI_RULE_BASE, RuleBaseError, load_rule_base
 from caa_mi.replay import (DEFAULT_BAG_TOPICS, FUZZY_COLUMNS, SERIES_OUTPUT_COLUMNS,
                            ReplayInputError, format_number, read_bag_series, read_series_csv,
                            replay_fuzzy, replay_series)
@@ -47,9 +47,9 @@ def build_parser():
         epilog="Exit status: 0 on success, 2 on bad input (the message names the line and "
                "column).")
     parser.add_argument("input", metavar="IN", help="CSV file or rosbag")
-    parser.add_argument("--rule-base", default="caa_mi",
+    parser.add_argument("--rule-base", default=CAA_MI_RULE_BASE,
                         help="caa_mi, mi or the path of an FLL file (default: caa_mi)")
-    parser.add_argument("--fallback-rule-base", default="mi",
+    parser.add_argument("--fallback-rule-base", default=MI_RULE_BASE,
                         help="rule base used while availability is unknown (default: mi)")
     parser.add_argument("--fuzzy-only", action="store_true",
                         help="evaluate each row of IN on its own: no averaging, no lockout")

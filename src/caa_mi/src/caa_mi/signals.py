@@ -13,7 +13,9 @@ from caa_mi.controller import TickInput
 from caa_mi.latest import LatestValue
 from caa_mi.validation import require_positive
 
-GOAL_STATUS_ACTIVE = 1  # actionlib_msgs/GoalStatus.ACTIVE
+# actionlib_msgs/GoalStatus's codes that the core reads (the ROS-free core has no actionlib).
+GOAL_STATUS_ACTIVE = 1
+GOAL_STATUS_ABORTED = 4
 #: The largest head yaw an availability message can mean (deg): beyond it the value is junk.
 AVAILABILITY_MAX_DEG = 180.0
 

@@ -13,6 +13,7 @@ from caa_mi_experiment.analysis.report import summary_markdown, write_report
 from caa_mi_experiment.analysis.rows import order_by_start, read_info_csv, read_tlx_csv, trial_row
 from caa_mi_experiment.analysis.stats import summarize
 from caa_mi_experiment.metrics import TrialBagError, compute_metrics, read_trial_bag
+from caa_mi_experiment.trial import OPERATOR_HUMAN, OPERATOR_SIMULATED
 
 EXIT_BAD_INPUT = 2
 PROG = "analyze"
@@ -77,9 +78,9 @@ def _info_index(info_path):
 
 
 def _data_label(operators):
-    if operators == {"simulated"}:
+    if operators == {OPERATOR_SIMULATED}:
         return "sim"
-    if operators == {"human"}:
+    if operators == {OPERATOR_HUMAN}:
         return "human"
     return "data"
 

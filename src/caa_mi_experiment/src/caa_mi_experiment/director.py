@@ -16,13 +16,13 @@ from typing import List, Optional
 
 from caa_mi.csv_io import check_participant_id
 from caa_mi.validation import require_at_least, require_positive
-from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START,
-                                     SECONDARY_TASK_START, TIMED_OUT, TRIAL_END, TRIAL_START,
-                                     WAYPOINT_VISITED, WaypointTracker)
+from caa_mi_experiment.trial import (CAA_MI, COMPLETED, INTERRUPTED, LASER_NOISE_START,
+                                     OPERATOR_HUMAN, OPERATOR_SIMULATED, SECONDARY_TASK_START,
+                                     SESSION_BASELINE, SESSION_TRIAL, TIMED_OUT, TRIAL_END,
+                                     TRIAL_START, WAYPOINT_VISITED, WaypointTracker)
 
-#: Sessions: a trial drives the robot; a baseline is the secondary task alone, no robot.
-TRIAL_SESSION = "trial"
-BASELINE_SESSION = "baseline"
+TRIAL_SESSION = SESSION_TRIAL
+BASELINE_SESSION = SESSION_BASELINE
 #: What the director waits to see before a session can start.
 TRIAL_STACK = frozenset({"simulation", "mixer", "navigation", "controller", "secondary_task"})
 BASELINE_STACK = frozenset({"secondary_task"})
@@ -33,8 +33,8 @@ class DirectorParameters:
     """The director's own parameters, defaults as in config/director.yaml."""
 
     participant: str = "1"
-    controller: str = "caa_mi"
-    operator: str = "simulated"
+    controller: str = CAA_MI
+    operator: str = OPERATOR_SIMULATED
     session: str = TRIAL_SESSION  # trial, or baseline: the secondary task only, no robot
     seed: int = 1
     world: str = ""               # a YAML with the waypoints list (a trial needs one)
@@ -58,8 +58,9 @@ class DirectorParameters:
         if self.session not in (TRIAL_SESSION, BASELINE_SESSION):
             raise ValueError("parameter session = %r: use %s or %s"
                              % (self.session, TRIAL_SESSION, BASELINE_SESSION))
-        if self.operator not in ("simulated", "human"):
-            raise ValueError("parameter operator = %r: use simulated or human" % self.operator)
+        if self.operator not in (OPERATOR_SIMULATED, OPERATOR_HUMAN):
+            raise ValueError("parameter operator = %r: use %s or %s"
+                             % (self.operator, OPERATOR_SIMULATED, OPERATOR_HUMAN))
         try:
             check_participant_id(self.participant)
         except ValueError as error:

@@ -25,16 +25,9 @@ from caa_mi.bag_io import damaged_bag, open_bag
 from caa_mi.loa import Initiator, Level
 from caa_mi.signals import SamplerTimeouts
 from caa_mi_experiment.metric_registry import TRIAL_METRICS
+from caa_mi_experiment.secondary_task import EventType
 from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END, TRIAL_START,
                                      WAYPOINT_VISITED, WaypointTracker)
-
-# caa_mi_msgs/SecondaryTaskEvent types, mirrored so this
-# module needs no built messages (a unit test checks they agree with the messages).
-SECONDARY_START = 0
-SECONDARY_END = 1
-SECONDARY_QUESTION = 2
-SECONDARY_ANSWER = 3
-SECONDARY_MISSED = 4
 
 #: A ground-truth step longer than this (m) in one sample is a pose reset, not motion.
 MAX_PATH_STEP_M = 1.0
@@ -341,11 +334,11 @@ def compute_metrics(record):
         visited = None if record.waypoint_names else 0
 
     in_trial = _during(secondary, start, end)
-    answers = [s for s in in_trial if s.type == SECONDARY_ANSWER]
+    answers = [s for s in in_trial if s.type == EventType.ANSWER]
     correct = sum(bool(s.correct) for s in answers)
 
-    secondary_edges = [(s.t, s.type == SECONDARY_START) for s in secondary
-                       if s.type in (SECONDARY_START, SECONDARY_END)]
+    secondary_edges = [(s.t, s.type == EventType.START) for s in secondary
+                       if s.type in (EventType.START, EventType.END)]
     ticks = sum(start <= d.t < end for d in diagnostics)
 
     metrics = {
@@ -376,7 +369,7 @@ def compute_metrics(record):
         "path_length_m": _path_length(_during(positions, start, end)),
         "secondary_answers": len(answers),
         "secondary_correct": correct,
-        "secondary_missed": sum(s.type == SECONDARY_MISSED for s in in_trial),
+        "secondary_missed": sum(s.type == EventType.MISSED for s in in_trial),
         "secondary_accuracy": correct / len(answers) if answers else None,
         "time_unavailable_s": states.get(AvailabilityState.UNAVAILABLE, 0.0),
         "noise_windows": _windows([(s.t, bool(s.active)) for s in noise], start, end),

@@ -680,7 +680,7 @@ def tlx_page(values, error="", token=""):
                     % (title, html.escape(question), marks, low, high))
     options = "".join("<option value='%s'%s>%s</option>"
                       % (c, " selected" if values.get("controller") == c else "", c)
-                      for c in tlx.CONTROLLERS)
+                      for c in tlx.CONDITIONS)
     body = ("<form method='post' action='/tlx'><h1>NASA Task Load Index</h1>"
             "<input type='hidden' name='%s' value='%s'>"
             "%s<p>Rate the trial you have just completed on each scale.</p>"

@@ -34,22 +34,20 @@ import random
 from dataclasses import dataclass
 from typing import Optional
 
+from caa_mi.message_constants import message_constants
 from caa_mi.validation import require_positive
 from caa_mi_experiment.stimuli import stimulus_id
+from caa_mi_experiment.trial import SESSION_TRIAL
 
-# Answers, as SecondaryTaskQuestion.SAME and MIRRORED.
-SAME = 0
-MIRRORED = 1
+# Answers: SecondaryTaskQuestion's SAME and MIRRORED.
+SAME = message_constants("SecondaryTaskQuestion")["SAME"]
+MIRRORED = message_constants("SecondaryTaskQuestion")["MIRRORED"]
 ANSWER_NAMES = {SAME: "same", MIRRORED: "mirrored"}
 
-class EventType(enum.IntEnum):
-    """What happened, numbered as SecondaryTaskEvent's constants."""
-
-    START = 0
-    END = 1
-    QUESTION = 2
-    ANSWER = 3
-    MISSED = 4
+#: What happened: SecondaryTaskEvent's type constants (START, END, QUESTION, ANSWER, MISSED).
+EventType = enum.IntEnum("EventType", {name: value for name, value in
+                                       message_constants("SecondaryTaskEvent").items()
+                                       if isinstance(value, int)}, module=__name__)
 
 
 @dataclass
@@ -63,7 +61,7 @@ class SecondaryTaskParameters:
     max_rotation: float = 180.0           # deg, at most 360
     figures: int = 16                     # distinct figures the stimuli are drawn from
     seed: int = -1                        # -1: different questions each run; else repeatable
-    session: str = "trial"                # name carried by every event, e.g. "baseline"
+    session: str = SESSION_TRIAL          # name carried by every event, e.g. "baseline"
     stimuli: str = ""                     # a stimulus set (make_stimuli) to draw from; "": free
 
     def validate(self):

@@ -13,6 +13,7 @@ import tempfile
 from collections import OrderedDict
 
 from caa_mi.csv_io import PARTICIPANT_ID_RULE, check_participant_id, escaped, read_csv_text
+from caa_mi_experiment.trial import CONDITIONS
 
 #: scale -> (title, question, low end, high end)
 SCALES = OrderedDict([
@@ -34,7 +35,6 @@ SCALES = OrderedDict([
                      "annoyed were you during the task?", "Very low", "Very high")),
 ])
 COLUMNS = ("participant", "controller") + tuple(SCALES)
-CONTROLLERS = ("mi", "caa_mi", "baseline")
 STEP = 5
 # A rating as the form sends it: ASCII digits only (int() would also take "+50", "5_0", "５０").
 _RATING = re.compile(r"[0-9]{1,3}\Z", re.ASCII)
@@ -57,8 +57,8 @@ def parse_submission(fields):
     except ValueError:
         raise TlxError("participant: give an id of %s" % PARTICIPANT_ID_RULE) from None
     controller = (fields.get("controller") or "").strip().lower().replace("-", "_")
-    if controller not in CONTROLLERS:
-        raise TlxError("controller: choose one of %s" % ", ".join(CONTROLLERS))
+    if controller not in CONDITIONS:
+        raise TlxError("controller: choose one of %s" % ", ".join(CONDITIONS))
     row = {"participant": participant, "controller": controller}
     for scale, (title, _, _, _) in SCALES.items():
         text = (fields.get(scale) or "").strip(" ")

@@ -14,18 +14,37 @@ from typing import List, Optional, Tuple
 
 import yaml
 
+from caa_mi.message_constants import message_constants
 from caa_mi.validation import require_positive
 
 # TrialEvent names and trial outcomes, as in caa_mi_msgs/TrialEvent.
-TRIAL_START = "trial_start"
-WAYPOINT_VISITED = "waypoint_visited"
-LASER_NOISE_START = "laser_noise_start"
-SECONDARY_TASK_START = "secondary_task_start"
-TRIAL_END = "trial_end"
-EXPERIMENTER_KEY = "experimenter_key"  # a key the experimenter pressed (the console)
-COMPLETED = "completed"
-TIMED_OUT = "timed_out"
-INTERRUPTED = "interrupted"
+# The trial's vocabulary is caa_mi_msgs': event names (TrialEvent), outcomes (TrialStatus),
+# controllers and operators (TrialInfo).
+_EVENT = message_constants("TrialEvent")
+TRIAL_START = _EVENT["TRIAL_START"]
+WAYPOINT_VISITED = _EVENT["WAYPOINT_VISITED"]
+LASER_NOISE_START = _EVENT["LASER_NOISE_START"]
+SECONDARY_TASK_START = _EVENT["SECONDARY_TASK_START"]
+TRIAL_END = _EVENT["TRIAL_END"]
+EXPERIMENTER_KEY = _EVENT["EXPERIMENTER_KEY"]
+_STATUS = message_constants("TrialStatus")
+COMPLETED = _STATUS["COMPLETED"]
+TIMED_OUT = _STATUS["TIMED_OUT"]
+INTERRUPTED = _STATUS["INTERRUPTED"]
+_INFO = message_constants("TrialInfo")
+MI = _INFO["CONTROLLER_MI"]
+CAA_MI = _INFO["CONTROLLER_CAA_MI"]
+BASELINE = _INFO["CONTROLLER_BASELINE"]
+#: The controllers the experiment compares, in its counterbalanced order's terms.
+CONTROLLERS = (MI, CAA_MI)
+#: What a trial row's controller can be: a compared controller or the baseline session.
+CONDITIONS = CONTROLLERS + (BASELINE,)
+OPERATOR_SIMULATED = _INFO["OPERATOR_SIMULATED"]
+OPERATOR_HUMAN = _INFO["OPERATOR_HUMAN"]
+#: Sessions (SecondaryTaskEvent's): a trial drives the robot; a baseline is the secondary
+#: task alone, no robot.
+SESSION_TRIAL = message_constants("SecondaryTaskEvent")["SESSION_TRIAL"]
+SESSION_BASELINE = message_constants("SecondaryTaskEvent")["SESSION_BASELINE"]
 
 
 @dataclass

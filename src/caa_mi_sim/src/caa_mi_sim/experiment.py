@@ -34,9 +34,7 @@ from collections import OrderedDict
 from dataclasses import dataclass, field
 from typing import Optional, Tuple
 
-MI, CAA_MI, BASELINE = "mi", "caa_mi", "baseline"
-#: The two conditions compared within subjects.
-CONTROLLERS = (MI, CAA_MI)
+from caa_mi_experiment.trial import BASELINE, CAA_MI, COMPLETED, INTERRUPTED, MI, TIMED_OUT
 
 #: Parameters a sweep may vary: name -> run_trial's option. Both are seconds, > 0.
 VARIABLES = OrderedDict([
@@ -286,8 +284,8 @@ def write_settings(out, settings, extra=None):
 # run, 2 bad arguments, 3 the disk is full, 130 interrupted.
 EXIT_OK, EXIT_FAILED, EXIT_BAD_ARGS, EXIT_DISK_FULL, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
-COMPLETED, TIMED_OUT, INTERRUPTED, FAILED, NOT_RUN = (
-    "completed", "timed_out", "interrupted", "failed", "not_run")
+# A run's status: a trial's outcome (TrialStatus'), or what kept it from having one.
+FAILED, NOT_RUN = "failed", "not_run"
 
 
 def classify(returncode, metrics, stop_requested=False, error=""):

@@ -46,10 +46,9 @@ from typing import List, Optional, Tuple
 import yaml
 
 from caa_mi.loa import Level
+from caa_mi.signals import GOAL_STATUS_ABORTED, GOAL_STATUS_ACTIVE
+from caa_mi_experiment.secondary_task import MIRRORED, SAME
 
-GOAL_ACTIVE = 1     # actionlib_msgs/GoalStatus
-GOAL_ABORTED = 4
-SAME, MIRRORED = 0, 1  # caa_mi_msgs/SecondaryTaskQuestion
 BACK_OFF = 0.25        # fraction of full stick backwards when an obstacle is too close ahead
 DRIVE_PATIENCE_FACTOR = 4  # teleop without a metre of progress for this x stall_patience: autonomy
 
@@ -357,11 +356,11 @@ class SimulatedOperator:
                 else:
                     self._start_leg(t, obs)
             return
-        if obs.goal_status == GOAL_ABORTED and t - self.last_goal_click > 5.0:
+        if obs.goal_status == GOAL_STATUS_ABORTED and t - self.last_goal_click > 5.0:
             self.last_goal_click = t  # the click itself follows after the reaction time
             self._schedule(t, ActionKind.GOAL, self._goal_for(self.index, obs.pose))
         if obs.level == Level.AUTONOMY:
-            if obs.speed < 0.05 and obs.goal_status == GOAL_ACTIVE:
+            if obs.speed < 0.05 and obs.goal_status == GOAL_STATUS_ACTIVE:
                 # Each stall_patience of a stall it decides again: patience runs out.
                 if self.stall_decision is None:
                     self.stall_decision = t + p.stall_patience

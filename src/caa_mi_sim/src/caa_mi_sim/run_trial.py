@@ -36,6 +36,7 @@ from caa_mi.paths import package_path
 from caa_mi_experiment.metric_registry import BY_NAME
 from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
                                         MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
+from caa_mi_experiment.trial import BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED
 from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
                                        profile_to_yaml)
 from caa_mi_sim.paths import config_path
@@ -117,7 +118,7 @@ def parse_args(argv):
                "--seed 7 --out trials/p3_mi")
     parser.add_argument("--baseline", action="store_true",
                         help="the secondary-task-only baseline session (no robot, no controller)")
-    parser.add_argument("--controller", default="caa_mi",
+    parser.add_argument("--controller", default=CAA_MI,
                         help="caa_mi, mi or the path of an FLL rule base (default caa_mi)")
     parser.add_argument("--participant", type=int, default=1,
                         help="simulated participant id (default 1)")
@@ -244,14 +245,14 @@ class TrialRun:
         """The launch file's arguments for this run."""
         a = self.args
         if a.baseline:
-            values = {"operator": "simulated", "participant": a.participant, "seed": a.seed,
+            values = {"operator": OPERATOR_SIMULATED, "participant": a.participant, "seed": a.seed,
                       "participant_file": os.path.join(self.out, "participant.yaml"),
                       "population_seed": a.population_seed,
                       "secondary_duration": a.secondary_duration, "record": "true",
                       "bag": self.bag, "record_min_free": a.min_free,
                       "real_time_factor": a.real_time_factor}
             return ["%s:=%s" % item for item in values.items()]
-        values = {"operator": "simulated", "controller": a.controller,
+        values = {"operator": OPERATOR_SIMULATED, "controller": a.controller,
                   "participant": a.participant, "seed": a.seed,
                   "participant_file": os.path.join(self.out, "participant.yaml"),
                   "population_seed": a.population_seed, "waypoints": a.waypoints,
@@ -332,7 +333,7 @@ class TrialRun:
                 print()
             print("run_trial: interrupted: stopping the trial and closing the bag",
                   file=sys.stderr)
-            return "interrupted"
+            return INTERRUPTED
 
     def stop(self):
         """Stop roslaunch and its nodes (SIGINT, then SIGTERM, then SIGKILL)."""
@@ -487,7 +488,7 @@ def main(argv=None):
         print("run_trial: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f), "
               "controller %s, seed %d, real-time factor %s, master port %d"
               % (profile.participant, profile.drive_speed, profile.autonomy_preference,
-                 profile.accuracy, "baseline" if args.baseline else args.controller, args.seed,
+                 profile.accuracy, BASELINE if args.baseline else args.controller, args.seed,
                  args.real_time_factor or "unlimited", run.port), flush=True)
     outcome = "failed: the master did not start"
     interrupted = False
@@ -497,9 +498,9 @@ def main(argv=None):
         if run.connect():
             outcome = run.wait()
     except KeyboardInterrupt:
-        outcome = "interrupted"
+        outcome = INTERRUPTED
     finally:
-        interrupted = outcome == "interrupted"
+        interrupted = outcome == INTERRUPTED
         wall_time = time.monotonic() - run.wall_start if run.wall_start else 0.0
         try:
             run.stop()

@@ -15,20 +15,20 @@ import threading
 
 import rospy
 from actionlib_msgs.msg import GoalStatusArray
-from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaRequest, LoaState
 from geometry_msgs.msg import Twist
 
 from caa_mi.availability import load_calibration
 from caa_mi.cfg import ControllerConfig
 from caa_mi.controller import ControllerParameters, MixedInitiativeController
 from caa_mi.diagnostics import controller_report
-from caa_mi.fuzzy import RuleBaseError, load_rule_base
+from caa_mi.fuzzy import CAA_MI_RULE_BASE, MI_RULE_BASE, RuleBaseError, load_rule_base
 from caa_mi.loa import Initiator, Level
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, private_param, read_parameters
 from caa_mi.ros.reconfigure import serve_reconfigure
 from caa_mi.signals import SamplerTimeouts, TickSampler
+from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaRequest, LoaState
 
 
 def _nan_if_none(value):
@@ -41,8 +41,8 @@ class ControllerNode:
     def __init__(self):
         parameters = read_parameters(ControllerParameters)
         timeouts = read_parameters(SamplerTimeouts)
-        names = (private_param("rule_base", "caa_mi"),
-                 private_param("fallback_rule_base", "mi"))
+        names = (private_param("rule_base", CAA_MI_RULE_BASE),
+                 private_param("fallback_rule_base", MI_RULE_BASE))
         calibration = private_param("attention_calibration", "")
         try:
             rule_base, fallback = (load_rule_base(n) for n in names)

@@ -3,7 +3,7 @@ import os
 
 import numpy as np
 
-from caa_mi_experiment.analysis.rows import BASELINE, CONTROLLER_LABELS, CONTROLLERS
+from caa_mi_experiment.analysis.rows import BASELINE, CONDITIONS, CONTROLLER_LABELS
 from caa_mi_experiment.analysis.stats import (BASELINE_METRICS, METRICS, PAPER, TLX_METRICS,
                                               is_complete, metric_value)
 
@@ -26,7 +26,7 @@ def box_plots(rows, out_dir, tlx=None):
     metrics. Each box shows its trials as points; the paper's mean and SD, where the paper
     gives them, are drawn beside it. Returns the paths written.
     """
-    included = [r for r in rows if r.get("controller") in CONTROLLERS and is_complete(r)]
+    included = [r for r in rows if r.get("controller") in CONDITIONS and is_complete(r)]
     sources = [(spec, included) for spec in METRICS.values()]
     if tlx is not None:
         tlx_rows = [dict(r, tlx_frustration=r["frustration"]) for r in tlx]
@@ -35,7 +35,7 @@ def box_plots(rows, out_dir, tlx=None):
     for spec, source in sources:
         metric, label, unit, scale = spec.name, spec.label, spec.unit, spec.scale
         data = []
-        for controller in CONTROLLERS:
+        for controller in CONDITIONS:
             values = [v for v in (metric_value(r, metric, scale) for r in source
                                   if r.get("controller") == controller) if v is not None]
             if values or (controller != BASELINE) or metric in BASELINE_METRICS:

@@ -6,7 +6,7 @@ import math
 import os
 
 from caa_mi_experiment.analysis.plots import box_plots
-from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONTROLLERS, MI, write_trials_csv
+from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONDITIONS, MI, write_trials_csv
 from caa_mi_experiment.analysis.stats import number_text
 
 
@@ -106,8 +106,8 @@ def summary_markdown(summary, label="sim"):
         by = entry["by_controller"]
         paper = entry["paper"]
         cells = [metric_title(entry)]
-        cells += [_mean_sd(by.get(c), decimals, percent) for c in CONTROLLERS]
-        cells += [_paper_cell(paper.get(c), percent) for c in CONTROLLERS]
+        cells += [_mean_sd(by.get(c), decimals, percent) for c in CONDITIONS]
+        cells += [_paper_cell(paper.get(c), percent) for c in CONDITIONS]
         cells += [_p(entry["wilcoxon"]["p"]), _p(entry["ttest"]["p"])]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "n per cell: " + "; ".join(

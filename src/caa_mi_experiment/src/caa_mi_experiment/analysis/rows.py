@@ -23,6 +23,7 @@ from collections import OrderedDict
 from caa_mi.csv_io import check_participant_id, escaped, finite_number, read_csv
 from caa_mi_experiment import tlx
 from caa_mi_experiment.metric_registry import BY_NAME
+from caa_mi_experiment.trial import BASELINE, CAA_MI, CONDITIONS, MI
 
 #: The columns of trials.csv, in order.
 TRIAL_COLUMNS = (
@@ -37,8 +38,6 @@ TRIAL_COLUMNS = (
 COLUMN_TYPES = dict({c: BY_NAME[c].type for c in TRIAL_COLUMNS if c not in ("order", "bag")},
                     order=int, bag=str)
 
-MI, CAA_MI, BASELINE = "mi", "caa_mi", "baseline"
-CONTROLLERS = (MI, CAA_MI, BASELINE)
 CONTROLLER_LABELS = {MI: "MI", CAA_MI: "CAA-MI", BASELINE: "baseline"}
 
 #: The columns a baseline (secondary-task-only) row keeps; the others are empty.
@@ -182,9 +181,9 @@ def read_tlx_csv(path):
         except ValueError as error:
             raise ValueError("%s, column 'participant': %s" % (where, error)) from None
         controller = normalize_controller(cells["controller"])
-        if controller not in CONTROLLERS:
+        if controller not in CONDITIONS:
             raise ValueError("%s, column 'controller': unknown controller %r (expected one "
-                             "of %s)" % (where, cells["controller"], ", ".join(CONTROLLERS)))
+                             "of %s)" % (where, cells["controller"], ", ".join(CONDITIONS)))
         key = (participant, controller)
         if key in seen:
             raise ValueError("%s: a second rating of participant %s with %s (the first is "

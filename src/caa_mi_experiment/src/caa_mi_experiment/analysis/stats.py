@@ -12,7 +12,7 @@ import numpy as np
 from scipy import stats
 
 from caa_mi_experiment import metric_registry
-from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONTROLLERS, MI
+from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONDITIONS, MI
 
 #: The paper's table: metric -> its :class:`caa_mi_experiment.metric_registry.Metric` (label,
 #: unit, scale from the row's value, decimals), in the table's order.
@@ -282,7 +282,7 @@ def _metric_summary(rows, spec):
         ("decimals", spec.decimals),
         ("by_controller", by_controller),
         ("paper", {c: {"mean": PAPER[c][metric][0], "sd": PAPER[c][metric][1]}
-                   for c in CONTROLLERS if metric in PAPER[c]}),
+                   for c in CONDITIONS if metric in PAPER[c]}),
         ("n_pairs", len(participants)), ("unpaired_participants", unpaired),
         ("wilcoxon", wilcoxon_test(caa, mi)), ("ttest", paired_t_test(caa, mi)),
     ])
@@ -300,9 +300,9 @@ def summarize(rows, tlx=None):
     (:func:`wilcoxon_test`, :func:`paired_t_test`). JSON-serialisable, without NaN.
     """
     rows = list(rows)
-    known = [r for r in rows if r.get("controller") in CONTROLLERS]
+    known = [r for r in rows if r.get("controller") in CONDITIONS]
     ignored = [{"participant": r.get("participant"), "controller": r.get("controller"),
-                "bag": r.get("bag")} for r in rows if r.get("controller") not in CONTROLLERS]
+                "bag": r.get("bag")} for r in rows if r.get("controller") not in CONDITIONS]
     excluded = [{"participant": r.get("participant"), "controller": r.get("controller"),
                  "bag": r.get("bag"), "reason": "incomplete (the trial was interrupted)"}
                 for r in known if not is_complete(r)]
@@ -319,7 +319,7 @@ def summarize(rows, tlx=None):
     return OrderedDict([
         ("difference", "CAA-MI minus MI, per participant"),
         ("n_trials", OrderedDict((c, sum(r["controller"] == c for r in included))
-                                 for c in CONTROLLERS)),
+                                 for c in CONDITIONS)),
         ("n_timed_out", sum(bool(r.get("timed_out")) for r in included)),
         ("participants", sorted({r["participant"] for r in included if r.get("participant")})),
         ("without_participant", sum(not r.get("participant") for r in included)),
