@@ -32,11 +32,13 @@ import distributed
 from distributed import WorkerPlugin
 
 from caa_mi.folders import writable_folder
+from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.recorder import MIN_FREE_MB, DiskFull, check_free_space
 from caa_mi_sim.experiment import (BASELINE, COMPLETED, EXIT_DISK_FULL, FAILED, INTERRUPTED,
                                    NOT_RUN, TIMED_OUT, VARIABLES, ExperimentError, check_settings,
                                    classify, design, format_value, parse_vary, read_metrics,
                                    split_finished, write_settings)
+from caa_mi_sim.run_trial import REAL_TIME_FACTORS_HELP
 
 #: Seconds between a running task's checks of the experiment's stop event.
 STOP_POLL_S = 1.0
@@ -656,9 +658,10 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
                         help="base seed: participant i gets SEED*1000 + i (default 1)")
     parser.add_argument("--real-time-factor", type=float, default=None, metavar="X",
                         help="sim s per wall s, passed to every run_trial (default: "
-                             "run_trial's: 3.0, 6.0 for a baseline)")
-    parser.add_argument("--timeout", type=float, default=600.0, metavar="SIM_S",
-                        help="sim s before a trial ends as timed out (default 600)")
+                             "run_trial's: %s)" % REAL_TIME_FACTORS_HELP)
+    parser.add_argument("--timeout", type=float, default=DirectorParameters.timeout,
+                        metavar="SIM_S", help="sim s before a trial ends as timed out "
+                        "(default %g)" % DirectorParameters.timeout)
     parser.add_argument("--waypoints", type=int, default=0, metavar="N",
                         help="visit only the first N waypoints (default 0: all)")
     parser.add_argument("--vary", metavar="NAME=V1,V2,...",

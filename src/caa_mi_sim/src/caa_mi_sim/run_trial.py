@@ -36,7 +36,9 @@ from caa_mi.paths import package_path
 from caa_mi_experiment.metric_registry import BY_NAME
 from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
                                         MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
-from caa_mi_experiment.trial import BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED
+from caa_mi_experiment.director import DirectorParameters
+from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED,
+                                     ScheduleParameters)
 from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
                                        profile_to_yaml)
 from caa_mi_sim.paths import config_path
@@ -45,6 +47,11 @@ from caa_mi_sim.paths import config_path
 START_TIMEOUT = 180.0
 # Wall seconds roslaunch gets to stop its nodes (and the recorder its bag) before SIGTERM.
 STOP_TIMEOUT = 30.0
+# Sim s per wall s by default: headless, in front of the display, and for a baseline (a
+# secondary task alone, no physics, so much faster).
+REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR = 3.0, 1.0, 12.0
+REAL_TIME_FACTORS_HELP = "%g headless, %g with --gui, %g for --baseline" % (
+    REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR)
 BRIDGE_NICE = 5  # niceness of the simulation bridge in a trial (see launch_arguments)
 
 
@@ -127,23 +134,27 @@ def parse_args(argv):
     parser.add_argument("--out", default="trials/latest", help="output directory")
     parser.add_argument("--real-time-factor", type=float, default=None,
                         help="sim s per wall s; 0 runs as fast as the machine allows "
-                             "(default: 3.0 headless, 1.0 with --gui, 12.0 for --baseline)")
+                             "(default: %s)" % REAL_TIME_FACTORS_HELP)
     parser.add_argument("--gui", action="store_true",
                         help="open the operator's rviz display on the running trial")
     parser.add_argument("--camera", action="store_true",
                         help="render the robot's camera and record it in the bag")
-    parser.add_argument("--timeout", type=float, default=600.0,
-                        help="s of sim time before the trial ends as timed out (default 600)")
+    parser.add_argument("--timeout", type=float, default=DirectorParameters.timeout,
+                        help="s of sim time before the trial ends as timed out (default %g)"
+                             % DirectorParameters.timeout)
     parser.add_argument("--waypoints", type=int, default=0,
                         help="visit only the first N waypoints (default 0: all)")
-    parser.add_argument("--secondary-duration", type=float, default=60.0,
-                        help="s of the secondary task (default 60)")
-    parser.add_argument("--secondary-start", type=float, nargs=2, default=(35.0, 110.0),
+    schedule = ScheduleParameters()
+    parser.add_argument("--secondary-duration", type=float, default=schedule.secondary_duration,
+                        help="s of the secondary task (default %g)" % schedule.secondary_duration)
+    parser.add_argument("--secondary-start", type=float, nargs=2,
+                        default=(schedule.secondary_earliest, schedule.secondary_latest),
                         metavar=("EARLIEST", "LATEST"),
                         help="s after the start between which the secondary task begins "
-                             "(default 35 110)")
-    parser.add_argument("--noise-period", type=float, default=15.0,
-                        help="s of laser noise (default 15)")
+                             "(default %g %g)" % (schedule.secondary_earliest,
+                                                  schedule.secondary_latest))
+    parser.add_argument("--noise-period", type=float, default=schedule.noise_period,
+                        help="s of laser noise (default %g)" % schedule.noise_period)
     parser.add_argument("--population", default=config_path("operator_population.yaml"),
                         help="population ranges of the simulated operators")
     parser.add_argument("--population-seed", type=int, default=0,
@@ -172,7 +183,8 @@ def parse_args(argv):
     if args.baseline and args.gui:
         parser.error("--gui shows the robot: a --baseline session has none")
     if args.real_time_factor is None:
-        args.real_time_factor = 1.0 if args.gui else 12.0 if args.baseline else 3.0
+        args.real_time_factor = (GUI_REAL_TIME_FACTOR if args.gui else BASELINE_REAL_TIME_FACTOR
+                                 if args.baseline else REAL_TIME_FACTOR)
     return args
 
 
