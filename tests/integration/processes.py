@@ -11,7 +11,10 @@ import time
 
 import pytest
 
-from caa_mi_sim.run_trial import free_port, isolated_environment, kill_processes_of_master
+from caa_mi.own_master import Grace, OwnMaster, start_group, stop_group
+
+# Wall seconds a test's process gets to end on SIGINT (a launch to stop its nodes), then SIGKILL.
+STOP_GRACE = Grace(15.0)
 
 
 def own_launch_files(root):
@@ -56,24 +59,26 @@ def wait_until(predicate, timeout, what, shows=lambda: ""):
 
 
 @contextlib.contextmanager
-def own_master(home):
-    """A ROS master on a free port for this test: yields (environment for its processes,
-    the list of started :class:`Process` es, the master's first); stops them all and
-    whatever else that master's clients started when done."""
+def own_master(home, launch=None):
+    """A ROS master on a free port for this test (:class:`caa_mi.own_master.OwnMaster`):
+    yields (environment for its processes, the list of started :class:`Process` es, the
+    master's first: rosmaster, or with ``launch`` (a launch file and its name:=value
+    arguments) roslaunch --screen, which starts the master); stops them all, the last
+    first, and whatever else that master's clients started when done."""
     if shutil.which("rosmaster") is None:
         pytest.skip("ROS is not installed: run scripts/setup.sh")
-    env = isolated_environment(free_port(), home)
-    port = env["ROS_MASTER_URI"].rsplit(":", 1)[1]
-    started = [Process(["rosmaster", "--core", "-p", port], env)]
-    try:
-        yield env, started
-    finally:
-        for process in started:
-            if process.popen.poll() is None:
-                os.killpg(process.popen.pid, signal.SIGCONT)  # a test may have frozen one
-        for process in reversed(started):
-            process.stop()
-        kill_processes_of_master(env["ROS_MASTER_URI"])
+    with OwnMaster(home) as master:
+        first = master.core_command() if launch is None else \
+            master.launch_command(launch, screen=True)
+        started = [Process(first, master.env)]
+        try:
+            yield master.env, started
+        finally:
+            for process in started:
+                if process.popen.poll() is None:
+                    os.killpg(process.popen.pid, signal.SIGCONT)  # a test may have frozen one
+            for process in reversed(started):
+                process.stop()
 
 
 class Process:
@@ -81,9 +86,8 @@ class Process:
 
     def __init__(self, args, env):
         env = dict(env, PYTHONUNBUFFERED="1")  # lines as they are printed, not at exit
-        self.popen = subprocess.Popen(args, env=env, stdout=subprocess.PIPE,
-                                      stderr=subprocess.STDOUT, text=True,
-                                      start_new_session=True)
+        self.popen = start_group(args, env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                 text=True)
         self.lines = []
         threading.Thread(target=self._read, daemon=True).start()
 
@@ -111,9 +115,5 @@ class Process:
         return wait_until(predicate, timeout, what, lambda: self.text()[-3000:])
 
     def stop(self):
-        if self.popen.poll() is None:
-            os.killpg(self.popen.pid, signal.SIGINT)
-            try:
-                self.popen.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                os.killpg(self.popen.pid, signal.SIGKILL)
+        """SIGINT to its process group, then SIGKILL (:func:`caa_mi.own_master.stop_group`)."""
+        stop_group(self.popen, STOP_GRACE)

@@ -3,11 +3,12 @@
 About 1-2 minutes on 2 idle cores (two simulations at once); it needs the built and sourced
 workspace (scripts/run_tests.sh does both) and is skipped, saying why, without it.
 """
-import os
 import shutil
 import subprocess
 
 import pytest
+
+from caa_mi.own_master import ros_environment
 
 # Wall seconds for the whole command: two trials of up to 120 sim s at a real-time factor
 # of 3 take 1-2 minutes; the rest is slack for a loaded machine.
@@ -32,8 +33,7 @@ def test_two_short_trials_on_a_local_cluster(tmp_path):
     if reason:
         pytest.skip(reason)
     out = tmp_path / "experiment"
-    env = dict(os.environ, ROS_HOME=str(tmp_path / "ros"))
-    env.pop("ROS_MASTER_URI", None)  # every trial starts its own master
+    env = ros_environment(str(tmp_path / "ros"))  # no master: every trial starts its own
     command = ["rosrun", "caa_mi_sim", "run_experiment", "--participants", "1",
                "--no-baseline", "--waypoints", "1", "--timeout", "120",
                "--real-time-factor", "3", "--jobs", "2", "--out", str(out)]

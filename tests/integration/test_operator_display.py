@@ -1,11 +1,11 @@
 """The operator's display as a person sees it: rviz with rviz/operator.rviz on a running trial.
 
 Starts Xvfb (its own display number, from -displayfd) and one roslaunch with its own master on
-a free port: launch/trial.launch for a person (real time, camera on, rviz:=true, so
-display.launch with it; no joystick, no degradations). It then reads rviz's window from
-screenshots: the map in rviz's "map" colours, the robot's footprint where the world file
-puts the robot, the LOA text above it in teleoperation's colour, and, after a goal is sent,
-the current goal and the plan. The last screenshot is kept as operator_display.png in the
+a free port (caa_mi.own_master): launch/trial.launch for a person (real time, camera on,
+rviz:=true, so display.launch with it; no joystick, no degradations). It then reads rviz's
+window from screenshots: the map in rviz's "map" colours, the robot's footprint where the
+world file puts the robot, the LOA text above it in teleoperation's colour, and, after a goal
+is sent, the current goal and the plan. The last screenshot is kept as operator_display.png in the
 test's tmp_path. Slow (a minute or two, rviz renders in software): run it on its own.
 """
 import json
@@ -13,14 +13,14 @@ import math
 import os
 import select
 import shutil
-import signal
-import socket
 import subprocess
 import sys
 import time
 
 import pytest
 import yaml
+
+from caa_mi.own_master import Grace, OwnMaster, start_group, stop_group
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 RVIZ_CONFIG = os.path.join(ROOT, "rviz", "operator.rviz")
@@ -93,75 +93,17 @@ def _missing():
     return None
 
 
-def _free_port():
-    # The port is free when we close it; roslaunch binds it within a second. Each test run
-    # has its own master there, never the user's on 11311.
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def _start_time(pid):
-    try:
-        with open("/proc/%d/stat" % pid) as f:
-            return f.read().rsplit(")", 1)[1].split()[19]
-    except OSError:
-        return None
-
-
-def _descendants(root):
-    """(pid, start time) of every process below ``root``, by /proc's parent links.
-
-    roslaunch starts each node in a session of its own (setsid), so killing roslaunch's
-    process group would miss them: they are found by ancestry instead.
-    """
-    parents = {}
-    for entry in os.listdir("/proc"):
-        if entry.isdigit():
-            try:
-                with open("/proc/%s/stat" % entry) as f:
-                    parents[int(entry)] = int(f.read().rsplit(")", 1)[1].split()[1])
-            except (OSError, ValueError, IndexError):
-                continue
-    found, frontier = [], [root]
-    while frontier:
-        pid = frontier.pop()
-        for child, parent in parents.items():
-            if parent == pid:
-                found.append((child, _start_time(child)))
-                frontier.append(child)
-    return found
-
-
-def _stop(proc, grace):
-    """SIGINT (roslaunch stops its nodes), then SIGKILL whatever is left below ``proc``."""
-    if proc is None:
-        return
-    below = _descendants(proc.pid)
-    if proc.poll() is None:
-        try:
-            os.killpg(proc.pid, signal.SIGINT)
-        except ProcessLookupError:
-            pass
-        try:
-            proc.wait(grace)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait(10)
-    for pid, started in below + _descendants(proc.pid):
-        # The start time guards against a pid reused since the snapshot.
-        if started is not None and _start_time(pid) == started:
-            try:
-                os.kill(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
+# Wall seconds roslaunch gets to stop rviz and the trial's nodes, and Xvfb to end, on SIGINT;
+# then SIGKILL, and that much again for it to take effect.
+ROSLAUNCH_GRACE = Grace(40.0, kill=10.0)
+XVFB_GRACE = Grace(5.0, kill=10.0)
 
 
 def _start_xvfb(log):
     read_fd, write_fd = os.pipe()
-    proc = subprocess.Popen(["Xvfb", "-displayfd", str(write_fd), "-screen", "0",
-                             "%dx%dx24" % SCREEN, "-nolisten", "tcp"], pass_fds=(write_fd,),
-                            stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
+    proc = start_group(["Xvfb", "-displayfd", str(write_fd), "-screen", "0",
+                        "%dx%dx24" % SCREEN, "-nolisten", "tcp"], pass_fds=(write_fd,),
+                       stdout=log, stderr=subprocess.STDOUT)
     os.close(write_fd)
     # Xvfb picks a free display itself and writes its number once it accepts clients.
     number = b""
@@ -175,7 +117,7 @@ def _start_xvfb(log):
             number += chunk
     os.close(read_fd)
     if not number.strip().isdigit():
-        _stop(proc, 5)
+        stop_group(proc, XVFB_GRACE)
         raise RuntimeError("Xvfb did not report a display number")
     return proc, ":" + number.decode().strip()
 
@@ -305,25 +247,19 @@ def test_operator_display_draws_map_robot_and_status(tmp_path):
     # A running trial, as a lab starts it for a person (no joystick here: nobody drives).
     launch = ["%s/launch/trial.launch" % ROOT, "operator:=human", "joystick:=false",
               "rviz:=true", "real_time_factor:=1", "camera:=true", "degradations:=false"]
-    port = _free_port()
     log_path = tmp_path / "roslaunch.log"
     shot = str(tmp_path / "operator_display.png")
-    xvfb = roslaunch = None
-    with open(tmp_path / "xvfb.log", "wb") as xvfb_log, open(log_path, "wb") as log:
+    xvfb = None
+    with open(tmp_path / "xvfb.log", "wb") as xvfb_log, OwnMaster(str(tmp_path)) as master:
         try:
             xvfb, display = _start_xvfb(xvfb_log)
-            env = dict(os.environ, ROS_HOME=str(tmp_path), ROS_LOG_DIR=str(tmp_path / "log"),
-                       ROS_MASTER_URI="http://127.0.0.1:%d" % port, DISPLAY=display,
-                       # Xvfb has no GPU: Mesa's software renderer draws rviz's scene.
-                       LIBGL_ALWAYS_SOFTWARE="1", QT_X11_NO_MITSHM="1")
-            env.pop("ROS_IP", None)
-            env.pop("ROS_HOSTNAME", None)
-            roslaunch = subprocess.Popen(["roslaunch", "-p", str(port)] + launch, env=env,
-                                         stdout=log, stderr=subprocess.STDOUT,
-                                         start_new_session=True)
+            # Xvfb has no GPU: Mesa's software renderer draws rviz's scene.
+            screen = {"DISPLAY": display, "LIBGL_ALWAYS_SOFTWARE": "1", "QT_X11_NO_MITSHM": "1"}
+            env = dict(master.env, **screen)
+            roslaunch = master.launch(launch, grace=ROSLAUNCH_GRACE, log=str(log_path),
+                                      env=screen)
 
             def fail(message):
-                log.flush()
                 pytest.fail("%s (screenshot %s)\nroslaunch log:\n%s" % (
                     message, shot, log_path.read_text(errors="replace")[-4000:]))
 
@@ -369,8 +305,9 @@ def test_operator_display_draws_map_robot_and_status(tmp_path):
                 if len(cyan[0]) >= 20 and green.sum() >= 100:
                     break
         finally:
-            _stop(roslaunch, 40)
-            _stop(xvfb, 5)
+            master.close()  # rviz before the display it draws on
+            if xvfb is not None:
+                stop_group(xvfb, XVFB_GRACE)
 
     assert result is not None, "the map vanished from rviz after the goal (%s)" % shot
     # The ROS side, as the probe saw it.

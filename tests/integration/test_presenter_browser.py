@@ -16,10 +16,10 @@ import time
 import pytest
 from processes import Process, own_master, wait_until
 
+from caa_mi.own_master import free_port
 from caa_mi_experiment import tlx
 from caa_mi_experiment.analysis.rows import read_tlx_csv
 from caa_mi_experiment.stimuli_cli import main as make_stimuli
-from caa_mi_sim.run_trial import free_port
 
 webdriver = pytest.importorskip("selenium.webdriver", reason="selenium: run scripts/setup.sh")
 from selenium.webdriver.common.by import By  # noqa: E402

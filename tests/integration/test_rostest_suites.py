@@ -6,6 +6,8 @@ import subprocess
 
 import pytest
 
+from caa_mi.own_master import ros_environment
+
 SUITE_DIR = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "rostest")
 SUITES = sorted(glob.glob(os.path.join(SUITE_DIR, "*.test")))
 
@@ -24,8 +26,7 @@ def test_rostest_suite(suite, tmp_path):
     reason = _ros_ready()
     if reason:
         pytest.skip(reason)
-    env = dict(os.environ, ROS_HOME=str(tmp_path), ROS_LOG_DIR=str(tmp_path / "log"))
-    env.pop("ROS_MASTER_URI", None)
+    env = ros_environment(str(tmp_path))  # no ROS_MASTER_URI: rostest starts its own master
     # The timeout only guards against a hung suite; each <test> has its own time-limit.
     proc = subprocess.run(["rostest", suite], env=env, capture_output=True, text=True,
                           timeout=600)

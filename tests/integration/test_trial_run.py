@@ -13,6 +13,7 @@ import time
 
 import pytest
 
+from caa_mi.own_master import master_uri, processes_of_master
 from caa_mi_experiment.recorder import recorded_topics
 
 SHORT = ["--waypoints", "2", "--timeout", "240", "--secondary-start", "8", "12",
@@ -164,9 +165,8 @@ def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
     assert (tmp_path / "trial.bag").exists() and not (tmp_path / "trial.bag.active").exists()
     metrics = json.loads((tmp_path / "metrics.json").read_text())
     assert metrics["complete"] is False and metrics["outcome"] == "interrupted"
-    from caa_mi_sim.run_trial import processes_of_master
     port = log.read_text().split()[3]  # "$ roslaunch -p PORT ..."
-    assert processes_of_master("http://127.0.0.1:%s" % port) == [], "nodes left running"
+    assert processes_of_master(master_uri(int(port))) == [], "nodes left running"
     assert metrics["waypoints_visited"] >= 1
 
 
@@ -283,5 +283,4 @@ def test_a_disk_that_fills_up_ends_the_trial_at_once_with_its_bag_closed(tmp_pat
     # The bag holds the trial up to the full disk.
     assert bag_closed and {"trial/info", "trial/events"} <= {t.lstrip("/") for t in topics}
     assert not metrics_written  # nothing more on a full disk; the rerun redoes the trial
-    from caa_mi_sim.run_trial import processes_of_master
-    assert processes_of_master("http://127.0.0.1:%s" % port) == [], "nodes left running"
+    assert processes_of_master(master_uri(int(port))) == [], "nodes left running"

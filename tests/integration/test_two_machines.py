@@ -18,7 +18,7 @@ import time
 import pytest
 from processes import Process
 
-from caa_mi_sim.run_trial import kill_processes_of_master
+from caa_mi.own_master import kill_processes_of_master, ros_environment
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 CLIENT = os.path.join(HERE, "two_machines_client.py")
@@ -66,17 +66,10 @@ def namespaces():
             ip("netns", "del", ns)
 
 
-def side_environment(own_ip, home):
-    env = dict(os.environ, ROS_MASTER_URI=MASTER_URI, ROS_IP=own_ip, ROS_HOME=home,
-               ROS_LOG_DIR=os.path.join(home, "log"))
-    env.pop("ROS_HOSTNAME", None)
-    return env
-
-
 def test_losing_the_link_to_the_operator_station_stops_the_robot(namespaces, tmp_path):
     robot_ns, station_ns, station_if = namespaces
-    robot_env = side_environment(ROBOT_IP, str(tmp_path / "robot"))
-    station_env = side_environment(STATION_IP, str(tmp_path / "station"))
+    robot_env = ros_environment(str(tmp_path / "robot"), MASTER_URI, ip=ROBOT_IP)
+    station_env = ros_environment(str(tmp_path / "station"), MASTER_URI, ip=STATION_IP)
     started = []
 
     def start(ns, env, args):

@@ -76,14 +76,13 @@ def test_the_console_without_a_terminal_says_so_in_one_line(tmp_path, redirected
     pytest.importorskip("rospy")
     import os
     import pty
-    import socket
     import subprocess
     import sys
+
+    from caa_mi.own_master import free_port, master_uri
     root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-    with socket.socket() as sock:  # no master: the check comes before any ROS
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port, PYTHONPATH=os.pathsep.join(
+    # A master nobody runs: the check comes before any ROS.
+    env = dict(os.environ, ROS_MASTER_URI=master_uri(free_port()), PYTHONPATH=os.pathsep.join(
         [os.path.join(root, "src", "caa_mi", "src"), os.environ.get("PYTHONPATH", "")]))
     master, slave = pty.openpty()
     out = open(str(tmp_path / "out.txt"), "w")

@@ -15,6 +15,7 @@ import time
 import pytest
 from cli_output import one_error_line
 
+from caa_mi.own_master import free_port
 from caa_mi_sim import experiment as ex
 from caa_mi_sim import run_experiment as rx
 
@@ -710,11 +711,8 @@ def test_main_on_a_running_scheduler_gets_the_files_back(tmp_path, capsys):
 
 
 def test_main_says_when_the_scheduler_cannot_be_reached(tmp_path, capsys, monkeypatch):
-    import socket
     monkeypatch.setattr(rx, "CONNECT_TIMEOUT", "2s")
-    with socket.socket() as sock:  # a port nothing listens on
-        sock.bind(("127.0.0.1", 0))
-        port = sock.getsockname()[1]
+    port = free_port()  # a port nothing listens on
     status = rx.main(["--participants", "1", "--scheduler", "tcp://127.0.0.1:%d" % port,
                       "--out", str(tmp_path / "e")], task=fake_task_ok)
     err = capsys.readouterr().err
