@@ -4,33 +4,26 @@ process, and each benchmark setting gets a fresh master)."""
 import contextlib
 import json
 import os
-import signal
 import subprocess
 import sys
 
-from caa_mi_sim.run_trial import (free_port, isolated_environment, kill_processes_of_master,
-                                  launch_file)
+from caa_mi.own_master import Grace, OwnMaster
+from caa_mi_sim.run_trial import launch_file
+
+# Wall seconds roslaunch gets to stop its nodes before SIGKILL: a benchmark records nothing.
+STOP_GRACE = Grace(20.0)
 
 
 @contextlib.contextmanager
 def launched(name, arguments, work):
-    """Run launch/``name`` with ``arguments`` (name:=value strings) on a new master; yield
-    the environment of a client of that master. Everything started is stopped after."""
+    """Run launch/``name`` with ``arguments`` (name:=value strings) on a new master (its
+    ROS_HOME ``work``); yield the environment of a client of that master. Everything
+    started is stopped after."""
     os.makedirs(work, exist_ok=True)
-    port = free_port()
-    env = isolated_environment(port, work)
-    launch = subprocess.Popen(["roslaunch", "-p", str(port), launch_file(name)] + arguments,
-                              env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                              start_new_session=True)
-    try:
-        yield env
-    finally:
-        os.killpg(launch.pid, signal.SIGINT)
-        try:
-            launch.wait(20)
-        except subprocess.TimeoutExpired:
-            os.killpg(launch.pid, signal.SIGKILL)
-        kill_processes_of_master(env["ROS_MASTER_URI"])
+    with OwnMaster(work) as master:
+        master.launch([launch_file(name)] + arguments, grace=STOP_GRACE,
+                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        yield master.env
 
 
 def run_client(env, function, arguments, out, timeout):

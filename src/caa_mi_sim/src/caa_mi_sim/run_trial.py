@@ -23,7 +23,6 @@ import json
 import os
 import re
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -32,6 +31,7 @@ from collections import namedtuple
 
 import caa_mi.paths
 from caa_mi.loa import Level
+from caa_mi.own_master import Grace, OwnMaster
 from caa_mi.paths import package_path
 from caa_mi_experiment.metric_registry import BY_NAME
 from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
@@ -45,8 +45,10 @@ from caa_mi_sim.paths import config_path
 
 # Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.
 START_TIMEOUT = 180.0
-# Wall seconds roslaunch gets to stop its nodes (and the recorder its bag) before SIGTERM.
+# Wall seconds roslaunch gets to stop its nodes (and the recorder its bag) before SIGTERM,
+# and then SIGTERM before SIGKILL.
 STOP_TIMEOUT = 30.0
+STOP_GRACE = Grace(STOP_TIMEOUT, terminate=10.0, kill=5.0)
 # Sim s per wall s by default: headless, in front of the display, and for a baseline (a
 # secondary task alone, no physics, so much faster).
 REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR = 3.0, 1.0, 12.0
@@ -65,56 +67,6 @@ def launch_file(name):
         except FileNotFoundError as error:
             problems.append(str(error))
     raise FileNotFoundError("; ".join(problems))
-
-
-def free_port():
-    """A TCP port that is free on this machine now."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return sock.getsockname()[1]
-
-
-def _die_with_parent():
-    """In the child before exec: SIGTERM when the runner dies, however it dies (Linux)."""
-    try:
-        import ctypes
-        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
-    except OSError:  # not Linux: the runner's own clean-up still applies
-        pass
-
-
-def isolated_environment(port, home):
-    """os.environ for a ROS master of its own on ``port`` (loopback only), with ROS_HOME
-    ``home`` and its logs under it."""
-    env = dict(os.environ, ROS_MASTER_URI="http://127.0.0.1:%d" % port,
-               ROS_HOSTNAME="127.0.0.1", ROS_HOME=home, ROS_LOG_DIR=os.path.join(home, "log"))
-    env.pop("ROS_IP", None)
-    return env
-
-
-def kill_processes_of_master(uri):
-    """SIGKILL every process :func:`processes_of_master` finds for ``uri``."""
-    for pid in processes_of_master(uri):
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
-
-
-def processes_of_master(uri):
-    """PIDs of the processes whose environment names this ROS master (one trial's nodes)."""
-    wanted = ("ROS_MASTER_URI=%s" % uri).encode()
-    found = []
-    for entry in os.listdir("/proc"):
-        if not entry.isdigit() or int(entry) == os.getpid():
-            continue
-        try:
-            with open("/proc/%s/environ" % entry, "rb") as stream:
-                if wanted in stream.read().split(b"\0"):
-                    found.append(int(entry))
-        except OSError:  # gone, or not ours to read
-            continue
-    return found
 
 
 def parse_args(argv):
@@ -229,7 +181,8 @@ class TrialRun:
         self.args = args
         self.out = os.path.abspath(args.out)
         self.bag = os.path.join(self.out, "trial.bag")
-        self.port = free_port()
+        self.master = OwnMaster(os.path.join(self.out, "ros"))  # its own log directory too
+        self.port = self.master.port
         self.process = None
         self.progress = Progress()
         self.wall_start = None
@@ -282,27 +235,20 @@ class TrialRun:
                   "bridge_nice": BRIDGE_NICE}
         return ["%s:=%s" % item for item in values.items()]
 
-    def environment(self):
-        """This trial's ROS environment: its own master, its own log directory."""
-        return isolated_environment(self.port, os.path.join(self.out, "ros"))
-
     def start(self):
-        """Start roslaunch (which starts the master on this trial's port)."""
-        command = ["roslaunch", "-p", str(self.port), "--screen",
-                   self.launch_file()] + self.launch_arguments()
-        self.log = open(os.path.join(self.out, "launch.log"), "w", encoding="utf-8")
-        self.log.write("$ %s\n" % " ".join(command))
-        self.log.flush()
+        """Start roslaunch (which starts the master on this trial's port), its output in
+        launch.log after the command line; it gets SIGTERM if this runner dies."""
+        arguments = [self.launch_file()] + self.launch_arguments()
         self.wall_start = time.monotonic()
         # A session of its own: Ctrl-C on the terminal reaches this runner only, which then
         # stops the launch in order (SIGINT to roslaunch, which stops its nodes).
-        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT,
-                                        env=self.environment(), start_new_session=True,
-                                        preexec_fn=_die_with_parent)
+        self.process = self.master.launch(arguments, screen=True, grace=STOP_GRACE,
+                                          log=os.path.join(self.out, "launch.log"),
+                                          die_with_parent=True)
 
     def connect(self):
         """Listen to trial/status as a ROS client of this trial's master."""
-        env = self.environment()
+        env = self.master.env
         os.environ.update({k: env[k] for k in ("ROS_MASTER_URI", "ROS_HOSTNAME", "ROS_HOME",
                                                "ROS_LOG_DIR")})
         import rosgraph
@@ -348,34 +294,16 @@ class TrialRun:
             return INTERRUPTED
 
     def stop(self):
-        """Stop roslaunch and its nodes (SIGINT, then SIGTERM, then SIGKILL)."""
+        """Stop roslaunch and its nodes (SIGINT, then SIGTERM, then SIGKILL), and whatever is
+        left on this trial's master (:meth:`caa_mi.own_master.OwnMaster.close`)."""
         if self.process is None:
             return
-        for sig, grace in ((signal.SIGINT, STOP_TIMEOUT), (signal.SIGTERM, 10.0),
-                           (signal.SIGKILL, 5.0)):
-            if self.process.poll() is not None:
-                break
-            try:
-                os.killpg(self.process.pid, sig)
-            except ProcessLookupError:
-                break
-            try:
-                self.process.wait(grace)
-            except subprocess.TimeoutExpired:
-                continue
-        try:  # whatever roslaunch left behind in its session
-            os.killpg(self.process.pid, signal.SIGKILL)
-        except (ProcessLookupError, PermissionError):
-            pass
-        # roslaunch starts every node in a session of its own: a node it could not stop
-        # (or every node, if roslaunch itself was killed) is found by this trial's master.
-        kill_processes_of_master(self.environment()["ROS_MASTER_URI"])
+        self.master.close()
         try:
             import rospy
             rospy.signal_shutdown("trial over")
         except ImportError:
             pass
-        self.log.close()
 
     def close_bag(self):
         """Make sure the bag is a closed, indexed file (reindex one left .active)."""
@@ -517,7 +445,7 @@ def main(argv=None):
         try:
             run.stop()
         except KeyboardInterrupt:  # a second Ctrl-C: stop harder, but still stop
-            os.killpg(run.process.pid, signal.SIGKILL)
+            run.master.close(hard=True)
         signal.signal(signal.SIGTERM, previous)
     log = os.path.join(run.out, "launch.log")
     bag = run.close_bag()
