@@ -104,7 +104,8 @@ def start_group(args, env=None, die_with_parent=False, **popen):
     """subprocess.Popen(args, env=env, **popen) in a session, and so a process group, of its
     own: a terminal's Ctrl-C reaches the caller only, which then stops the group in order
     (:func:`stop_group`). ``die_with_parent``: the child gets SIGTERM when the caller dies,
-    even by SIGKILL."""
+    even by SIGKILL (Linux sends it when the thread that started the child ends: start it
+    from the main thread)."""
     return subprocess.Popen(args, env=env, start_new_session=True,
                             preexec_fn=_die_with_parent if die_with_parent else None, **popen)
 
@@ -113,6 +114,7 @@ class Grace(namedtuple("Grace", "interrupt terminate kill", defaults=(None, 5.0)
     """Seconds :func:`stop_group` waits for a process after each signal: SIGINT (roslaunch
     then stops its nodes, a recorder closes its bag), SIGTERM and SIGKILL; None skips that
     signal. By default SIGTERM is skipped and SIGKILL gets 5 s."""
+
 
 #: Stopping at once (a second Ctrl-C): SIGKILL, without waiting.
 AT_ONCE = Grace(None, None, 0.0)
@@ -162,7 +164,7 @@ class OwnMaster:
         self.port = free_port() if port is None else port
         self.env = isolated_environment(self.port, home)
         self.uri = self.env["ROS_MASTER_URI"]
-        self._started = []  # [Popen, Grace, log file or None] in the order started
+        self._started = []  # (Popen, Grace, log file or None) in the order started
 
     def launch_command(self, arguments, screen=False):
         """roslaunch on this master's port with ``arguments`` (a launch file, name:=value):
@@ -192,11 +194,11 @@ class OwnMaster:
         try:
             process = start_group(args, dict(self.env, **(env or {})), die_with_parent,
                                   **popen)
-        except BaseException:
+        except BaseException:  # a command that cannot start (not on PATH) leaves no open file
             if stream is not None:
                 stream.close()
             raise
-        self._started.append([process, grace, stream])
+        self._started.append((process, grace, stream))
         return process
 
     def launch(self, arguments, screen=False, **start):
