@@ -107,3 +107,19 @@ def test_valid_participant_ids(text):
 def test_invalid_participant_ids(text):
     with pytest.raises(ValueError, match="letters, digits"):
         check_participant_id(text)
+
+
+def test_read_yaml_file_names_the_file_and_the_problem(tmp_path):
+    from caa_mi.yaml_file import read_yaml_file
+
+    class Refused(Exception):
+        pass
+    good = tmp_path / "good.yaml"
+    good.write_text("a: [1, 2]\n")
+    assert read_yaml_file(str(good), Refused) == {"a": [1, 2]}
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("a: [1, 2\n")
+    with pytest.raises(Refused, match="bad.yaml: not valid YAML"):
+        read_yaml_file(str(bad), Refused)
+    with pytest.raises(Refused, match="none.yaml: cannot read: No such file"):
+        read_yaml_file(str(tmp_path / "none.yaml"), Refused)

@@ -16,6 +16,7 @@ import yaml
 
 from caa_mi.message_constants import message_constants
 from caa_mi.validation import require_positive
+from caa_mi.yaml_file import read_yaml_file
 
 # TrialEvent names and trial outcomes, as in caa_mi_msgs/TrialEvent.
 # The trial's vocabulary is caa_mi_msgs': event names (TrialEvent), outcomes (TrialStatus),
@@ -203,13 +204,7 @@ def parse_waypoints(entries, source):
 def read_waypoints(path):
     """The waypoints of a YAML file with a ``waypoints:`` list: a simulated world (caa_mi_sim's
     worlds/) or a lab's own site, positions in the map frame. Raises WaypointsError."""
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise WaypointsError("%s: %s" % (path, error.strerror)) from None
-    except yaml.YAMLError as error:
-        raise WaypointsError("%s: not valid YAML: %s" % (path, error)) from None
+    data = read_yaml_file(path, WaypointsError)
     if not isinstance(data, dict):
         raise WaypointsError("%s: expected a mapping with a waypoints list" % path)
     return parse_waypoints(data.get("waypoints"), path)

@@ -47,6 +47,7 @@ import yaml
 
 from caa_mi.loa import Level
 from caa_mi.signals import GOAL_STATUS_ABORTED, GOAL_STATUS_ACTIVE
+from caa_mi.yaml_file import read_yaml_file
 from caa_mi_experiment.secondary_task import MIRRORED, SAME
 
 BACK_OFF = 0.25        # fraction of full stick backwards when an obstacle is too close ahead
@@ -134,14 +135,7 @@ def check_profile(profile):
 def load_population(path):
     """Read population ranges: ``name: [low, high]`` (uniform) for every profile parameter
     but participant and secondary_side (drawn as -1 or 1 with ``secondary_left``)."""
-    try:
-        with open(path, encoding="utf-8") as stream:
-            data = yaml.safe_load(stream)
-    except OSError as error:
-        raise PopulationError("%s: cannot read: %s" % (path, error.strerror)) from None
-    except yaml.YAMLError as error:
-        raise PopulationError("%s: not valid YAML: %s" % (path, error)) from None
-    return parse_population(data, path)
+    return parse_population(read_yaml_file(path, PopulationError), path)
 
 
 def parse_population(data, source="population"):

@@ -14,6 +14,7 @@ import numpy as np
 import yaml
 
 from caa_mi.paths import package_path
+from caa_mi.yaml_file import read_yaml_file
 from caa_mi_experiment.trial import WaypointsError, parse_waypoints
 from caa_mi_sim.grid import inside, world_to_cells
 
@@ -151,19 +152,9 @@ def default_world_path():
     return package_path("caa_mi_sim", "worlds/arena.yaml", __file__)
 
 
-def _read_yaml(path):
-    try:
-        with open(path, encoding="utf-8") as stream:
-            return yaml.safe_load(stream)
-    except OSError as error:
-        raise WorldError("%s: cannot read: %s" % (path, error.strerror)) from None
-    except yaml.YAMLError as error:
-        raise WorldError("%s: not valid YAML: %s" % (path, error)) from None
-
-
 def load_world(path):
     """Load and check a world YAML file."""
-    return parse_world(_read_yaml(path), path)
+    return parse_world(read_yaml_file(path, WorldError), path)
 
 
 @dataclass
@@ -300,7 +291,7 @@ def _read_pgm(path):
 
 def read_map_server(yaml_path):
     """Read a map_server YAML + PGM as a :class:`GridMap` (trinary and scale modes)."""
-    meta = _read_yaml(yaml_path)
+    meta = read_yaml_file(yaml_path, WorldError)
     if not isinstance(meta, dict):
         raise WorldError("%s: expected a map_server YAML mapping" % yaml_path)
     for key in ("image", "resolution", "origin"):
