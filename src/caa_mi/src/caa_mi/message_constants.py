@@ -6,8 +6,9 @@ lines here, so that it needs neither genpy nor a built workspace (the Python 3.8
 every name is defined once, in caa_mi_msgs/msg.
 """
 import functools
-import os
 import re
+
+from caa_mi.paths import package_path
 
 #: "TYPE NAME=VALUE": a constant line of a message definition (ROS's msg format).
 _CONSTANT = re.compile(r"^\s*([a-z0-9]+)\s+([A-Z][A-Z0-9_]*)\s*=\s*(.*)$")
@@ -21,20 +22,10 @@ class MessageDefinitionError(RuntimeError):
 
 def _definition_path(message):
     """The path of caa_mi_msgs/msg/MESSAGE.msg in the source tree or an installed package."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    candidates = [os.path.normpath(os.path.join(here, "..", "..", "..", "caa_mi_msgs", "msg",
-                                                message + ".msg"))]
     try:
-        import rospkg  # ROS's package finder, not rospy: needed for an install space only
-        candidates.append(os.path.join(rospkg.RosPack().get_path("caa_mi_msgs"), "msg",
-                                       message + ".msg"))
-    except Exception:  # rospkg missing or the package not on ROS_PACKAGE_PATH
-        pass
-    for path in candidates:
-        if os.path.isfile(path):
-            return path
-    raise MessageDefinitionError("cannot find caa_mi_msgs/%s.msg (looked in %s)"
-                                 % (message, ", ".join(candidates)))
+        return package_path("caa_mi_msgs", "msg/%s.msg" % message, __file__)
+    except FileNotFoundError as error:
+        raise MessageDefinitionError(str(error)) from None
 
 
 @functools.lru_cache(maxsize=None)

@@ -10,11 +10,13 @@ import os
 def package_path(package, relative, anchor):
     """The path of ``relative`` (e.g. ``config/record.yaml``) in ``package``.
 
-    ``anchor`` is the ``__file__`` of a module directly in the package's Python folder.
-    Raises FileNotFoundError naming every place looked in.
+    ``anchor`` is the ``__file__`` of a module directly in a package's Python folder
+    (src/PKG/src/PKG/), which places the source tree; ``package`` may be another of its
+    packages (caa_mi_msgs' message definitions). Raises FileNotFoundError naming every
+    place looked in.
     """
     here = os.path.dirname(os.path.abspath(anchor))
-    candidates = [os.path.normpath(os.path.join(here, "..", "..", relative))]
+    candidates = [os.path.normpath(os.path.join(here, "..", "..", "..", package, relative))]
     try:
         import rospkg  # ROS's package finder, not rospy: needed for an install space only
         candidates.append(os.path.join(rospkg.RosPack().get_path(package), relative))

@@ -21,8 +21,6 @@ from caa_mi_experiment.trial import (CAA_MI, COMPLETED, INTERRUPTED, LASER_NOISE
                                      SESSION_BASELINE, SESSION_TRIAL, TIMED_OUT, TRIAL_END,
                                      TRIAL_START, WAYPOINT_VISITED, WaypointTracker)
 
-TRIAL_SESSION = SESSION_TRIAL
-BASELINE_SESSION = SESSION_BASELINE
 #: What the director waits to see before a session can start.
 TRIAL_STACK = frozenset({"simulation", "mixer", "navigation", "controller", "secondary_task"})
 BASELINE_STACK = frozenset({"secondary_task"})
@@ -35,7 +33,7 @@ class DirectorParameters:
     participant: str = "1"
     controller: str = CAA_MI
     operator: str = OPERATOR_SIMULATED
-    session: str = TRIAL_SESSION  # trial, or baseline: the secondary task only, no robot
+    session: str = SESSION_TRIAL  # trial, or baseline: the secondary task only, no robot
     seed: int = 1
     world: str = ""               # a YAML with the waypoints list (a trial needs one)
     participant_file: str = ""    # the simulated operator's participant.yaml, recorded in info
@@ -55,9 +53,9 @@ class DirectorParameters:
         require_positive(self, ("waypoint_radius", "rate", "status_rate"))
         require_at_least(self, ("secondary_min_leg", "waypoint_count", "timeout",
                                 "start_delay"), 0)
-        if self.session not in (TRIAL_SESSION, BASELINE_SESSION):
+        if self.session not in (SESSION_TRIAL, SESSION_BASELINE):
             raise ValueError("parameter session = %r: use %s or %s"
-                             % (self.session, TRIAL_SESSION, BASELINE_SESSION))
+                             % (self.session, SESSION_TRIAL, SESSION_BASELINE))
         if self.operator not in (OPERATOR_SIMULATED, OPERATOR_HUMAN):
             raise ValueError("parameter operator = %r: use %s or %s"
                              % (self.operator, OPERATOR_SIMULATED, OPERATOR_HUMAN))
@@ -114,7 +112,7 @@ class Director:
         self.start: Optional[float] = None  # the clock at trial_start
         self.outcome = ""
         self.start_requested = not parameters.start_on_request
-        self._needed = TRIAL_STACK if parameters.session == TRIAL_SESSION else BASELINE_STACK
+        self._needed = TRIAL_STACK if parameters.session == SESSION_TRIAL else BASELINE_STACK
         self._seen = set()
         self._ready_at: Optional[float] = None
         self._pose = None
@@ -161,7 +159,7 @@ class Director:
         self.saw("secondary_task")
         ended = self._secondary_active and not active
         self._secondary_active = bool(active)
-        if ended and self.p.session == BASELINE_SESSION and \
+        if ended and self.p.session == SESSION_BASELINE and \
                 self.state is DirectorState.RUNNING:
             return self._finish(COMPLETED)
         return []
@@ -179,7 +177,7 @@ class Director:
         if self._pose is not None and self.p.degradations and \
                 not self.p.experimenter_degradations:
             events += self._degrade(elapsed)
-        if self.p.session == TRIAL_SESSION and self.tracker.done:
+        if self.p.session == SESSION_TRIAL and self.tracker.done:
             events += self._finish(COMPLETED)
         elif self.p.timeout and elapsed >= self.p.timeout:
             events += self._finish(TIMED_OUT)
@@ -215,7 +213,7 @@ class Director:
         self.start = now
         events = [DirectorEvent(TRIAL_START, "participant %s, controller %s, seed %d"
                                 % (self.p.participant, self.p.controller, self.p.seed))]
-        if self.p.session == BASELINE_SESSION:
+        if self.p.session == SESSION_BASELINE:
             events.append(self._start_secondary(0.0))
         return events
 

@@ -29,7 +29,6 @@ import threading
 import time
 from collections import namedtuple
 
-import caa_mi.paths
 from caa_mi.loa import Level
 from caa_mi.own_master import Grace, OwnMaster
 from caa_mi.paths import package_path
@@ -61,9 +60,9 @@ def launch_file(name):
     """The path of launch/NAME of the package that owns it: this one (trials, simulation,
     robot) or caa_mi (the controller side's)."""
     problems = []
-    for package, anchor in (("caa_mi_sim", __file__), ("caa_mi", caa_mi.paths.__file__)):
+    for package in ("caa_mi_sim", "caa_mi"):
         try:
-            return package_path(package, "launch/" + name, anchor)
+            return package_path(package, "launch/" + name, __file__)
         except FileNotFoundError as error:
             problems.append(str(error))
     raise FileNotFoundError("; ".join(problems))

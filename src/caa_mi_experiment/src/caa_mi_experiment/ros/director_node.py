@@ -31,16 +31,15 @@ from std_msgs.msg import Bool, Empty, Float32
 
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi_experiment.director import (TRIAL_SESSION, Director, DirectorParameters,
-                                        DirectorState)
-from caa_mi_experiment.trial import (LASER_NOISE_START, SECONDARY_TASK_START, TRIAL_END,
-                                     TRIAL_START, ScheduleParameters, WaypointsError,
+from caa_mi_experiment.director import Director, DirectorParameters, DirectorState
+from caa_mi_experiment.trial import (LASER_NOISE_START, SECONDARY_TASK_START, SESSION_TRIAL,
+                                     TRIAL_END, TRIAL_START, ScheduleParameters, WaypointsError,
                                      draw_schedule, read_waypoints)
 
 
 def read_trial_waypoints(p):
     """The waypoints the trial visits (none for a baseline); exits naming a bad ~world."""
-    if p.session != TRIAL_SESSION:
+    if p.session != SESSION_TRIAL:
         return []
     if not p.world:
         fatal("parameter ~world is empty: set it to a YAML file with the waypoints list (a "
