@@ -18,6 +18,7 @@ from cli_output import one_error_line
 from caa_mi.own_master import free_port
 from caa_mi_sim import experiment as ex
 from caa_mi_sim import run_experiment as rx
+from caa_mi_sim import trial_guard
 
 # Real Dask clusters and child processes: seconds a test.
 pytestmark = pytest.mark.slow
@@ -633,10 +634,11 @@ sys.exit(130 if count else 0)
 '''
 
 
-def _guard_command(tmp_path):
+def _guard_command(tmp_path, worker_pid=None):
     script = tmp_path / "child.py"
     script.write_text(COUNT_SIGTERM)
-    return rx._command([], "unused")[:3] + [sys.executable, str(script), str(tmp_path / "n")]
+    return trial_guard.command(os.getpid() if worker_pid is None else worker_pid,
+                               [sys.executable, str(script), str(tmp_path / "n")])
 
 
 def _wait_for(path, timeout=20):
@@ -644,6 +646,12 @@ def _wait_for(path, timeout=20):
     while not os.path.exists(path):
         assert time.monotonic() < deadline, "%s never appeared" % path
         time.sleep(0.05)
+
+
+def test_the_experiment_starts_run_trial_under_the_guard_of_its_worker():
+    command = rx._command(["--seed", "3"], "/tmp/x")
+    assert command[:4] == [sys.executable, "-m", "caa_mi_sim.trial_guard", str(os.getpid())]
+    assert command[command.index("--") + 1:][:3] == ["rosrun", "caa_mi_sim", "run_trial"]
 
 
 def test_the_guard_forwards_exactly_one_sigterm(tmp_path):
@@ -658,16 +666,49 @@ def test_the_guard_forwards_exactly_one_sigterm(tmp_path):
     assert (tmp_path / "n").read_text() == "1"
 
 
+WORKER = r'''
+import os, subprocess, sys, time
+ready = sys.argv[1]
+subprocess.Popen([a.replace("WORKER_PID", str(os.getpid())) for a in sys.argv[2:]])
+deadline = time.monotonic() + 20
+while not os.path.exists(ready) and time.monotonic() < deadline:
+    time.sleep(0.05)
+os._exit(9)
+'''
+
+
 def test_the_guard_stops_its_trial_when_the_worker_dies(tmp_path):
     import subprocess
-    # A stand-in worker that starts the guard and dies without a word.
-    worker = subprocess.Popen([sys.executable, "-c", "import os, subprocess, sys, time; "
-                               "subprocess.Popen(sys.argv[1:]); time.sleep(1.5); os._exit(9)"]
-                              + _guard_command(tmp_path))
-    assert worker.wait(20) == 9
+    # A stand-in worker that starts the guard and, once its trial runs, dies without a word.
+    command = ["WORKER_PID" if a == str(os.getpid()) else a for a in _guard_command(tmp_path)]
+    worker = subprocess.Popen([sys.executable, "-c", WORKER, str(tmp_path / "n.ready")]
+                              + command)
+    assert worker.wait(30) == 9
     _wait_for(str(tmp_path / "n"))
     time.sleep(0.2)
     assert (tmp_path / "n").read_text() == "1"
+
+
+def test_the_guard_stops_its_trial_when_the_worker_died_before_it_started(tmp_path):
+    import subprocess
+    # The worker's pid is not the guard's parent (this test is): as if the worker had died
+    # before the guard was up, so that the guard's parent is already someone else.
+    gone = subprocess.Popen([sys.executable, "-c", "pass"])
+    gone.wait()
+    guard = subprocess.Popen(_guard_command(tmp_path, worker_pid=gone.pid))
+    # Left alone the child would end with 0 after 20 s; the guard's SIGTERM ends it by its
+    # handler (130), or by the signal itself if it came before the handler was installed.
+    returncode = guard.wait(30)
+    assert returncode in (130, -signal.SIGTERM)
+    if returncode == 130:
+        assert (tmp_path / "n").read_text() == "1"
+
+
+def test_the_guard_needs_a_command(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        trial_guard.main(["123"])
+    assert exit_info.value.code == 2
+    assert "no COMMAND" in capsys.readouterr().err
 
 
 # --------------------------------------------------------------------------- a running cluster

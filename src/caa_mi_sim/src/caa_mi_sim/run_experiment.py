@@ -34,6 +34,7 @@ from distributed import WorkerPlugin
 from caa_mi.folders import writable_folder
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.recorder import MIN_FREE_MB, DiskFull, check_free_space
+from caa_mi_sim import trial_guard
 from caa_mi_sim.experiment import (BASELINE, COMPLETED, EXIT_DISK_FULL, FAILED, INTERRUPTED,
                                    NOT_RUN, TIMED_OUT, VARIABLES, ExperimentError, check_settings,
                                    classify, design, format_value, parse_vary, read_metrics,
@@ -79,7 +80,7 @@ def stop_requested(event_name):
     wants this task's result (the client went away, or cancelled it).
 
     A failed check reads as "go on": a scheduler that is briefly unreachable must not stop
-    a trial of many minutes; a worker that dies stops its trial anyway (see guard_main).
+    a trial of many minutes; a worker that dies stops its trial anyway (see trial_guard).
     """
     try:
         worker = distributed.get_worker()
@@ -120,44 +121,9 @@ def _collect_files(root):
     return files
 
 
-def guard_main(argv):
-    """Run the command argv and forward exactly one SIGTERM to it; exit as it exits.
-
-    Stands between a worker and run_trial, which stops cleanly on its first SIGTERM but
-    kills its launch hard on a second one (a second Ctrl-C). The guard turns any number of
-    SIGTERM or SIGINT, and the death of its parent (the worker: checked every second),
-    into that one SIGTERM. (The kernel's parent-death signal cannot do this: it comes once
-    per exiting thread of a multi-threaded parent, as a dying Dask worker is.)
-    """
-    parent = os.getppid()
-    child = subprocess.Popen(argv)
-    forwarded = []
-
-    def forward(*_):
-        if not forwarded and child.poll() is None:
-            forwarded.append(True)
-            child.send_signal(signal.SIGTERM)
-
-    signal.signal(signal.SIGTERM, forward)
-    signal.signal(signal.SIGINT, forward)
-    signal.signal(signal.SIGHUP, forward)
-    while True:
-        try:
-            returncode = child.wait(1.0)
-            break
-        except subprocess.TimeoutExpired:
-            if os.getppid() != parent:  # the worker died: no one waits for this trial
-                forward()
-    if returncode < 0:  # end by the same signal, so the task sees run_trial's own status
-        signal.signal(-returncode, signal.SIG_DFL)
-        os.kill(os.getpid(), -returncode)
-    return returncode
-
-
 def _command(args, out):
     run_trial = ["rosrun", "caa_mi_sim", "run_trial"] + list(args) + ["--out", out, "--quiet"]
-    return [sys.executable, "-c", "import sys; from caa_mi_sim.run_experiment import "
-            "guard_main; sys.exit(guard_main(sys.argv[1:]))"] + run_trial
+    return trial_guard.command(os.getpid(), run_trial)
 
 
 def run_trial_task(spec):
@@ -187,7 +153,7 @@ def run_trial_task(spec):
     stopping_since, limit_hit, stopped = None, False, False
     with open(log_path, "w", encoding="utf-8") as log:
         # A session of its own: the terminal's Ctrl-C reaches the client only, which stops
-        # the trials through the stop event. The guard (guard_main) gives run_trial exactly
+        # the trials through the stop event. The guard (trial_guard) gives run_trial exactly
         # one SIGTERM, from this task or when this worker dies.
         process = subprocess.Popen(_command(spec["args"], work), stdout=log,
                                    stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
