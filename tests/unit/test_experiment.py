@@ -17,8 +17,10 @@ from cli_output import one_error_line
 
 from caa_mi.own_master import free_port
 from caa_mi_sim import experiment as ex
+from caa_mi_sim import cluster as cl
 from caa_mi_sim import run_experiment as rx
 from caa_mi_sim import trial_guard
+from caa_mi_sim import trial_task as tt
 
 # Real Dask clusters and child processes: seconds a test.
 pytestmark = pytest.mark.slow
@@ -229,7 +231,7 @@ def _fake_metrics(spec, complete=True):
 
 def _done(spec, metrics=None):
     metrics = metrics or _fake_metrics(spec)
-    return rx.task_result("completed", metrics=metrics, wall_s=0.01,
+    return tt.task_result("completed", metrics=metrics, wall_s=0.01,
                           files={"metrics.json": json.dumps(metrics).encode(),
                                  "logs/runner.log": b"attempt %d\n" % spec["attempt"]})
 
@@ -252,7 +254,7 @@ def fake_task_ok(spec):
 def fake_task_fails_once(spec):
     """A trial whose first attempt fails as run_trial's exit 1 does."""
     if _first_attempt(spec):
-        return rx.task_result("failed", retry=True, reason="run_trial exited 1: boom")
+        return tt.task_result("failed", retry=True, reason="run_trial exited 1: boom")
     return _done(spec)
 
 
@@ -273,12 +275,12 @@ def fake_task_raises_once(spec):
 
 def fake_task_always_fails(spec):
     """A trial that never runs."""
-    return rx.task_result("failed", retry=True, reason="run_trial exited 1: always")
+    return tt.task_result("failed", retry=True, reason="run_trial exited 1: always")
 
 
 def fake_task_bad_arguments(spec):
     """A trial whose arguments run_trial refuses: no retry can help."""
-    return rx.task_result("failed", retry=False, reason="run_trial refused its arguments")
+    return tt.task_result("failed", retry=False, reason="run_trial refused its arguments")
 
 
 def fake_task_shared(spec):
@@ -289,15 +291,15 @@ def fake_task_shared(spec):
     metrics = _fake_metrics(spec)
     with open(os.path.join(work, "metrics.json"), "w") as stream:
         json.dump(metrics, stream)
-    return rx.task_result("completed", metrics=metrics, staging=work)
+    return tt.task_result("completed", metrics=metrics, staging=work)
 
 
 @pytest.fixture(scope="module")
 def client():
     import distributed
-    cluster = rx.make_local_cluster(2)
+    cluster = cl.make_local_cluster(2)
     client = distributed.Client(cluster)
-    rx.register_worker_plugin(client, rx.IgnoreTerminalInterrupt())
+    cl.register_worker_plugin(client, cl.IgnoreTerminalInterrupt())
     yield client
     client.close()
     cluster.close()
@@ -314,9 +316,9 @@ class _Recorder:
 @pytest.mark.parametrize("method", ["register_plugin", "register_worker_plugin"])
 def test_the_worker_plugin_registers_on_new_and_old_clients(method):
     # register_plugin (newer distributed), else register_worker_plugin (2023.5, Python 3.8).
-    client, plugin = _Recorder(method), rx.IgnoreTerminalInterrupt()
-    rx.register_worker_plugin(client, plugin)
-    assert client.calls == [(method, plugin, rx.IgnoreTerminalInterrupt.name)]
+    client, plugin = _Recorder(method), cl.IgnoreTerminalInterrupt()
+    cl.register_worker_plugin(client, plugin)
+    assert client.calls == [(method, plugin, cl.IgnoreTerminalInterrupt.name)]
 
 
 def _wait_for_event(name):
@@ -324,7 +326,7 @@ def _wait_for_event(name):
     distributed.Event(name).wait(60)
 
 
-@pytest.mark.parametrize("iterate", [rx.as_completed_within, rx._completed_by_waiting],
+@pytest.mark.parametrize("iterate", [cl.as_completed_within, cl._completed_by_waiting],
                          ids=["as_completed_within", "by_waiting"])
 def test_completed_futures_come_until_the_timeout(client, iterate):
     # _completed_by_waiting is what distributed 2023.5 (Python 3.8) runs.
@@ -345,7 +347,7 @@ def test_completed_futures_come_until_the_timeout(client, iterate):
 
 def _run(client, tmp_path, task, participants=1, retries=1, return_files=True):
     plan = ex.design(participants, out=str(tmp_path), baseline=False)
-    experiment = rx.Experiment(client, str(tmp_path), task=task, retries=retries,
+    experiment = cl.Experiment(client, str(tmp_path), task=task, retries=retries,
                                return_files=return_files, progress=False,
                                log=lambda text: None)
     return plan, experiment.run(plan)
@@ -395,13 +397,13 @@ def test_shared_files_are_moved_into_place_over_an_unfinished_run(client, tmp_pa
     assert all(o.status == "completed" for o in outcomes.values())
     assert ex.read_metrics(plan[0].out)["complete"] is True
     assert not os.path.exists(os.path.join(plan[0].out, "stale.txt"))
-    assert os.listdir(os.path.join(str(tmp_path), rx.STAGING)) == []
+    assert os.listdir(os.path.join(str(tmp_path), cl.STAGING)) == []
 
 
 def test_install_refuses_a_file_outside_the_trial_directory(tmp_path):
     trial = ex.design(1, out=str(tmp_path))[0]
     with pytest.raises(ValueError, match="outside the trial directory"):
-        rx.install(trial, {"files": {"../../evil": b"x"}}, str(tmp_path / rx.STAGING))
+        cl.install(trial, {"files": {"../../evil": b"x"}}, str(tmp_path / cl.STAGING))
 
 
 # --------------------------------------------------------------------------- the real task
@@ -464,7 +466,7 @@ def _spec(tmp_path, work_root=None, **extra):
 
 
 def test_run_trial_task_returns_the_files_and_metrics(fake_rosrun, tmp_path):
-    result = rx.run_trial_task(_spec(tmp_path))
+    result = tt.run_trial_task(_spec(tmp_path))
     assert result["status"] == "completed" and result["returncode"] == 0
     assert result["metrics"]["complete"] is True
     assert set(result["files"]) == {"metrics.json", "trial.bag", "runner.log"}
@@ -472,7 +474,7 @@ def test_run_trial_task_returns_the_files_and_metrics(fake_rosrun, tmp_path):
 
 
 def test_run_trial_task_in_a_shared_directory(fake_rosrun, tmp_path):
-    result = rx.run_trial_task(_spec(tmp_path, work_root=str(tmp_path / "staging")))
+    result = tt.run_trial_task(_spec(tmp_path, work_root=str(tmp_path / "staging")))
     assert result["files"] is None
     assert os.path.dirname(result["staging"]) == str(tmp_path / "staging")
     assert os.path.isfile(os.path.join(result["staging"], "trial.bag"))
@@ -486,7 +488,7 @@ def test_run_trial_task_in_a_shared_directory(fake_rosrun, tmp_path):
 ])
 def test_run_trial_task_failures(fake_rosrun, tmp_path, monkeypatch, mode, retry, reason):
     monkeypatch.setenv("FAKE_RUN_TRIAL", mode)
-    result = rx.run_trial_task(_spec(tmp_path))
+    result = tt.run_trial_task(_spec(tmp_path))
     assert (result["status"], result["retry"], result["reason"]) == ("failed", retry, reason)
 
 
@@ -494,7 +496,7 @@ def test_run_trial_task_stops_a_hung_trial_at_the_wall_limit(fake_rosrun, tmp_pa
                                                              monkeypatch):
     monkeypatch.setenv("FAKE_RUN_TRIAL", "hang")
     started = time.monotonic()
-    result = rx.run_trial_task(_spec(tmp_path, wall_limit_s=1.5))
+    result = tt.run_trial_task(_spec(tmp_path, wall_limit_s=1.5))
     assert time.monotonic() - started < 10
     assert (result["status"], result["retry"]) == ("failed", True)
     assert "wall-clock limit of 2 s" in result["reason"]
@@ -503,7 +505,7 @@ def test_run_trial_task_stops_a_hung_trial_at_the_wall_limit(fake_rosrun, tmp_pa
 
 def test_run_trial_task_without_rosrun_says_what_to_source(tmp_path, monkeypatch):
     monkeypatch.setenv("PATH", str(tmp_path))
-    result = rx.run_trial_task(_spec(tmp_path))
+    result = tt.run_trial_task(_spec(tmp_path))
     assert (result["status"], result["retry"]) == ("failed", False)
     assert "source" in result["reason"] and "devel/setup.bash" in result["reason"]
 
@@ -520,7 +522,7 @@ def test_ctrl_c_cancels_pending_trials_and_stops_running_ones_cleanly(fake_rosru
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         plan = ex.design(2, out=str(tmp_path), baseline=False)[:3]
-        experiment = rx.Experiment(client, str(tmp_path), retries=1, progress=False,
+        experiment = cl.Experiment(client, str(tmp_path), retries=1, progress=False,
                                    log=lambda text: None)
 
         def interrupt_when_started():
@@ -552,7 +554,7 @@ def test_ctrl_c_cancels_pending_trials_and_stops_running_ones_cleanly(fake_rosru
 
 
 def _started(tmp_path):
-    staging = os.path.join(str(tmp_path), rx.STAGING)
+    staging = os.path.join(str(tmp_path), cl.STAGING)
     if not os.path.isdir(staging):
         return []
     return [os.path.join(staging, n) for n in os.listdir(staging) if n.endswith(".started")]
@@ -648,8 +650,8 @@ def _wait_for(path, timeout=20):
         time.sleep(0.05)
 
 
-def test_the_experiment_starts_run_trial_under_the_guard_of_its_worker():
-    command = rx._command(["--seed", "3"], "/tmp/x")
+def test_a_task_starts_run_trial_under_the_guard_of_its_worker():
+    command = tt._command(["--seed", "3"], "/tmp/x")
     assert command[:4] == [sys.executable, "-m", "caa_mi_sim.trial_guard", str(os.getpid())]
     assert command[command.index("--") + 1:][:3] == ["rosrun", "caa_mi_sim", "run_trial"]
 
@@ -773,7 +775,7 @@ def fake_task_disk_full_once(spec):
     except FileExistsError:
         time.sleep(3)
         return _done(spec)
-    return rx.task_result("failed", reason="run_trial: error: the disk is full: 2.0 MB free",
+    return tt.task_result("failed", reason="run_trial: error: the disk is full: 2.0 MB free",
                           returncode=3, disk_full=True)
 
 
@@ -784,7 +786,7 @@ def test_classify_a_full_disk_is_not_retried():
 
 def test_run_trial_task_says_when_the_disk_is_full(fake_rosrun, tmp_path, monkeypatch):
     monkeypatch.setenv("FAKE_RUN_TRIAL", "diskfull")
-    result = rx.run_trial_task(_spec(tmp_path))
+    result = tt.run_trial_task(_spec(tmp_path))
     assert (result["status"], result["retry"], result["disk_full"]) == ("failed", False, True)
     assert result["reason"] == "run_trial: error: the disk is full: 2.0 MB free in /x"
 
