@@ -15,8 +15,8 @@ import urllib.request
 import pytest
 
 from caa_mi_experiment.analysis.rows import read_tlx_csv
-from caa_mi_experiment.presenter import (MAX_QUESTION_ID, PresenterServer, PresenterState,
-                                         Unavailable)
+from caa_mi_experiment.presenter import PresenterServer
+from caa_mi_experiment.presenter_state import MAX_QUESTION_ID, PresenterState, Unavailable
 from caa_mi_experiment.stimuli_cli import main as make_stimuli
 from caa_mi_msgs.msg import SecondaryTaskAnswer
 

@@ -16,8 +16,10 @@ pages hold, with its own content type. Requests are bounded: a body over
 :data:`MAX_BODY` is refused unread, a connection gets ``timeout`` s in all, and a bounded
 pool of worker threads serves them (a burst waits in the listen backlog).
 
-The ROS node (caa_mi_experiment.ros.presenter_node) feeds :class:`PresenterState` from the
-secondary_task node's topics and publishes the answers :class:`PresenterServer` receives.
+The ROS node (caa_mi_experiment.ros.presenter_node) feeds a PresenterState
+(caa_mi_experiment.presenter_state) from the secondary_task node's topics and publishes
+the answers :class:`PresenterServer` receives; caa_mi_experiment.presenter_pages writes
+the pages.
 """
 import hmac
 import html
@@ -32,23 +34,14 @@ import threading
 import time
 import traceback
 import urllib.parse
-import uuid
-from collections import deque
 from concurrent.futures import ThreadPoolExecutor
 from http.server import BaseHTTPRequestHandler, HTTPServer
 
 from caa_mi_experiment import tlx
+from caa_mi_experiment.presenter_state import shown
+from caa_mi_experiment.presenter_pages import TOKEN_FIELD, page, presenter_page, tlx_page
 from caa_mi_experiment.stimuli import parse_stimulus_id
 
-ANSWERS = ("same", "mirrored")
-#: Answer ids remembered for de-duplication (far more than a session's answers).
-_REMEMBERED = 4096
-#: SecondaryTaskAnswer.question_id is a uint32; id 0 is the blank between questions.
-MAX_QUESTION_ID = 2 ** 32 - 1
-#: s: the longest response time taken (a question times out long before).
-MAX_RESPONSE_TIME = 3600.0
-#: Characters of an answer's client_id and session token (the page makes ~25 and 14).
-MAX_ID_LENGTH = 64
 #: Bytes a POST body may have (an answer or a TLX form is well under 2 KiB).
 MAX_BODY = 65536
 #: s a connection may take in all, from accept to the reply sent.
@@ -62,131 +55,9 @@ BACKLOG = 128
 _DISCARD_TIME = 2.0
 #: The header that carries the run's token on an answer (the form has a field instead).
 TOKEN_HEADER = "X-CSRF-Token"
-_TOKEN_FIELD = "csrf_token"
 _BODY_TYPES = {"/answer": "application/json", "/tlx": "application/x-www-form-urlencoded"}
 _HOST = re.compile(r"[a-z0-9]([a-z0-9.-]*[a-z0-9])?(:[0-9]{1,5})?\Z")
 _ORIGIN = re.compile(r"https?://[a-z0-9]([a-z0-9.-]*[a-z0-9])?(:[0-9]{1,5})?\Z")
-
-
-class Unavailable(Exception):
-    """Raised by the forward callback when nothing can receive an answer now (no
-    secondary task connected): the page keeps the answer and sends it again."""
-
-
-def _shown(value):
-    """``value`` for a reason: its repr, cut short (a reason is logged and shown)."""
-    text = repr(value)
-    return text if len(text) <= 40 else text[:37] + "..."
-
-
-def parse_answer(answer):
-    """(client_id, token, question_id, answer, response_time) of one answer from the page,
-    each checked against what SecondaryTaskAnswer can carry (question_id a uint32 other than
-    0, answer same or mirrored, a finite response time in s that float32 holds) and JSON's
-    own types (no "3" for 3, no true for 1); ValueError with the reason otherwise. A value
-    the message cannot hold must never reach the publisher: rospy would leave it half
-    written in its buffer, and the subscriber would drop the connection on it."""
-    if not isinstance(answer, dict):
-        raise ValueError("an answer is a JSON object")
-    missing = [k for k in ("client_id", "token", "question_id", "answer", "response_time")
-               if k not in answer]
-    if missing:
-        raise ValueError("an answer needs %s" % ", ".join(missing))
-    for name in ("client_id", "token"):
-        value = answer[name]
-        if not (isinstance(value, str) and 0 < len(value) <= MAX_ID_LENGTH
-                and value.isascii() and value.isprintable()):
-            raise ValueError("%s %s: 1 to %d printable ASCII characters"
-                             % (name, _shown(value), MAX_ID_LENGTH))
-    question_id = answer["question_id"]
-    if isinstance(question_id, bool) or not isinstance(question_id, int) \
-            or not 1 <= question_id <= MAX_QUESTION_ID:
-        raise ValueError("question_id %s: an integer 1 to %d" % (_shown(question_id),
-                                                                 MAX_QUESTION_ID))
-    kind = answer["answer"]
-    if kind not in ANSWERS:
-        raise ValueError("answer %s: one of %s" % (_shown(kind), ", ".join(ANSWERS)))
-    response_time = answer["response_time"]
-    if isinstance(response_time, bool) or not isinstance(response_time, (int, float)) \
-            or not (math.isfinite(response_time) and 0.0 < response_time < MAX_RESPONSE_TIME):
-        raise ValueError("response_time %s: s between 0 and %g"
-                         % (_shown(response_time), MAX_RESPONSE_TIME))
-    return answer["client_id"], answer["token"], question_id, kind, float(response_time)
-
-
-class PresenterState:
-    """What the page shows, shared between the ROS callbacks and the web server's threads."""
-
-    def __init__(self):
-        self._lock = threading.Lock()
-        self.active = False
-        self.session = ""
-        # Question ids restart in each session, and a page's storage outlives this process:
-        # a token names the session in this server's run, so an old answer never counts.
-        self.instance = uuid.uuid4().hex[:12]
-        self._sessions = 0
-        self.token = "%s:0" % self.instance
-        self.question = None      # {"id", "stimulus_id", "timeout"} or None
-        self.progress = {"answers": 0, "correct": 0, "missed": 0}
-        self.link = ""            # why answers cannot reach the task now; "" when they can
-        self._seen = deque(maxlen=_REMEMBERED)
-
-    def session_started(self, session):
-        """A session began: question ids start again."""
-        with self._lock:
-            self.active, self.session = True, session
-            self._sessions += 1
-            self.token = "%s:%d" % (self.instance, self._sessions)
-            self.progress = {"answers": 0, "correct": 0, "missed": 0}
-
-    def session_ended(self):
-        """The session ended: the page asks the operator to attend to the robot."""
-        with self._lock:
-            self.active, self.question = False, None
-
-    def counts(self, answers, correct, missed):
-        """The session's counts so far (from the task's events)."""
-        with self._lock:
-            self.progress = {"answers": answers, "correct": correct, "missed": missed}
-
-    def show(self, question_id, stimulus_id, timeout):
-        """The current question (id 0: none, the blank between questions)."""
-        with self._lock:
-            self.question = None if question_id == 0 else {
-                "id": question_id, "stimulus_id": stimulus_id, "timeout": timeout}
-
-    def set_link(self, problem):
-        """Why answers cannot reach the secondary task now ("": they can); the page shows it."""
-        with self._lock:
-            self.link = problem
-
-    def snapshot(self):
-        """The page's view of the state, as JSON-ready values."""
-        with self._lock:
-            question = dict(self.question) if self.question else None
-            if question:
-                question["image"] = "/stimulus/%s.png" % question["stimulus_id"]
-            return {"active": self.active, "session": self.session, "token": self.token,
-                    "instance": self.instance, "question": question,
-                    "progress": dict(self.progress), "link": self.link}
-
-    def accept(self, answer, forward):
-        """Take one answer from the page: call ``forward(question_id, answer,
-        response_time)`` unless it was received already or is from an earlier session, and
-        return why (it is then acknowledged, not forwarded); ValueError for a malformed one
-        (:func:`parse_answer`), checked before forward is called. An answer counts as
-        received only once forward returned, so one whose forwarding failed (Unavailable)
-        is taken again when the page resends it."""
-        client_id, token, question_id, kind, response_time = parse_answer(answer)
-        with self._lock:
-            if client_id in self._seen:
-                return "already received"
-            if token != self.token:
-                self._seen.append(client_id)
-                return "from an earlier session"
-            forward(question_id, kind, response_time)
-            self._seen.append(client_id)
-        return "forwarded"
 
 
 def _checked(entries, pattern, what):
@@ -203,8 +74,8 @@ def _checked(entries, pattern, what):
 
 class PresenterServer:
     """The web server; ``on_answer(question_id, answer, response_time)`` gets each answer
-    to forward ("same" or "mirrored", s) and raises Unavailable when it cannot be delivered
-    now. ``allowed_hosts`` (names or addresses, each with or without :port) and
+    to forward ("same" or "mirrored", s) and raises presenter_state.Unavailable when it
+    cannot be delivered now. ``allowed_hosts`` (names or addresses, each with or without :port) and
     ``allowed_origins`` (http://host[:port]) are accepted besides this server's own
     (ValueError for a malformed one). ``log(message)`` gets one line for each request
     refused (the node throttles it)."""
@@ -360,7 +231,7 @@ class _Handler(BaseHTTPRequestHandler):
         if self._path() == "/answer":
             self._json(status, {"ok": False, "error": reason})
         else:
-            self._send(status, _page("Refused", "<p class='error' id='error'>%s</p>"
+            self._send(status, page("Refused", "<p class='error' id='error'>%s</p>"
                                      % html.escape(reason)))
         if self._body_unread:
             self._discard_body()
@@ -391,12 +262,12 @@ class _Handler(BaseHTTPRequestHandler):
         host = hosts[0] if len(hosts) == 1 else hosts  # none or several: never accepted
         if not isinstance(host, str) or host.strip().lower() not in p.hosts:
             self._refuse(403, "Host %s is not this server (accepted: %s; add a LAN name or "
-                         "address to allowed_hosts)" % (_shown(host), ", ".join(sorted(p.hosts))))
+                         "address to allowed_hosts)" % (shown(host), ", ".join(sorted(p.hosts))))
             return False
         origin = self.headers.get("Origin")
         if origin is not None and origin.strip().lower().rstrip("/") not in p.origins:
             self._refuse(403, "Origin %s is not this server's page (add it to "
-                         "allowed_origins if it should be)" % _shown(origin))
+                         "allowed_origins if it should be)" % shown(origin))
             return False
         return True
 
@@ -406,7 +277,7 @@ class _Handler(BaseHTTPRequestHandler):
         p = self.presenter
         path = self._path()
         if path == "/":
-            self._send(200, _presenter_page(p.keys, p.token, p.state.instance))
+            self._send(200, presenter_page(p.keys, p.token, p.state.instance))
         elif path == "/state":
             self._json(200, p.state.snapshot())
         elif path == "/tlx":
@@ -440,7 +311,7 @@ class _Handler(BaseHTTPRequestHandler):
             return None
         text = lengths[0].strip()
         if len(set(lengths)) != 1 or not re.fullmatch(r"[0-9]{1,18}", text):
-            self._refuse(400, "Content-Length %s is not a number of bytes" % _shown(
+            self._refuse(400, "Content-Length %s is not a number of bytes" % shown(
                 lengths[0] if len(lengths) == 1 else lengths))
             return None
         length = int(text)
@@ -466,14 +337,14 @@ class _Handler(BaseHTTPRequestHandler):
             return
         path = self._path()
         if path not in _BODY_TYPES:
-            self._refuse(404, "nothing to post to %s" % _shown(path))
+            self._refuse(404, "nothing to post to %s" % shown(path))
             return
         # A page of another site may send a form's or text/plain body without asking the
         # server first (no CORS preflight): only this page's own content types are taken.
         content_type = self.headers.get("Content-Type")
         if content_type is None or self.headers.get_content_type() != _BODY_TYPES[path]:
             self._refuse(403, "a POST to %s must be %s, not %s" % (
-                path, _BODY_TYPES[path], _shown(content_type)))
+                path, _BODY_TYPES[path], shown(content_type)))
             return
         if path == "/answer":
             self._answer()
@@ -518,7 +389,7 @@ class _Handler(BaseHTTPRequestHandler):
         except ValueError as error:
             self._refuse(400, "not a TLX form: %s" % error)
             return
-        if not self._token_is(fields.pop(_TOKEN_FIELD, "")):
+        if not self._token_is(fields.pop(TOKEN_FIELD, "")):
             self._refuse(403, "this form is not from this run of the presenter: open /tlx "
                          "again and submit from there")
             return
@@ -531,164 +402,5 @@ class _Handler(BaseHTTPRequestHandler):
         except (tlx.TlxError, OSError) as error:
             self._send(400, tlx_page(fields, str(error), p.token))
             return
-        self._send(200, _page("Saved", "<h1 id='saved'>Thank you</h1><p>Your ratings for "
+        self._send(200, page("Saved", "<h1 id='saved'>Thank you</h1><p>Your ratings for "
                               "%s are saved.</p>" % html.escape(row["controller"])))
-
-
-def _page(title, body, script=""):
-    return ("<!doctype html><html><head><meta charset='utf-8'><title>%s</title>"
-            "<meta name='viewport' content='width=device-width, initial-scale=1'>"
-            "<style>%s</style></head><body>%s%s</body></html>"
-            % (html.escape(title), _STYLE, body, "<script>%s</script>" % script if script else ""))
-
-
-_STYLE = """
-body { font-family: sans-serif; margin: 0; background: #fff; color: #111; }
-#stage { height: 100vh; display: flex; flex-direction: column; align-items: center;
-         justify-content: center; }
-#pair { max-width: 100vw; max-height: 78vh; display: none; }
-#message { font-size: 2.2em; text-align: center; padding: 1em; }
-#buttons { display: none; gap: 2em; margin-top: 1em; }
-#buttons button { font-size: 1.6em; padding: 0.6em 2.2em; }
-#corner { position: fixed; top: 0.5em; right: 0.5em; font-size: 0.9em; color: #666; }
-form { max-width: 60em; margin: 1em auto; padding: 0 1em; }
-fieldset { margin: 1em 0; border: 1px solid #bbb; }
-.scale { display: flex; justify-content: space-between; }
-.scale label { display: flex; flex-direction: column; align-items: center; font-size: 0.75em; }
-.ends { display: flex; justify-content: space-between; font-size: 0.85em; color: #444; }
-.error { color: #a00; font-weight: bold; }
-"""
-
-
-def _presenter_page(keys, token, instance):
-    body = ("<div id='stage'><img id='pair' alt='mental-rotation pair'>"
-            "<div id='message'>Connecting...</div><div id='buttons'>"
-            "<button id='same'>Same (%s)</button><button id='mirrored'>Mirrored (%s)</button>"
-            "</div></div><div id='corner'><span id='status'></span> "
-            "<span id='refused' class='error'></span> "
-            "<button id='fullscreen'>Full screen</button></div>"
-            % (html.escape(keys["same"].upper()), html.escape(keys["mirrored"].upper())))
-    return _page("Secondary task", body, _PRESENTER_SCRIPT % (
-        json.dumps(keys), json.dumps(token), json.dumps(instance)))
-
-
-# Unsent answers live in localStorage until the server acknowledges them; answered
-# questions too, so that a reload does not show a question again that was answered. Only
-# what may yet succeed is sent again (no reply, 503); an answer refused (400, 403) never
-# will be: it leaves the outbox, and the page says why.
-_PRESENTER_SCRIPT = """
-const KEYS = %s, TOKEN = %s, INSTANCE = %s;
-const store = window.localStorage;
-let outbox = JSON.parse(store.getItem('caa_mi_outbox') || '[]');
-let answered = JSON.parse(store.getItem('caa_mi_answered') || '[]');
-let shown = null, shownAt = null, sending = false;
-const pair = document.getElementById('pair'), message = document.getElementById('message');
-const buttons = document.getElementById('buttons'), status = document.getElementById('status');
-const refused = document.getElementById('refused');
-function save() {
-  store.setItem('caa_mi_outbox', JSON.stringify(outbox));
-  store.setItem('caa_mi_answered', JSON.stringify(answered.slice(-500)));
-}
-function say(text) { pair.style.display = 'none'; buttons.style.display = 'none';
-                     message.style.display = 'block'; message.textContent = text; shown = null; }
-function render(state) {
-  // Another presenter run: this page's token is stale, and a reload brings the new one.
-  if (state.instance !== INSTANCE) { location.reload(); return; }
-  if (store.getItem('caa_mi_instance') !== state.instance) {
-    // A new presenter run: what this page kept belongs to sessions that are over.
-    outbox = []; answered = []; store.setItem('caa_mi_instance', state.instance); save();
-  }
-  const q = state.question;
-  const key = q ? state.token + ':' + q.id : null;
-  if (!state.active) { say('Attend to the robot.'); return; }
-  if (!q || answered.includes(key)) { say('+'); return; }
-  if (shown === key) return;
-  shown = key; shownAt = null;
-  pair.onload = () => requestAnimationFrame(() => {
-    if (shown === key) shownAt = performance.now();
-  });
-  pair.onerror = () => {
-    say('Picture ' + q.stimulus_id + ' is missing: tell the experimenter.'); shown = key;
-  };
-  pair.src = q.image;
-  pair.dataset.question = q.id; pair.dataset.token = state.token;
-  message.style.display = 'none'; pair.style.display = 'block'; buttons.style.display = 'flex';
-}
-function answer(kind) {
-  if (shown === null || shownAt === null) return;
-  const rt = (performance.now() - shownAt) / 1000.0;
-  outbox.push({client_id: Date.now() + '-' + Math.random().toString(36).slice(2),
-               token: pair.dataset.token, question_id: Number(pair.dataset.question),
-               answer: kind, response_time: rt});
-  answered.push(shown); save(); say('+'); flush();
-}
-async function flush() {
-  if (sending) return;
-  sending = true;
-  try {
-    while (outbox.length) {
-      const r = await fetch('/answer', {method: 'POST', body: JSON.stringify(outbox[0]),
-                                        headers: {'Content-Type': 'application/json',
-                                                  'X-CSRF-Token': TOKEN}});
-      if (r.status === 503) break;  // not delivered now: kept for the next try
-      if (r.status !== 200) {
-        const reply = await r.json().catch(() => ({}));
-        refused.textContent = 'answer not counted: ' + (reply.error || 'HTTP ' + r.status);
-      }
-      outbox.shift(); save();
-    }
-  } catch (e) { } finally { sending = false; }
-}
-async function poll() {
-  try {
-    const r = await fetch('/state', {cache: 'no-store'});
-    const state = await r.json();
-    status.textContent = [state.link, state.active ? state.progress.answers + ' answered' : '']
-      .filter(Boolean).join(' | ');
-    render(state);
-    flush();
-  } catch (e) {
-    // A pair on screen stays answerable: its answer waits in the outbox.
-    status.textContent = 'connection lost: reconnecting';
-    if (shown === null) say('Connection lost: reconnecting...');
-  }
-  setTimeout(poll, 200);
-}
-document.addEventListener('keydown', (e) => {
-  const k = e.key.toLowerCase();
-  if (k === KEYS.same) answer('same'); else if (k === KEYS.mirrored) answer('mirrored');
-});
-document.getElementById('same').onclick = () => answer('same');
-document.getElementById('mirrored').onclick = () => answer('mirrored');
-document.getElementById('fullscreen').onclick = () => document.documentElement.requestFullscreen();
-poll();
-"""
-
-
-def tlx_page(values, error="", token=""):
-    """The TLX form, filled with ``values`` (field -> text), with ``error`` above it;
-    ``token`` is the run's, which the server requires with the form."""
-    rows = []
-    for scale, (title, question, low, high) in tlx.SCALES.items():
-        chosen = str(values.get(scale, ""))
-        marks = "".join(
-            "<label>%d<input type='radio' name='%s' value='%d'%s%s></label>"
-            % (v, scale, v, " required" if v == 0 else "", " checked" if chosen == str(v) else "")
-            for v in range(0, 101, tlx.STEP))
-        rows.append("<fieldset><legend><b>%s</b></legend><p>%s</p><div class='scale'>%s</div>"
-                    "<div class='ends'><span>%s</span><span>%s</span></div></fieldset>"
-                    % (title, html.escape(question), marks, low, high))
-    options = "".join("<option value='%s'%s>%s</option>"
-                      % (c, " selected" if values.get("controller") == c else "", c)
-                      for c in tlx.CONDITIONS)
-    body = ("<form method='post' action='/tlx'><h1>NASA Task Load Index</h1>"
-            "<input type='hidden' name='%s' value='%s'>"
-            "%s<p>Rate the trial you have just completed on each scale.</p>"
-            "<p><label>Participant <input name='participant' required value='%s'></label> "
-            "<label>Controller <select name='controller' required><option value=''></option>"
-            "%s</select></label></p>%s<button type='submit' id='submit'>Submit</button></form>"
-            % (_TOKEN_FIELD, html.escape(token, quote=True),
-               "<p class='error' id='error'>%s</p>" % html.escape(error) if error else "",
-               html.escape(str(values.get("participant", "")), quote=True), options,
-               "".join(rows)))
-    return _page("NASA-TLX", body)

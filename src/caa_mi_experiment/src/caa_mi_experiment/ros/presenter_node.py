@@ -38,7 +38,8 @@ from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, private_param
 from caa_mi_experiment import tlx
-from caa_mi_experiment.presenter import PresenterServer, PresenterState, Unavailable
+from caa_mi_experiment.presenter import PresenterServer
+from caa_mi_experiment.presenter_state import PresenterState, Unavailable
 from caa_mi_experiment.stimuli import read_answer_key
 from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTaskQuestion
 
