@@ -110,7 +110,7 @@ def test_a_damaged_record_names_the_exception_and_the_cure():
 @pytest.mark.parametrize("make", [unindexed, truncated, written("noise.bag", b"#ROSBAG V2.0\n")])
 def test_trial_metrics_and_mi_replay_say_the_same(tmp_path, make):
     from caa_mi.replay import ReplayInputError, read_bag_series
-    from caa_mi_experiment.metrics import TrialBagError, read_trial_bag
+    from caa_mi_experiment.trial_bag import TrialBagError, read_trial_bag
     path = str(make(tmp_path))
     with pytest.raises(TrialBagError) as metrics_error:
         read_trial_bag(path)

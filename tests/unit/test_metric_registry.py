@@ -5,9 +5,9 @@ import pytest
 from caa_mi_experiment import metrics as m
 from caa_mi_experiment.analysis import rows, stats
 from caa_mi_experiment.metric_registry import BY_NAME, TLX_METRICS, TRIAL_METRICS, Metric
-from caa_mi_experiment.metrics import (AvailabilitySample, DiagnosticsSample, Event, LoaChange,
-                                       NoiseSample, Position, SecondaryEvent, TrialRecord,
-                                       compute_metrics)
+from caa_mi_experiment.metrics import compute_metrics
+from caa_mi_experiment.trial_bag import (AvailabilitySample, DiagnosticsSample, Event, LoaChange,
+                                         NoiseSample, Position, SecondaryEvent, TrialRecord)
 from caa_mi_sim import run_trial
 
 

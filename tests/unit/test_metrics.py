@@ -10,9 +10,10 @@ from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
 from caa_mi_experiment import metrics as m
 from caa_mi_experiment import metrics_cli
-from caa_mi_experiment.metrics import (AvailabilitySample, CollisionCount, Event, LoaChange,
-                                       Position, TrialBagError, TrialRecord, compute_metrics,
-                                       read_trial_bag)
+from caa_mi_experiment.metrics import compute_metrics
+from caa_mi_experiment.trial_bag import (BAG_TOPICS, AvailabilitySample, CollisionCount, Event,
+                                         LoaChange, Position, TrialBagError, TrialRecord,
+                                         read_trial_bag)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -209,7 +210,7 @@ def test_constants_match_the_messages():
     import yaml
     with open(os.path.join(ROOT, "src", "caa_mi_experiment", "config", "record.yaml")) as stream:
         recorded = yaml.safe_load(stream)["topics"]
-    assert [t for t, _ in m.BAG_TOPICS.values() if t not in recorded] == []
+    assert [t for t, _ in BAG_TOPICS.values() if t not in recorded] == []
 
 
 # ------------------------------------------------------------------ the pure computation

@@ -1,7 +1,7 @@
 """Opening the bags the project records, with one message per way a bag can be unreadable.
 
 Every reader of a bag (``trial_metrics`` and ``analyze`` through
-:func:`caa_mi_experiment.metrics.read_trial_bag`, ``mi_replay``) opens it with
+:func:`caa_mi_experiment.trial_bag.read_trial_bag`, ``mi_replay``) opens it with
 :func:`open_bag` and reports a record that fails part-way with :func:`damaged_bag`, so a
 missing, empty, foreign, unindexed, truncated or damaged file reads the same everywhere: one
 line naming the file and what to do. Each reader passes the exception class its command

@@ -1,6 +1,6 @@
 """``rosrun caa_mi_experiment analyze``: the analysis of a set of trial bags, the paper's table.
 
-Reads each bag with :func:`caa_mi_experiment.metrics.read_trial_bag`, computes its metrics, and
+Reads each bag with :func:`caa_mi_experiment.trial_bag.read_trial_bag`, computes its metrics, and
 writes DIR/trials.csv (one row per trial), DIR/summary.md (the paper's table beside the
 paper's figures, and the paired tests), DIR/summary.json and DIR/box_<metric>.png; the
 statistics are :mod:`caa_mi_experiment.analysis`'. Simulated and human bags are analysed alike.
@@ -12,7 +12,8 @@ import sys
 from caa_mi_experiment.analysis.report import summary_markdown, write_report
 from caa_mi_experiment.analysis.rows import order_by_start, read_info_csv, read_tlx_csv, trial_row
 from caa_mi_experiment.analysis.stats import summarize
-from caa_mi_experiment.metrics import TrialBagError, compute_metrics, read_trial_bag
+from caa_mi_experiment.metrics import compute_metrics
+from caa_mi_experiment.trial_bag import TrialBagError, read_trial_bag
 from caa_mi_experiment.trial import OPERATOR_HUMAN, OPERATOR_SIMULATED
 
 EXIT_BAD_INPUT = 2

@@ -3,7 +3,8 @@ import argparse
 import json
 import sys
 
-from caa_mi_experiment.metrics import TrialBagError, compute_metrics, read_trial_bag
+from caa_mi_experiment.metrics import compute_metrics
+from caa_mi_experiment.trial_bag import TrialBagError, read_trial_bag
 
 EXIT_BAD_INPUT = 2
 

@@ -11,10 +11,9 @@ from matplotlib.patches import Patch
 
 from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
-from caa_mi_experiment.metrics import (AVAILABILITY_TIMEOUT_S, AvailabilitySample,
-                                       DiagnosticsSample, Event, LoaChange, compute_metrics,
-                                       trial_window)
+from caa_mi_experiment.metrics import AVAILABILITY_TIMEOUT_S, compute_metrics, trial_window
 from caa_mi_experiment.trial import WAYPOINT_VISITED
+from caa_mi_experiment.trial_bag import AvailabilitySample, DiagnosticsSample, Event, LoaChange
 
 INITIATOR_STYLE = {  # marker, colour, legend label
     Initiator.OPERATOR: ("o", "tab:blue", "operator switch"),
@@ -53,7 +52,7 @@ def _no_data(ax, what):
 
 
 def plot_timeline(record, path, metrics=None):
-    """Write the timeline of ``record`` (a :class:`caa_mi_experiment.metrics.TrialRecord`) to the
+    """Write the timeline of ``record`` (a :class:`caa_mi_experiment.trial_bag.TrialRecord`) to the
     PNG ``path``.
 
     Three panels share the trial-time axis (s after trial_start): the LOA as a step with

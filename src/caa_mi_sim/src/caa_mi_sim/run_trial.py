@@ -356,7 +356,8 @@ def launch_failure(log_path):
 
 def write_results(run, outcome, wall_time):
     """metrics.json and timeline.png from the bag; return the metrics."""
-    from caa_mi_experiment.metrics import compute_metrics, read_trial_bag
+    from caa_mi_experiment.metrics import compute_metrics
+    from caa_mi_experiment.trial_bag import read_trial_bag
     from caa_mi_experiment.timeline import plot_timeline
     record = read_trial_bag(run.bag)
     metrics = compute_metrics(record)
