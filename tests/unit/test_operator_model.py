@@ -11,10 +11,11 @@ from caa_mi.loa import Level
 from caa_mi.signals import GOAL_STATUS_ABORTED, GOAL_STATUS_ACTIVE
 from caa_mi.teleop import apply_deadzone
 from caa_mi_experiment.secondary_task import MIRRORED, SAME
-from caa_mi_sim.operator_model import (Action, ActionKind, Observation, OperatorProfile, Phase,
-                                       PopulationError, Question, SimulatedOperator, StickMapping,
-                                       check_profile, draw_profile, load_population,
-                                       parse_population, profile_from_yaml, profile_to_yaml)
+from caa_mi_sim.operator_model import (Action, ActionKind, Observation, Phase, Question,
+                                       SimulatedOperator, StickMapping)
+from caa_mi_sim.operator_profile import (OperatorProfile, PopulationError, check_profile,
+                                         draw_profile, load_population, parse_population,
+                                         profile_from_yaml, profile_to_yaml)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 POPULATION = os.path.join(ROOT, "src", "caa_mi_sim", "config", "operator_population.yaml")

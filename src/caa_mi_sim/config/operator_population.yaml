@@ -1,8 +1,8 @@
 # The simulated operators' population: each participant's parameters are drawn uniformly
 # from [low, high] (seeded by participant id and population seed, so participant N is the
 # same simulated person in every trial). A model for exercising and comparing controllers,
-# not a claim about people: the ranges are plausible, not measured. See README "The
-# simulated operator" and caa_mi_sim/operator_model.py.
+# not a claim about people: the ranges are plausible, not measured. See docs/guide/
+# experiment.md "The simulated operator" and caa_mi_sim/operator_profile.py.
 drive_speed: [0.7, 1.0]            # fraction of full stick on a straight (x 0.5 m/s)
 steering_gain: [1.2, 2.0]          # rad/s of turn per rad of heading error
 lookahead: [0.9, 1.6]              # m along the displayed plan

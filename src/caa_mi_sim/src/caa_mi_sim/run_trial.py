@@ -38,8 +38,8 @@ from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, 
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED,
                                      ScheduleParameters)
-from caa_mi_sim.operator_model import (PopulationError, draw_profile, load_population,
-                                       profile_to_yaml)
+from caa_mi_sim.operator_profile import (PopulationError, draw_profile, load_population,
+                                         profile_to_yaml)
 from caa_mi_sim.paths import config_path
 
 # Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.

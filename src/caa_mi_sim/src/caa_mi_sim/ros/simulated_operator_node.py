@@ -38,9 +38,9 @@ from caa_mi.ros.topics import direct_publisher, publish_from_timer
 from caa_mi.teleop import TeleopParameters
 from caa_mi.validation import require_positive
 from caa_mi_sim.paths import config_path
-from caa_mi_sim.operator_model import (Observation, PopulationError, Question,
-                                       SimulatedOperator, StickMapping, draw_profile,
-                                       load_population, profile_from_yaml)
+from caa_mi_sim.operator_model import Observation, Question, SimulatedOperator, StickMapping
+from caa_mi_sim.operator_profile import (PopulationError, draw_profile, load_population,
+                                         profile_from_yaml)
 from caa_mi_sim.ros.convert import yaw_quaternion, yaw_of
 
 
