@@ -1,9 +1,10 @@
 """What the rostest nodes share: waiting for messages that satisfy a condition, and goals
-for the robot's move_base."""
+for the robot's move_base once its navigation is ready."""
 import threading
 import time
 
 import actionlib
+import rosgraph
 import rospy
 from geometry_msgs.msg import PoseArray, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
@@ -88,8 +89,52 @@ def goal_at(x, y):
     return goal
 
 
+#: The navigation nodes of navigation.launch: the robot's and the expert's.
+NAVIGATION_NODES = ("move_base", "expert_move_base")
+#: Scans each navigation node must have been sent before it counts as ready.
+READY_SCANS = 3
+
+
+def _scan_topics(nodes, deadline):
+    """The LaserScan topics each of ``nodes`` subscribes to, per the master, once every
+    node subscribes to one; {} if that did not happen by ``deadline``."""
+    master = rosgraph.Master(rospy.get_name())
+    wanted = {rospy.resolve_name(n) for n in nodes}
+    while time.monotonic() < deadline and not rospy.is_shutdown():
+        scans = {t for t, kind in master.getTopicTypes() if kind == "sensor_msgs/LaserScan"}
+        subscribed = {}
+        for topic, subscribers in master.getSystemState()[1]:
+            for node in wanted.intersection(subscribers):
+                if topic in scans:
+                    subscribed.setdefault(node, set()).add(topic)
+        if set(subscribed) == wanted:
+            return subscribed
+        time.sleep(0.1)
+    return {}
+
+
+def wait_for_navigation(nodes=NAVIGATION_NODES, timeout=60.0):
+    """Wait until every navigation node serves its action, subscribes to its scan, and that
+    scan has carried :data:`READY_SCANS` messages since: its costmap has seen obstacles."""
+    deadline = time.monotonic() + timeout
+    for node in nodes:
+        client = actionlib.SimpleActionClient(node, MoveBaseAction)
+        assert client.wait_for_server(rospy.Duration(max(0.1, deadline - time.monotonic()))), \
+            "no %s action server" % node
+    topics = _scan_topics(nodes, deadline)
+    assert topics, "not every one of %s subscribed to a LaserScan topic" % ", ".join(nodes)
+    for topic in sorted(set().union(*topics.values())):
+        scans = Recorder(topic, rospy.AnyMsg)
+        got = scans.wait_for(lambda _: len(scans.messages) >= READY_SCANS,
+                             max(0.1, deadline - time.monotonic()))
+        scans.sub.unregister()
+        assert got is not None, "%s carried fewer than %d scans" % (topic, READY_SCANS)
+
+
 def navigation_client(timeout=60.0):
-    """move_base's action client once its server is up, and the world's waypoints."""
+    """move_base's action client once the navigation is ready (:func:`wait_for_navigation`),
+    and the world's waypoints."""
+    wait_for_navigation(timeout=timeout)
     client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
     assert client.wait_for_server(rospy.Duration(timeout)), "no move_base action server"
     return client, rospy.wait_for_message("waypoints", PoseArray, 30.0)

@@ -24,7 +24,6 @@ class NavigationTest(unittest.TestCase):
         cls.robot_cmd = Recorder("cmd_vel", Twist)
         cls.expert_cmd = Recorder("cmd_vel_expert", Twist)
         cls.expert_results = Recorder("expert_move_base/result", MoveBaseActionResult)
-        rospy.sleep(2.0)  # both costmaps have seen a few scans
 
     def send(self, x, y, timeout):
         self.client.send_goal(goal_at(x, y))
@@ -69,9 +68,9 @@ class NavigationTest(unittest.TestCase):
         began = rospy.get_time()
         wall = time.monotonic()
         self.client.send_goal(goal_at(target.x, target.y))
-        rospy.sleep(12.0)
+        rospy.sleep(12.0)  # the stretch measured: 12 s of sim time driving with the noise
         self.client.cancel_all_goals()
-        rospy.sleep(1.0)
+        self.assertTrue(self.client.wait_for_result(rospy.Duration(10.0)))
         self.assertLess(rospy.get_time() - began, 15.5)  # all of it with the noise on
         robot = [abs(m.linear.x) for _, m in self.robot_cmd.since(wall)]
         expert = [abs(m.linear.x) for _, m in self.expert_cmd.since(wall)]

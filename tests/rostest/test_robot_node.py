@@ -20,7 +20,6 @@ class RobotTest(unittest.TestCase):
         cls.expert = Recorder("expert_move_base/status", GoalStatusArray)
         cls.diagnostics = Recorder("/diagnostics", DiagnosticArray)
         cls.client, cls.waypoints = navigation_client()
-        rospy.sleep(2.0)
 
     def test_1_a_goal_to_the_robots_move_base_is_reached_through_the_mixer(self):
         a = self.waypoints.poses[0].position
