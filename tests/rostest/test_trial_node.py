@@ -31,6 +31,8 @@ class TrialTest(unittest.TestCase):
         cls.requests = rospy.Publisher("loa_request", LoaRequest, queue_size=1, latch=True)
         cls.client, cls.waypoints = navigation_client()
         assert wait_for_subscribers([cls.requests]), "nothing subscribes to loa_request"
+        # The controller ticks (it publishes its diagnostics every tick once it is up).
+        assert cls.diagnostics.wait_for(lambda m: True, 60.0), "mi_controller never ticked"
 
     def request(self, level):
         """Ask for ``level`` as the operator; return the LoaState that shows it (loa_state
