@@ -4,7 +4,7 @@
   <name>caa_mi_tests</name>
   <version>0.1.0</version>
   <description>Integration tests of CAA-MI: rostest suites that start the nodes and check what
-    comes out of them. Not installed; run with scripts/run_tests.sh.</description>
+    comes out of them. Not installed; run with scripts/run_tests.sh, or catkin_make run_tests.</description>
   <maintainer email="caa-mi@example.org">CAA-MI developers</maintainer>
   <license>BSD-3-Clause</license>
 
@@ -14,4 +14,5 @@
   <exec_depend>caa_mi_msgs</exec_depend>
   <exec_depend>caa_mi_sim</exec_depend>
   <exec_depend>rostest</exec_depend>
+  <test_depend>rostest</test_depend>
 </package>

@@ -43,3 +43,10 @@ get_filename_component(CAA_MI_REPOSITORY_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/../..
 set(CAA_MI_PYTHON_VERSION "${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}")
 catkin_add_env_hooks(50.${PROJECT_NAME}_venv SHELLS sh
   DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
+
+# catkin_make run_tests: roslaunch-check over this package's own launch files, against the
+# dependencies its package.xml declares.
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
+endif()

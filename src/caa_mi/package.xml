@@ -38,6 +38,7 @@
   <!-- pip only, no rosdep key exists (requirements.txt, requirements-noetic.txt):
        pyfuzzylite (module fuzzylite), tflite; and opencv-python-headless pinned over
        python3-opencv -->
+  <test_depend>roslaunch</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>

@@ -23,3 +23,10 @@ catkin_install_python(PROGRAMS
 # workspace's launch/ links to them).
 install(DIRECTORY config launch
   DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+# catkin_make run_tests: roslaunch-check over this package's own launch files, against the
+# dependencies its package.xml declares.
+if(CATKIN_ENABLE_TESTING)
+  find_package(roslaunch REQUIRED)
+  roslaunch_add_file_check(launch)
+endif()

@@ -46,6 +46,7 @@
   <exec_depend>python3-pybullet-pip</exec_depend>
   <!-- pip only, no rosdep key exists (requirements.txt, requirements-noetic.txt): dask,
        distributed -->
+  <test_depend>roslaunch</test_depend>
   <test_depend>rostest</test_depend>
   <test_depend>python3-pytest</test_depend>
 </package>
