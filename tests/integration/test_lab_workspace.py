@@ -11,6 +11,10 @@ import pytest
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 VENV = os.path.join(ROOT, ".venv")
+# catkin_make run_tests: roslaunch-check of each package's launch/, and every rostest suite.
+LAUNCH_PACKAGES = ("caa_mi", "caa_mi_experiment", "caa_mi_sim")
+SUITES = sorted(name for name in os.listdir(os.path.join(ROOT, "tests", "rostest"))
+                if name.endswith(".test"))
 # One node of each kind: a core-heavy script (numpy, rosbag), a ROS-layer node of each
 # package (caa_mi.ros, caa_mi_sim.ros) and one from a nested subpackage (navigation).
 NODES = [("caa_mi", "mi_replay"), ("caa_mi", "mixer"), ("caa_mi", "mi_controller"),
@@ -106,6 +110,25 @@ def _installed_copy(lab, install, env):
     assert str(lab / install) in proc.stdout, proc.stdout
 
 
+def _catkin_run_tests(lab, env):
+    """catkin_make run_tests has a target for every rostest suite and for roslaunch-check of
+    each package's launch files; the checks and one suite run through it and pass."""
+    targets = _run("make -C build help", str(lab), env).stdout
+    for suite in SUITES:
+        assert "run_tests_caa_mi_tests_rostest_rostest_%s" % suite in targets, \
+            "tests/CMakeLists.txt has no add_rostest for rostest/%s" % suite
+    checks = ["run_tests_%s_roslaunch-check_launch" % p for p in LAUNCH_PACKAGES]
+    _run("source devel/setup.bash && catkin_make %s "
+         "run_tests_caa_mi_tests_rostest_rostest_reconfigure.test && "
+         "catkin_test_results --verbose build/test_results" % " ".join(checks), str(lab), env)
+    # catkin_test_results passed on what ran (a check that never ran would leave a
+    # MISSING-*.xml failure); each ran.
+    results = lab / "build" / "test_results"
+    for name in ["%s/roslaunch-check_launch.xml" % p for p in LAUNCH_PACKAGES] + [
+            "caa_mi_tests/rostest-rostest_reconfigure.xml"]:
+        assert (results / name).is_file(), "catkin_make run_tests wrote no %s" % name
+
+
 def test_catkin_make_devel_and_install(tmp_path):
     lab = _lab_workspace(tmp_path)
     env = _clean_environment()
@@ -114,6 +137,7 @@ def test_catkin_make_devel_and_install(tmp_path):
     _nodes_run(lab, "devel/setup.bash", env)
     _nodes_run(lab, "install/setup.bash", env)
     _installed_copy(lab, "install", env)
+    _catkin_run_tests(lab, env)
 
 
 def test_catkin_make_isolated_install(tmp_path):
