@@ -5,6 +5,7 @@ import random
 import time
 import warnings
 
+from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi.controller import TickInput
 from caa_mi.fuzzy import CAA_MI_RULE_BASE, MI_RULE_BASE, load_rule_base
 from caa_mi.replay import replay_series
@@ -62,6 +63,7 @@ def main(argv=None):
     parser.add_argument("--baseline-ticks", type=int, default=3000,
                         help="ticks replayed with pyfuzzylite, which is slow (default 3000)")
     parser.add_argument("--rule-base", default=CAA_MI_RULE_BASE, help="caa_mi, mi or an FLL file")
+    add_json_option(parser)
     args = parser.parse_args(argv)
     if args.ticks < 1 or args.baseline_ticks < 1:
         parser.error("--ticks and --baseline-ticks must be >= 1")
@@ -85,4 +87,11 @@ def main(argv=None):
           % (18000 * seconds / args.ticks, 18000 * base_seconds / args.baseline_ticks,
              (base_seconds / args.baseline_ticks) / (seconds / args.ticks)))
     print("identical results on the first %d ticks: %s" % (len(base_rows), same))
+    write_figures(args.json, {
+        "rule_base": rule_base.name, "ticks": args.ticks, "baseline_ticks": args.baseline_ticks,
+        "compiled_ticks_per_s": args.ticks / seconds,
+        "library_ticks_per_s": args.baseline_ticks / base_seconds,
+        "hour_compiled_s": 18000 * seconds / args.ticks,
+        "hour_library_s": 18000 * base_seconds / args.baseline_ticks,
+        "identical": same})
     return 0 if same else 1

@@ -12,6 +12,7 @@ import numpy as np
 import yaml
 
 from caa_mi.availability import calibration_from_yaws
+from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi.csv_io import escaped
 from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
 from caa_mi.tflite_torch import TfliteError
@@ -182,6 +183,7 @@ def bench_head_pose(argv=None):
                     "each network alone in torch and in OpenCV's DNN module, same run.")
     parser.add_argument("image", help="a face image (pasted into a 640x480 frame)")
     parser.add_argument("--frames", type=int, default=100, help="frames per mode")
+    add_json_option(parser)
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
     face = cv2.imread(args.image)
@@ -192,6 +194,7 @@ def bench_head_pose(argv=None):
     side = 240
     frame[120:120 + side, 200:200 + side] = cv2.resize(face, (side, side))
     jpeg = cv2.imencode(".jpg", frame)[1]
+    figures = {"frames": args.frames}
     for tracking in (False, True):
         estimator = _estimator(tracking)
         stages = {"decode": [], "detect": [], "landmarks": [], "pose": []}
@@ -207,17 +210,23 @@ def bench_head_pose(argv=None):
         print("%-22s %6.1f fps; ms per frame: %s" % (
             "tracking:" if tracking else "re-detect every frame:", args.frames / elapsed,
             ", ".join("%s %.2f" % (k, 1e3 * statistics.mean(v)) for k, v in stages.items())))
-    _bench_executors(args.frames)
+        figures["tracking" if tracking else "redetect"] = {
+            "fps": args.frames / elapsed,
+            "ms": {k: 1e3 * statistics.mean(v) for k, v in stages.items()}}
+    figures["executors"] = _bench_executors(args.frames)
+    write_figures(args.json, figures)
     return 0
 
 
 def _bench_executors(runs):
     """Each network alone, one thread, this project's torch executor against OpenCV's DNN
-    module on the same file and input, in the same run: the median ms of ``runs`` calls."""
+    module on the same file and input, in the same run: the median ms of ``runs`` calls,
+    returned as {network: {executor: ms}}."""
     from caa_mi.head_pose import DETECTOR_FILE, LANDMARK_FILE, model_path
     from caa_mi.tflite_torch import TfliteModel
     cv2.setNumThreads(1)
     rng = np.random.default_rng(1)
+    medians = {}
     for label, name, size in (("detector", DETECTOR_FILE, 128),
                               ("face mesh", LANDMARK_FILE, 192)):
         path = model_path(name)
@@ -242,3 +251,5 @@ def _bench_executors(runs):
         print("%-10s one thread, median of %d: torch %.2f ms, cv2.dnn %.2f ms (torch / cv2.dnn "
               "%.2f)" % (label + ":", runs, times["torch"], times["cv2.dnn"],
                          times["torch"] / times["cv2.dnn"]))
+        medians[label] = times
+    return medians

@@ -10,6 +10,7 @@ import json
 import os
 import time
 
+from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi_sim.bench_launch import launched, run_client
 from caa_mi_sim.bridge import BridgeParameters
 from caa_mi_sim.physics import Simulation
@@ -115,23 +116,31 @@ def main(argv=None):
                              "image sees it")
     parser.add_argument("--work", default="/tmp/caa_mi_bench_sim",
                         help="with --ros: ROS home and logs of the benchmark's masters")
+    add_json_option(parser)
     args = parser.parse_args(argv)
     if args.seconds is None:
         args.seconds = 10.0 if args.ros else 60.0
     if not args.seconds > 0:
         parser.error("--seconds must be > 0")
+    figures = {"ros": args.ros, "seconds": args.seconds}
     if args.ros:
         for camera in (True, False):
             sim, wall = through_ros(args.seconds, camera, args.work)
             print("through ROS, camera %-3s: %.1f sim s in %.1f wall s = real-time factor %.1f"
                   % ("on" if camera else "off", sim, wall, sim / wall))
+            figures["camera_on" if camera else "camera_off"] = {"real_time_factor": sim / wall}
+        write_figures(args.json, figures)
         return 0
     world = load_world(args.world)
     for camera in (True, False):
         wall, stages = run(world, args.seconds, camera)
         print("camera %-3s: %.0f sim s in %.2f wall s = real-time factor %.1f"
               % ("on" if camera else "off", args.seconds, wall, args.seconds / wall))
-        other = wall - sum(stages.values())
+        stages["other"] = wall - sum(stages.values())
         print("  " + ", ".join("%s %.0f%%" % (name, 100 * value / wall)
-                               for name, value in list(stages.items()) + [("other", other)]))
+                               for name, value in stages.items()))
+        figures["camera_on" if camera else "camera_off"] = {
+            "real_time_factor": args.seconds / wall,
+            "percent": {name: 100 * value / wall for name, value in stages.items()}}
+    write_figures(args.json, figures)
     return 0

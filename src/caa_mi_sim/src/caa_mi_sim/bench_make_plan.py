@@ -13,6 +13,7 @@ import os
 import statistics
 import time
 
+from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi_sim.bench_launch import launched, run_client
 
 START_TIMEOUT_S = 120.0
@@ -86,17 +87,23 @@ def main(argv=None):
                         "(default 30)")
     parser.add_argument("--work", default="/tmp/caa_mi_bench_make_plan",
                         help="ROS home and logs of the benchmark's masters")
+    add_json_option(parser)
     args = parser.parse_args(argv)
     if args.calls < 1:
         parser.error("--calls must be >= 1")
     os.makedirs(args.work, exist_ok=True)
+    figures = {"calls": args.calls, "in_process_ms": 1e3 * _in_process(args.calls)}
     print("planner alone, in process: median %.1f ms over %d"
-          % (1e3 * _in_process(args.calls), args.calls))
-    for rtf, label in ((1.0, "real-time factor 1"), (0.0, "flat out (real-time factor 0)")):
+          % (figures["in_process_ms"], args.calls))
+    for rtf, key, label in ((1.0, "real_time", "real-time factor 1"),
+                            (0.0, "flat_out", "flat out (real-time factor 0)")):
         result = run_at(rtf, args.calls, args.work)
         times = sorted(result["times"])
+        figures[key] = {"median_ms": 1e3 * statistics.median(times),
+                        "p90_ms": 1e3 * times[int(0.9 * (len(times) - 1))]}
         print("make_plan through the service, %s: median %.1f ms, 90th percentile %.1f ms "
               "over %d calls (%d points)"
-              % (label, 1e3 * statistics.median(times), 1e3 * times[int(0.9 * (len(times) - 1))],
-                 len(times), result["points"]))
+              % (label, figures[key]["median_ms"], figures[key]["p90_ms"], len(times),
+                 result["points"]))
+    write_figures(args.json, figures)
     return 0

@@ -11,6 +11,8 @@ import subprocess
 import sys
 import time
 
+from caa_mi.bench_figures import add_json_option, write_figures
+
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 
 
@@ -68,6 +70,7 @@ def main(argv=None):
                                             "--controller mi --seed 2")
     parser.add_argument("--out", default="/tmp/caa_mi_bench_trial",
                         help="run_trial's output directory (default %(default)s)")
+    add_json_option(parser)
     args = parser.parse_args(own)
     command = ["rosrun", "caa_mi_sim", "run_trial", "--quiet", "--out", args.out] + trial_args
     start = time.monotonic()
@@ -105,4 +108,8 @@ def main(argv=None):
     print("%-28s %10s %8s" % ("process", "CPU s", "% core"))
     for name, seconds in sorted(by_name.items(), key=lambda item: -item[1]):
         print("%-28s %10.1f %8.1f" % (name, seconds, 100.0 * seconds / wall))
+    write_figures(args.json, {
+        "outcome": metrics["outcome"], "sim_s": sim, "wall_s": wall,
+        "real_time_factor": metrics["run"]["real_time_factor_achieved"], "cpu_s": total,
+        "cores_used": total / wall, "cpu_s_by_process": by_name})
     return 0

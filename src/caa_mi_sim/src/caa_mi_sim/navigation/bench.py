@@ -5,6 +5,7 @@ import time
 
 import numpy as np
 
+from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi_sim.navigation.costmap import Costmap
 from caa_mi_sim.navigation.global_planner import plan
 from caa_mi_sim.navigation.local_planner import LocalPlanner
@@ -26,6 +27,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="bench_nav", description=__doc__.splitlines()[0])
     parser.add_argument("--world", default=default_world_path(), help="world YAML")
     parser.add_argument("--runs", type=int, default=20, help="repetitions (default 20)")
+    add_json_option(parser)
     args = parser.parse_args(argv)
     world = load_world(args.world)
     grid = rasterize(world, include_unmapped=True)
@@ -36,31 +38,39 @@ def main(argv=None):
     print("grid %d x %d at %.2f m; corner-to-corner plan: %d points, %s"
           % (grid.width, grid.height, grid.resolution, len(result.points),
              "ok" if result.ok else result.reason))
+    figures = {"runs": args.runs, "grid": [grid.width, grid.height],
+               "plan_ms": _median_ms(lambda: plan(costmap, start, goal), args.runs),
+               "plan_whole_grid_ms": _median_ms(
+                   lambda: plan(costmap, start, goal, coarse_factor=1), args.runs)}
     print("global plan, coarse 3 x 3 then a 1 m corridor: median %.1f ms over %d"
-          % (_median_ms(lambda: plan(costmap, start, goal), args.runs), args.runs))
+          % (figures["plan_ms"], args.runs))
     print("global plan, whole fine grid (baseline): median %.1f ms over %d"
-          % (_median_ms(lambda: plan(costmap, start, goal, coarse_factor=1), args.runs),
-             args.runs))
+          % (figures["plan_whole_grid_ms"], args.runs))
     points = [world.robot_start[:2]] + [w.position for w in world.waypoints]
     legs = list(zip(points[:-1], points[1:]))
     if legs:  # what a trial plans: one leg at a time
+        figures["leg_plan_ms"] = _median_ms(lambda: [plan(costmap, a, b) for a, b in legs],
+                                            args.runs) / len(legs)
         print("global plan, each of the %d waypoint legs: median %.1f ms over %d"
-              % (len(legs), _median_ms(lambda: [plan(costmap, a, b) for a, b in legs],
-                                       args.runs) / len(legs), args.runs))
+              % (len(legs), figures["leg_plan_ms"], args.runs))
     local = LocalPlanner()
     local.set_path(costmap, result.points)
     pose = (start[0], start[1], 0.7)
+    figures["local_cycle_ms"] = _median_ms(lambda: local.compute(costmap, pose, (0.3, 0.0), 0.2),
+                                           args.runs * 5)
     print("local planner cycle (%d x %d samples, %.1f s rollouts): median %.2f ms"
           % (local.p.vx_samples + 1, local.p.vth_samples, local.p.sim_time,
-             _median_ms(lambda: local.compute(costmap, pose, (0.3, 0.0), 0.2), args.runs * 5)))
+             figures["local_cycle_ms"]))
     sim = Simulation(world)
     laser = sim.laser
     ranges = sim.scan()
     (ox, oy, _), yaw = sim.laser_origin()
     angles = laser.angle_min + np.arange(laser.beams) * laser.angle_increment + yaw
+    figures["costmap_update_ms"] = _median_ms(
+        lambda: costmap.update_from_scan((ox, oy), angles, ranges, laser.range_min,
+                                         laser.range_max), args.runs)
     print("costmap update (541-beam scan, mark, clear, inflate): median %.1f ms"
-          % _median_ms(lambda: costmap.update_from_scan((ox, oy), angles, ranges,
-                                                        laser.range_min, laser.range_max),
-                       args.runs))
+          % figures["costmap_update_ms"])
     sim.close()
+    write_figures(args.json, figures)
     return 0
