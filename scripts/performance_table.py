@@ -1,0 +1,279 @@
+#!/usr/bin/env python3
+"""Regenerate docs/performance.md's table from the benchmarks' own figures.
+
+Each row of the table is a template over the figures one benchmark wrote (its ``--json``
+file, or the wall time of a timed command), recorded in docs/performance.json with the
+machine, date and commit they were measured on. ``--run NAME...`` runs those benchmarks
+and records what they wrote; every call then rewrites the table between the markers in
+docs/performance.md, so that no figure there is typed by hand. ``--check`` only says
+whether the table is what the recorded figures give (a unit test runs it).
+
+Run it from a shell that sourced the workspace (``source devel/setup.bash``), on a machine
+doing nothing else: the benchmarks compare against baselines in the same run, but their
+absolute figures are this machine's.
+"""
+import argparse
+import datetime
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+FIGURES = os.path.join(ROOT, "docs", "performance.json")
+TABLE = os.path.join(ROOT, "docs", "performance.md")
+BEGIN = ("<!-- The table below is written by scripts/performance_table.py from "
+         "docs/performance.json: do not edit it by hand. -->")
+END = "<!-- End of the generated table. -->"
+FACE = os.path.join(os.path.dirname(ROOT), "shared", "testdata", "faces", "1.jpg")
+HOUR_TICKS = 18000  # one hour at the controller's 5 Hz
+
+#: name -> (command as the table shows it, argv, whether it takes --json). A command
+#: without --json is timed whole (its figures: command_wall_s).
+BENCHMARKS = {
+    "replay": ("rosrun caa_mi bench_replay", ["rosrun", "caa_mi", "bench_replay"], True),
+    "mi_replay_hour": ("time rosrun caa_mi mi_replay hour.csv",
+                       ["rosrun", "caa_mi", "mi_replay", "{work}/hour.csv"], False),
+    "sim": ("rosrun caa_mi_sim bench_sim", ["rosrun", "caa_mi_sim", "bench_sim"], True),
+    "sim_ros": ("rosrun caa_mi_sim bench_sim --ros",
+                ["rosrun", "caa_mi_sim", "bench_sim", "--ros"], True),
+    "make_plan": ("rosrun caa_mi_sim bench_make_plan",
+                  ["rosrun", "caa_mi_sim", "bench_make_plan"], True),
+    "head_pose": ("rosrun caa_mi bench_head_pose ../shared/testdata/faces/1.jpg",
+                  ["rosrun", "caa_mi", "bench_head_pose", FACE], True),
+    "nav": ("rosrun caa_mi_sim bench_nav", ["rosrun", "caa_mi_sim", "bench_nav"], True),
+    "trial": ("rosrun caa_mi_sim bench_trial -- --participant 2 --controller caa_mi --seed 2",
+              ["rosrun", "caa_mi_sim", "bench_trial", "--", "--participant", "2",
+               "--controller", "caa_mi", "--seed", "2"], True),
+    "experiment": ("time rosrun caa_mi_sim run_experiment --participants 8 --jobs 2",
+                   ["rosrun", "caa_mi_sim", "run_experiment", "--participants", "8",
+                    "--jobs", "2", "--out", "{work}/experiment"], False),
+}
+
+#: The table's rows: (what, benchmark, result template over its figures, target).
+ROWS = [
+    ("replay tick loop, one hour (18,000 ticks)", "replay",
+     "{hour_compiled_s:.2f} s ({compiled_ticks_per_s:,.0f} ticks/s); identical results to "
+     "pyfuzzylite's: {identical}", "< 2 s"),
+    ("same with pyfuzzylite evaluating (baseline, same run)", "replay",
+     "{hour_library_s:.1f} s ({library_ticks_per_s:,.0f} ticks/s)", ""),
+    ("`mi_replay` on a one-hour 5 Hz CSV, whole command", "mi_replay_hour",
+     "{command_wall_s:.2f} s", "< 2 s"),
+    ("bridge real-time factor, camera on (in-process)", "sim",
+     "{camera_on[real_time_factor]:.1f} (render {camera_on[percent][render]:.0f}%, rays "
+     "{camera_on[percent][rays]:.0f}%, physics {camera_on[percent][physics]:.0f}%, messages "
+     "{camera_on[percent][messages]:.0f}%)", ">= 3"),
+    ("bridge real-time factor, camera off (in-process)", "sim",
+     "{camera_off[real_time_factor]:.1f} (rays {camera_off[percent][rays]:.0f}%, physics "
+     "{camera_off[percent][physics]:.0f}%, messages {camera_off[percent][messages]:.0f}%)",
+     ">= 10"),
+    ("bridge through ROS, `real_time_factor:=0`, subscribers on scan, odom and image",
+     "sim_ros", "real-time factor {camera_on[real_time_factor]:.1f} camera on, "
+     "{camera_off[real_time_factor]:.1f} camera off", ">= 3 camera on, >= 10 off"),
+    ("`move_base/make_plan` through the service, start to the farthest waypoint",
+     "make_plan", "median {real_time[median_ms]:.1f} ms (90th percentile "
+     "{real_time[p90_ms]:.1f}) at real-time factor 1, {flat_out[median_ms]:.1f} ms "
+     "({flat_out[p90_ms]:.1f}) with the sim flat out beside it; the planner alone in process "
+     "{in_process_ms:.1f} ms, same run", "<= 50 ms at 1, <= 100 ms flat out"),
+    ("head pose, 640x480, one thread, re-detect every frame", "head_pose",
+     "{redetect[fps]:.0f} fps (decode {redetect[ms][decode]:.1f}, detect "
+     "{redetect[ms][detect]:.1f}, landmarks {redetect[ms][landmarks]:.1f}, pose "
+     "{redetect[ms][pose]:.1f} ms)", ">= 30 fps"),
+    ("head pose, 640x480, one thread, tracking", "head_pose",
+     "{tracking[fps]:.0f} fps (landmarks {tracking[ms][landmarks]:.1f} ms)", ">= 60 fps"),
+    ("each network alone, torch executor against cv2.dnn, one thread, same run",
+     "head_pose", "detector {executors[detector][torch]:.2f} ms against "
+     "{executors[detector][cv2.dnn]:.2f} ms, face mesh {executors[face mesh][torch]:.2f} ms "
+     "against {executors[face mesh][cv2.dnn]:.2f} ms", "torch <= cv2.dnn"),
+    ("global plan, 480 x 480 grid, corner to corner, median of 20", "nav",
+     "{plan_ms:.0f} ms (coarse 3x3 plan, then a 1 m corridor searched on its bounding box "
+     "only)", "<= 50 ms"),
+    ("same, one search of the whole fine grid (baseline, same run)", "nav",
+     "{plan_whole_grid_ms:.0f} ms", ""),
+    ("global plan, each waypoint leg of a trial, median of 20", "nav",
+     "{leg_plan_ms:.1f} ms", ""),
+    ("local planner cycle (up to 189 samples x 20 rollout steps, footprint checked)", "nav",
+     "{local_cycle_ms:.1f} ms", "<= 20 ms"),
+    ("costmap update (scan, mark, clear, inflate only around the scan)", "nav",
+     "{costmap_update_ms:.1f} ms", ""),
+    ("one whole trial, camera off, paper's length", "trial",
+     "{wall_s:.0f} s wall for {sim_s:.0f} s of sim time (real-time factor "
+     "{real_time_factor} over the trial); {cpu_s:.0f} CPU s ({cores_used:.2f} cores)",
+     "<= 120 s wall"),
+    ("the whole experiment: 8 participants, 16 trials + 8 baselines, 2 jobs", "experiment",
+     "{command_wall_s_clock}", "<= 15 min"),
+]
+
+
+def _clock(seconds):
+    minutes, rest = divmod(int(round(seconds)), 60)
+    return "%d min %02d s" % (minutes, rest)
+
+
+def render_result(template, figures):
+    """One row's result: ``template`` formatted with the benchmark's figures (and the
+    command's wall time as minutes and seconds, ``command_wall_s_clock``)."""
+    values = dict(figures)
+    if "command_wall_s" in values:
+        values["command_wall_s_clock"] = _clock(values["command_wall_s"])
+    return template.format(**values)
+
+
+def render_table(recorded):
+    """The markdown table for ``recorded`` ({benchmark: record}); a row whose benchmark has
+    no record says so."""
+    lines = ["| what | command | result | target | measured on |", "|---|---|---|---|---|"]
+    for what, name, template, target in ROWS:
+        command = BENCHMARKS[name][0]
+        record = recorded.get(name)
+        if record is None:
+            result, where = "not measured yet: `scripts/performance_table.py --run %s`" % name, ""
+        else:
+            result = render_result(template, record["figures"])
+            where = "%s, %s, %s" % (record["machine"], record["date"], record["commit"])
+        lines.append("| %s | `%s` | %s | %s | %s |" % (what, command, result, target, where))
+    return "\n".join(lines) + "\n"
+
+
+def machine():
+    """This machine in a few words: its CPU model and core count."""
+    model = platform.processor() or platform.machine()
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as stream:
+            for line in stream:
+                if line.startswith("model name"):
+                    model = line.split(":", 1)[1].strip()
+                    break
+    except OSError:
+        pass
+    return "%s, %d cores" % (" ".join(model.split()), os.cpu_count() or 1)
+
+
+def commit():
+    """HEAD's short hash, with -dirty when the working tree has changes."""
+    def git(*args):
+        return subprocess.run(["git"] + list(args), cwd=ROOT, capture_output=True,
+                              text=True).stdout.strip()
+    head = git("rev-parse", "--short", "HEAD") or "unknown"
+    return head + ("-dirty" if git("status", "--porcelain", "--untracked-files=no") else "")
+
+
+def _write_hour_csv(path):
+    from caa_mi.bench import synthetic_trial
+    from caa_mi.replay import SERIES_COLUMNS, format_number
+    with open(path, "w", encoding="utf-8") as stream:
+        stream.write(",".join(SERIES_COLUMNS) + "\n")
+        for tick in synthetic_trial(HOUR_TICKS):
+            stream.write(",".join([format_number(tick.t), format_number(tick.v_expert),
+                                   format_number(tick.v_cmd), "1" if tick.goal_active else "0",
+                                   str(tick.loa), "" if tick.availability is None
+                                   else format_number(tick.availability)]) + "\n")
+
+
+def run_benchmark(name, work):
+    """Run benchmark ``name`` in the folder ``work``; return its figures (what its --json
+    wrote, and the whole command's wall time as command_wall_s)."""
+    _, argv, takes_json = BENCHMARKS[name]
+    argv = [a.replace("{work}", work) for a in argv]
+    if name == "mi_replay_hour":
+        _write_hour_csv(os.path.join(work, "hour.csv"))
+    figures_path = os.path.join(work, "%s.json" % name)
+    if takes_json:
+        # bench_trial's own options come before its "--" and run_trial's after it.
+        at = argv.index("--") if "--" in argv else len(argv)
+        argv = argv[:at] + ["--json", figures_path] + argv[at:]
+    print("performance_table: running %s" % " ".join(argv), file=sys.stderr, flush=True)
+    began = time.monotonic()
+    proc = subprocess.run(argv, cwd=work, stdout=subprocess.PIPE, text=True)
+    wall = time.monotonic() - began
+    sys.stderr.write(proc.stdout)
+    if proc.returncode != 0:
+        raise RuntimeError("%s exited with %d" % (" ".join(argv), proc.returncode))
+    figures = {}
+    if takes_json:
+        with open(figures_path, encoding="utf-8") as stream:
+            figures = json.load(stream)
+    figures["command_wall_s"] = wall
+    return figures
+
+
+def read_recorded(path=FIGURES):
+    """{benchmark: {"figures", "machine", "date", "commit"}} from ``path`` ({} if absent)."""
+    if not os.path.exists(path):
+        return {}
+    with open(path, encoding="utf-8") as stream:
+        return json.load(stream)
+
+
+def write_table(recorded, path=TABLE):
+    """Replace the table between the markers of ``path`` with :func:`render_table`'s;
+    return whether the file changed."""
+    with open(path, encoding="utf-8") as stream:
+        text = stream.read()
+    if BEGIN not in text or END not in text:
+        raise SystemExit("performance_table: %s lacks the table's markers:\n%s\n%s"
+                         % (path, BEGIN, END))
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    new = head + BEGIN + "\n" + render_table(recorded) + END + tail
+    if new != text:
+        with open(path, "w", encoding="utf-8") as stream:
+            stream.write(new)
+    return new != text
+
+
+def check(recorded, path=TABLE):
+    """Whether the table in ``path`` is the one the recorded figures give."""
+    with open(path, encoding="utf-8") as stream:
+        text = stream.read()
+    return (BEGIN + "\n" + render_table(recorded) + END) in text
+
+
+def main(argv=None):
+    """Command line; see --help."""
+    parser = argparse.ArgumentParser(prog="scripts/performance_table.py",
+                                     description=__doc__.split("\n\n")[0],
+                                     epilog="Benchmarks: %s." % ", ".join(BENCHMARKS))
+    parser.add_argument("--run", nargs="+", metavar="NAME", default=[],
+                        help="run these benchmarks (or all) and record their figures")
+    parser.add_argument("--check", action="store_true",
+                        help="only check that the table matches the recorded figures (exit "
+                             "1 if not)")
+    args = parser.parse_args(argv)
+    names = list(BENCHMARKS) if args.run == ["all"] else args.run
+    unknown = [n for n in names if n not in BENCHMARKS]
+    if unknown:
+        parser.error("unknown benchmark %s (known: all, %s)" % (unknown[0], ", ".join(BENCHMARKS)))
+    if args.check and names:
+        parser.error("--check runs nothing: leave out --run")
+    recorded = read_recorded()
+    if args.check:
+        if check(recorded):
+            return 0
+        print("performance_table: docs/performance.md's table is not what "
+              "docs/performance.json gives: run scripts/performance_table.py", file=sys.stderr)
+        return 1
+    for name in names:
+        with tempfile.TemporaryDirectory(prefix="caa_mi_perf_%s." % name) as work:
+            try:
+                figures = run_benchmark(name, work)
+            except (RuntimeError, OSError, ValueError) as error:
+                print("performance_table: error: %s; nothing recorded for it" % error,
+                      file=sys.stderr)
+                return 1
+        recorded[name] = {"figures": figures, "machine": machine(),
+                          "date": datetime.date.today().isoformat(), "commit": commit()}
+        with open(FIGURES, "w", encoding="utf-8") as stream:
+            json.dump(recorded, stream, indent=2, sort_keys=True)
+            stream.write("\n")
+    changed = write_table(recorded)
+    print("performance_table: %s %s" % (TABLE, "rewritten" if changed else "unchanged"),
+          file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
