@@ -187,9 +187,11 @@ def run_benchmark(name, work):
         argv = argv[:at] + ["--json", figures_path] + argv[at:]
     print("performance_table: running %s" % " ".join(argv), file=sys.stderr, flush=True)
     began = time.monotonic()
-    proc = subprocess.run(argv, cwd=work, stdout=subprocess.PIPE, text=True)
+    # What a benchmark prints goes to stderr, as it comes; a timed command's own output
+    # (mi_replay's CSV) to a file, as a user would redirect it.
+    with open(os.path.join(work, "stdout.txt"), "w", encoding="utf-8") as output:
+        proc = subprocess.run(argv, cwd=work, stdout=sys.stderr if takes_json else output)
     wall = time.monotonic() - began
-    sys.stderr.write(proc.stdout)
     if proc.returncode != 0:
         raise RuntimeError("%s exited with %d" % (" ".join(argv), proc.returncode))
     figures = {}
@@ -246,7 +248,8 @@ def main(argv=None):
     names = list(BENCHMARKS) if args.run == ["all"] else args.run
     unknown = [n for n in names if n not in BENCHMARKS]
     if unknown:
-        parser.error("unknown benchmark %s (known: all, %s)" % (unknown[0], ", ".join(BENCHMARKS)))
+        parser.error("unknown benchmark %s (known: all, %s)"
+                     % (unknown[0], ", ".join(BENCHMARKS)))
     if args.check and names:
         parser.error("--check runs nothing: leave out --run")
     recorded = read_recorded()
