@@ -22,6 +22,8 @@ import sys
 import tempfile
 import time
 
+from generated_section import replace_section, section_matches
+
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FIGURES = os.path.join(ROOT, "docs", "performance.json")
 TABLE = os.path.join(ROOT, "docs", "performance.md")
@@ -213,25 +215,12 @@ def read_recorded(path=FIGURES):
 def write_table(recorded, path=TABLE):
     """Replace the table between the markers of ``path`` with :func:`render_table`'s;
     return whether the file changed."""
-    with open(path, encoding="utf-8") as stream:
-        text = stream.read()
-    if BEGIN not in text or END not in text:
-        raise SystemExit("performance_table: %s lacks the table's markers:\n%s\n%s"
-                         % (path, BEGIN, END))
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    new = head + BEGIN + "\n" + render_table(recorded) + END + tail
-    if new != text:
-        with open(path, "w", encoding="utf-8") as stream:
-            stream.write(new)
-    return new != text
+    return replace_section(path, BEGIN, END, render_table(recorded))
 
 
 def check(recorded, path=TABLE):
     """Whether the table in ``path`` is the one the recorded figures give."""
-    with open(path, encoding="utf-8") as stream:
-        text = stream.read()
-    return (BEGIN + "\n" + render_table(recorded) + END) in text
+    return section_matches(path, BEGIN, END, render_table(recorded))
 
 
 def main(argv=None):
