@@ -8,6 +8,7 @@ import os
 import pytest
 
 from caa_mi.availability import AvailabilityState
+from caa_mi.loa import Initiator, Level
 from caa_mi.message_constants import (MessageDefinitionError, constants_with_prefix,
                                       message_constants)
 from caa_mi_experiment import trial
@@ -47,6 +48,10 @@ def test_the_code_takes_its_names_from_the_messages():
         k: v for k, v in message_constants("SecondaryTaskEvent").items() if isinstance(v, int)}
     assert (SAME, MIRRORED) == (0, 1)
     assert [s.name for s in AvailabilityState] == ["UNKNOWN", "AVAILABLE", "UNAVAILABLE"]
+    assert [(m.name, m.value) for m in Level] == [("STOP", 0), ("TELEOP", 1), ("AUTONOMY", 2)]
+    assert {m.name: m.value for m in Initiator} == constants_with_prefix("LoaState",
+                                                                          "INITIATOR_")
+    assert [m.name for m in Initiator] == ["SYSTEM", "OPERATOR", "AI"]
 
 
 def test_a_missing_definition_is_named():

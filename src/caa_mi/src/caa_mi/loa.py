@@ -1,24 +1,21 @@
 """Levels of autonomy (LOA) and who initiates a switch between them.
 
-The numbers match caa_mi_msgs/LoaState and the fuzzy input ``current_loa``.
+Both are caa_mi_msgs/LoaState's constants (its levels STOP, TELEOP, AUTONOMY and its
+INITIATOR_*), read from the message definition; the levels are also the fuzzy input
+``current_loa``.
 """
 import enum
 
+from caa_mi.message_constants import constants_with_prefix, message_constants
 
-class Level(enum.IntEnum):
-    """Level of autonomy of the robot."""
+#: The robot's level of autonomy: LoaState's STOP, TELEOP and AUTONOMY.
+Level = enum.IntEnum("Level", {name: value for name, value in message_constants("LoaState")
+                               .items() if not name.startswith("INITIATOR_")},
+                     module=__name__)
 
-    STOP = 0
-    TELEOP = 1
-    AUTONOMY = 2
-
-
-class Initiator(enum.IntEnum):
-    """Who initiated a switch of level."""
-
-    SYSTEM = 0
-    OPERATOR = 1
-    AI = 2
+#: Who initiated a switch of level: LoaState's INITIATOR_SYSTEM, _OPERATOR and _AI.
+Initiator = enum.IntEnum("Initiator", constants_with_prefix("LoaState", "INITIATOR_"),
+                         module=__name__)
 
 
 def parse_level(value):
