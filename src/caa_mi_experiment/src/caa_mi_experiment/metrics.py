@@ -158,39 +158,12 @@ def _round(value):
 def compute_metrics(record):
     """Compute the metrics of one trial from its :class:`TrialRecord`.
 
-    Returns a JSON-serialisable dict with exactly :data:`METRIC_KEYS`:
-
-    * participant, controller, seed, operator: from the trial's info.
-    * outcome: the trial_end event's detail (completed, timed_out, interrupted), interrupted
-      when the bag has no trial_end; complete: the bag reached the trial's end (completed or timed out); timed_out: outcome is
-      timed_out.
-    * completion_time_s: trial_start to trial_end (to the bag's last message without one).
-    * waypoints_total: waypoints in the info. waypoints_visited: recomputed from the ground
-      truth during the trial with :class:`caa_mi_experiment.trial.WaypointTracker` and the info's
-      radius (None when the bag has no waypoint positions); waypoints_visited_events: the
-      waypoint_visited events during the trial, which should agree.
-    * loa_switches, operator_switches, ai_switches, system_switches: LoaState messages
-      during the trial whose level differs from their previous_level, by initiator (the
-      mixer's start-up state has level == previous_level, so it is not a switch).
-    * ai_switches_to_teleop: AI switches into TELEOP; ai_switches_to_teleop_unavailable:
-      those while the latest availability state was UNAVAILABLE (a sample older than
-      :data:`AVAILABILITY_TIMEOUT_S` reads as unknown, as the controller reads it).
-    * time_stop_s, time_teleop_s, time_autonomy_s: seconds in each level between start and
-      end; before the first LoaState the level is that message's previous_level.
-    * collisions: the increase of the cumulative collision count during the trial.
-    * path_length_m: the ground-truth path length during the trial, ignoring any step
-      longer than :data:`MAX_PATH_STEP_M` in one sample (a pose reset or teleport is not
-      distance driven).
-    * secondary_answers, secondary_correct, secondary_missed: ANSWER events, correct ANSWER
-      events and MISSED events during the trial; secondary_accuracy: correct / answers,
-      None without answers.
-    * time_unavailable_s: seconds the availability state was UNAVAILABLE during the trial
-      (each sample holds until the next, for AVAILABILITY_TIMEOUT_S at most).
-    * noise_windows, secondary_windows: [start, end] in trial time of each laser-noise period
-      (laser_noise/active true) and secondary-task session (START to END) overlapping the
-      trial; end None when it was still open when the trial ended.
-    * controller_tick_rate_hz: controller diagnostics per second of sim time in [start, end)
-      (None for a trial of zero length): shows the controller ran at its rate in sim time.
+    Returns a JSON-serialisable dict with exactly :data:`METRIC_KEYS`; what each one
+    measures is its ``meaning`` in caa_mi_experiment.metric_registry.TRIAL_METRICS (the
+    docs' table shows them all). The trial's window is :func:`trial_window`'s; a sample
+    holds until the next (an availability sample for :data:`AVAILABILITY_TIMEOUT_S` at
+    most, as the controller reads it); a ground-truth step over :data:`MAX_PATH_STEP_M` is
+    a pose reset, not distance driven.
     """
     start, end, outcome, _ended = trial_window(record)
     duration = end - start
