@@ -58,8 +58,8 @@ BENCHMARKS = {
 #: The table's rows: (what, benchmark, result template over its figures, target).
 ROWS = [
     ("replay tick loop, one hour (18,000 ticks)", "replay",
-     "{hour_compiled_s:.2f} s ({compiled_ticks_per_s:,.0f} ticks/s); identical results to "
-     "pyfuzzylite's: {identical}", "< 2 s"),
+     "{hour_compiled_s:.2f} s ({compiled_ticks_per_s:,.0f} ticks/s); the same results as "
+     "pyfuzzylite's (checked in the run): {identical}", "< 2 s"),
     ("same with pyfuzzylite evaluating (baseline, same run)", "replay",
      "{hour_library_s:.1f} s ({library_ticks_per_s:,.0f} ticks/s)", ""),
     ("`mi_replay` on a one-hour 5 Hz CSV, whole command", "mi_replay_hour",
