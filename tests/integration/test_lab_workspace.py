@@ -6,6 +6,7 @@ workspace was built for."""
 import os
 import shutil
 import subprocess
+from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
@@ -129,45 +130,91 @@ def _catkin_run_tests(lab, env):
         assert (results / name).is_file(), "catkin_make run_tests wrote no %s" % name
 
 
-def test_catkin_make_devel_and_install(tmp_path):
-    lab = _lab_workspace(tmp_path)
-    env = _clean_environment()
-    _run("catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 && catkin_make install",
-         str(lab), env)
+# Each lab build: (its commands, whether the clone has its .venv, where python3 comes from).
+LAB_BUILDS = {
+    "catkin_make": ("catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 && catkin_make install",
+                    True, "/usr/bin"),
+    "catkin_make_isolated": ("catkin_make_isolated --install "
+                             "-DPYTHON_EXECUTABLE=/usr/bin/python3", True, "/usr/bin"),
+    "catkin_build": ("catkin init && catkin config --install --cmake-args "
+                     "-DPYTHON_EXECUTABLE=/usr/bin/python3 && "
+                     "catkin build --no-status --no-notify", True, "/usr/bin"),
+    "without_venv": ("catkin_make -DPYTHON_EXECUTABLE=%s/bin/python3 && catkin_make install"
+                     % VENV, False, os.path.join(VENV, "bin")),
+}
+# The lab build each test checks.
+BUILD_OF_TEST = {
+    "test_catkin_make_devel_and_install": "catkin_make",
+    "test_catkin_make_isolated_install": "catkin_make_isolated",
+    "test_catkin_build_devel_and_install": "catkin_build",
+    "test_a_robot_without_a_venv_uses_the_python_it_was_built_for": "without_venv",
+    "test_catkin_make_run_tests": "catkin_make",
+}
+
+
+def _build(name, tmp_path):
+    command, with_venv, python_bin = LAB_BUILDS[name]
+    if name == "catkin_build" and shutil.which("catkin") is None:
+        pytest.skip("catkin_tools is missing: run scripts/setup.sh")
+    lab = _lab_workspace(tmp_path, with_venv=with_venv)
+    env = _clean_environment(python_bin)
+    proc = subprocess.run(["bash", "-c", command], cwd=str(lab), env=env, capture_output=True,
+                          text=True, timeout=900)
+    return lab, env, command, proc
+
+
+@pytest.fixture(scope="module")
+def lab_builds(request, tmp_path_factory):
+    """The lab builds the selected tests check, started together and run two at a time: a
+    build is mostly cmake configuring, one core's work. {name: future of (lab, env,
+    command, finished process)}; a skip inside a build skips the test that waits for it."""
+    wanted = sorted({BUILD_OF_TEST[item.originalname] for item in request.session.items
+                     if item.module.__name__ == __name__ and item.originalname in BUILD_OF_TEST})
+    with ThreadPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1))) as pool:
+        yield {name: pool.submit(_build, name, tmp_path_factory.mktemp(name))
+               for name in wanted}
+
+
+def _built(lab_builds, name):
+    """The lab workspace of build ``name`` and its environment, once built."""
+    lab, env, command, proc = lab_builds[name].result()
+    assert proc.returncode == 0, "%s in %s failed:\n%s\n%s" % (
+        command, lab, proc.stdout[-4000:], proc.stderr[-4000:])
+    return lab, env
+
+
+def test_catkin_make_devel_and_install(lab_builds):
+    lab, env = _built(lab_builds, "catkin_make")
     _nodes_run(lab, "devel/setup.bash", env)
     _nodes_run(lab, "install/setup.bash", env)
     _installed_copy(lab, "install", env)
-    _catkin_run_tests(lab, env)
 
 
-def test_catkin_make_isolated_install(tmp_path):
-    lab = _lab_workspace(tmp_path)
-    env = _clean_environment()
-    _run("catkin_make_isolated --install -DPYTHON_EXECUTABLE=/usr/bin/python3", str(lab), env)
+def test_catkin_make_isolated_install(lab_builds):
+    lab, env = _built(lab_builds, "catkin_make_isolated")
     _nodes_run(lab, "devel_isolated/setup.bash", env)
     _nodes_run(lab, "install_isolated/setup.bash", env)
     _installed_copy(lab, "install_isolated", env)
 
 
-def test_catkin_build_devel_and_install(tmp_path):
-    if shutil.which("catkin") is None:
-        pytest.skip("catkin_tools is missing: run scripts/setup.sh")
-    lab = _lab_workspace(tmp_path)
-    env = _clean_environment()
-    _run("catkin init && catkin config --install --cmake-args "
-         "-DPYTHON_EXECUTABLE=/usr/bin/python3 && catkin build --no-status --no-notify",
-         str(lab), env)
+def test_catkin_build_devel_and_install(lab_builds):
+    lab, env = _built(lab_builds, "catkin_build")
     _nodes_run(lab, "devel/setup.bash", env)
     _nodes_run(lab, "install/setup.bash", env)
     _installed_copy(lab, "install", env)
 
 
-def test_a_robot_without_a_venv_uses_the_python_it_was_built_for(tmp_path):
+def test_a_robot_without_a_venv_uses_the_python_it_was_built_for(lab_builds):
     """pip against the system's Python: a python3 that has the packages in its own
     site-packages (the venv's interpreter stands for it here), and no .venv in the clone."""
-    lab = _lab_workspace(tmp_path, with_venv=False)
-    env = _clean_environment(python_bin=os.path.join(VENV, "bin"))
-    _run("catkin_make -DPYTHON_EXECUTABLE=%s/bin/python3 && catkin_make install" % VENV,
-         str(lab), env)
+    lab, env = _built(lab_builds, "without_venv")
     _nodes_run(lab, "devel/setup.bash", env)
     _nodes_run(lab, "install/setup.bash", env)
+
+
+def test_catkin_make_run_tests(lab_builds):
+    """After the other builds (a rostest suite runs here, and wants the cores to itself)."""
+    for future in lab_builds.values():
+        future.exception()  # finished, whatever its outcome (its own test reports it)
+    lab, env = _built(lab_builds, "catkin_make")
+    _catkin_run_tests(lab, env)
