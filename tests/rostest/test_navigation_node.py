@@ -80,8 +80,9 @@ class NavigationTest(unittest.TestCase):
         rospy.loginfo("with noise from (%.1f, %.1f): robot %.3f m/s, expert %.3f m/s",
                       start.x, start.y, robot_mean, expert_mean)
         # The expert keeps driving (a stalled one averages near 0; turning toward the far
-        # waypoint first, a loaded machine measured 0.198 once), and the robot is slower.
-        self.assertGreater(expert_mean, 0.15)
+        # waypoint first, a loaded machine measured 0.198 once and a 2.0 GHz Xeon 0.125, its
+        # planner two to three times slower), and the robot is slower.
+        self.assertGreater(expert_mean, 0.1)
         self.assertLess(robot_mean, 0.75 * expert_mean)
 
 
