@@ -81,6 +81,4 @@ cd "$ROOT"
 # workspace's PYTHONPATH, which holds Python 3.11 packages.
 export PYTHONPATH="$ROOT/src/caa_mi/src:$ROOT/src/caa_mi_experiment/src:$ROOT/src/caa_mi_sim/src"
 # On up to 4 cores (pytest-xdist), as the main lane's unit tests.
-cores="$(nproc)"
-workers=$(( cores < 4 ? cores : 4 ))
-exec "$VENV/bin/python3" -m pytest -p no:cacheprovider -n "$workers" tests/unit "$@"
+exec "$VENV/bin/python3" -m pytest -p no:cacheprovider -n auto --maxprocesses 4 tests/unit "$@"
