@@ -115,12 +115,14 @@ def _scan_topics(nodes, deadline):
 
 def wait_for_navigation(nodes=NAVIGATION_NODES, timeout=60.0):
     """Wait until every navigation node serves its action, subscribes to its scan, and that
-    scan has carried :data:`READY_SCANS` messages since: its costmap has seen obstacles."""
+    scan has carried :data:`READY_SCANS` messages since: its costmap has seen obstacles.
+    Returns {node: its connected action client}."""
     deadline = time.monotonic() + timeout
+    clients = {}
     for node in nodes:
-        client = actionlib.SimpleActionClient(node, MoveBaseAction)
-        assert client.wait_for_server(rospy.Duration(max(0.1, deadline - time.monotonic()))), \
-            "no %s action server" % node
+        clients[node] = actionlib.SimpleActionClient(node, MoveBaseAction)
+        assert clients[node].wait_for_server(
+            rospy.Duration(max(0.1, deadline - time.monotonic()))), "no %s action server" % node
     topics = _scan_topics(nodes, deadline)
     assert topics, "not every one of %s subscribed to a LaserScan topic" % ", ".join(nodes)
     for topic in sorted(set().union(*topics.values())):
@@ -129,12 +131,11 @@ def wait_for_navigation(nodes=NAVIGATION_NODES, timeout=60.0):
                              max(0.1, deadline - time.monotonic()))
         scans.sub.unregister()
         assert got is not None, "%s carried fewer than %d scans" % (topic, READY_SCANS)
+    return clients
 
 
 def navigation_client(timeout=60.0):
     """move_base's action client once the navigation is ready (:func:`wait_for_navigation`),
     and the world's waypoints."""
-    wait_for_navigation(timeout=timeout)
-    client = actionlib.SimpleActionClient("move_base", MoveBaseAction)
-    assert client.wait_for_server(rospy.Duration(timeout)), "no move_base action server"
+    client = wait_for_navigation(timeout=timeout)["move_base"]
     return client, rospy.wait_for_message("waypoints", PoseArray, 30.0)
