@@ -165,14 +165,8 @@ def commit():
 
 def _write_hour_csv(path):
     from caa_mi.bench import synthetic_trial
-    from caa_mi.replay import SERIES_COLUMNS, format_number
-    with open(path, "w", encoding="utf-8") as stream:
-        stream.write(",".join(SERIES_COLUMNS) + "\n")
-        for tick in synthetic_trial(HOUR_TICKS):
-            stream.write(",".join([format_number(tick.t), format_number(tick.v_expert),
-                                   format_number(tick.v_cmd), "1" if tick.goal_active else "0",
-                                   str(tick.loa), "" if tick.availability is None
-                                   else format_number(tick.availability)]) + "\n")
+    from caa_mi.replay import write_series_csv
+    write_series_csv(path, synthetic_trial(HOUR_TICKS))
 
 
 def run_benchmark(name, work):
@@ -258,9 +252,8 @@ def main(argv=None):
                 return 1
         recorded[name] = {"figures": figures, "machine": machine(),
                           "date": datetime.date.today().isoformat(), "commit": commit()}
-        with open(FIGURES, "w", encoding="utf-8") as stream:
-            json.dump(recorded, stream, indent=2, sort_keys=True)
-            stream.write("\n")
+        from caa_mi.bench_figures import write_figures  # the benchmarks need the workspace too
+        write_figures(FIGURES, recorded)
     changed = write_table(recorded)
     print("performance_table: %s %s" % (TABLE, "rewritten" if changed else "unchanged"),
           file=sys.stderr)

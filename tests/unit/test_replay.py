@@ -5,7 +5,8 @@ import io
 import pytest
 
 from caa_mi import replay_cli
-from caa_mi.replay import SERIES_OUTPUT_COLUMNS
+from caa_mi.controller import TickInput
+from caa_mi.replay import SERIES_OUTPUT_COLUMNS, read_series_csv, write_series_csv
 
 
 def run_cli(capsys, *argv):
@@ -47,6 +48,16 @@ def test_fuzzy_only_mi_and_no_rule_gives_nan(tmp_path, capsys):
 def series_text(rows):
     return "t,v_expert,v_cmd,goal_active,loa,availability\n" + "".join(
         ",".join(str(v) for v in row) + "\n" for row in rows)
+
+
+def test_a_written_series_reads_back_as_it_was(tmp_path):
+    inputs = [TickInput(t=0.0, v_expert=0.5, v_cmd=0.25, goal_active=True, loa=2,
+                        availability=12.5),
+              TickInput(t=0.2, v_expert=0.123456789, v_cmd=-0.1, goal_active=False, loa=0,
+                        availability=None)]
+    path = str(tmp_path / "series.csv")
+    write_series_csv(path, inputs)
+    assert list(read_series_csv(path)) == inputs
 
 
 def test_time_series(tmp_path, capsys):

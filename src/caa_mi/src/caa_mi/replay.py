@@ -113,6 +113,18 @@ def read_series_csv(path):
                                              allow_empty=True))
 
 
+def write_series_csv(path, inputs):
+    """Write :class:`caa_mi.controller.TickInput` as the time series CSV that
+    :func:`read_series_csv` reads (availability None as an empty cell)."""
+    with open(path, "w", encoding="utf-8") as stream:
+        stream.write(",".join(SERIES_COLUMNS) + "\n")
+        for inp in inputs:
+            stream.write(",".join([
+                format_number(inp.t), format_number(inp.v_expert), format_number(inp.v_cmd),
+                "1" if inp.goal_active else "0", str(int(inp.loa)),
+                "" if inp.availability is None else format_number(inp.availability)]) + "\n")
+
+
 def read_bag_series(path, rate=5.0, topics=None, timeouts=None):
     """Yield :class:`TickInput` sampled at ``rate`` Hz from a bag, t relative to its start.
 
