@@ -155,12 +155,15 @@ def machine():
 
 
 def commit():
-    """HEAD's short hash, with -dirty when the working tree has changes."""
+    """HEAD's short hash, with -dirty when tracked files other than this script's own
+    outputs (which each record rewrites) differ from it."""
     def git(*args):
         return subprocess.run(["git"] + list(args), cwd=ROOT, capture_output=True,
                               text=True).stdout.strip()
     head = git("rev-parse", "--short", "HEAD") or "unknown"
-    return head + ("-dirty" if git("status", "--porcelain", "--untracked-files=no") else "")
+    own = [":(exclude)%s" % os.path.relpath(p, ROOT) for p in (FIGURES, TABLE)]
+    changed = git("status", "--porcelain", "--untracked-files=no", "--", ".", *own)
+    return head + ("-dirty" if changed else "")
 
 
 def _write_hour_csv(path):
