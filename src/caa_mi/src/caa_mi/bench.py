@@ -78,20 +78,20 @@ def main(argv=None):
     base_seconds, base_rows = _time_replay(base_inputs, _LibraryRuleBase(rule_base),
                                            _LibraryRuleBase(fallback))
     same = [r.cells() for r in rows[:len(base_rows)]] == [r.cells() for r in base_rows]
+    figures = {"rule_base": rule_base.name, "ticks": args.ticks,
+               "baseline_ticks": args.baseline_ticks,
+               "compiled_ticks_per_s": args.ticks / seconds,
+               "library_ticks_per_s": args.baseline_ticks / base_seconds,
+               "hour_compiled_s": 18000 * seconds / args.ticks,
+               "hour_library_s": 18000 * base_seconds / args.baseline_ticks, "identical": same}
     print("rule base: %s (compiled: %s)" % (rule_base.name, rule_base.compiled))
     print("compiled:    %6d ticks in %.3f s = %8.0f ticks/s; %d evaluated, %d switches"
-          % (args.ticks, seconds, args.ticks / seconds, evaluated, switches))
+          % (args.ticks, seconds, figures["compiled_ticks_per_s"], evaluated, switches))
     print("pyfuzzylite: %6d ticks in %.3f s = %8.0f ticks/s (baseline, same run)"
-          % (args.baseline_ticks, base_seconds, args.baseline_ticks / base_seconds))
+          % (args.baseline_ticks, base_seconds, figures["library_ticks_per_s"]))
     print("one hour (18000 ticks): compiled %.3f s, pyfuzzylite %.3f s; speed-up %.1fx"
-          % (18000 * seconds / args.ticks, 18000 * base_seconds / args.baseline_ticks,
-             (base_seconds / args.baseline_ticks) / (seconds / args.ticks)))
+          % (figures["hour_compiled_s"], figures["hour_library_s"],
+             figures["hour_library_s"] / figures["hour_compiled_s"]))
     print("identical results on the first %d ticks: %s" % (len(base_rows), same))
-    write_figures(args.json, {
-        "rule_base": rule_base.name, "ticks": args.ticks, "baseline_ticks": args.baseline_ticks,
-        "compiled_ticks_per_s": args.ticks / seconds,
-        "library_ticks_per_s": args.baseline_ticks / base_seconds,
-        "hour_compiled_s": 18000 * seconds / args.ticks,
-        "hour_library_s": 18000 * base_seconds / args.baseline_ticks,
-        "identical": same})
+    write_figures(args.json, figures)
     return 0 if same else 1
