@@ -154,20 +154,20 @@ BUILD_OF_TEST = {
 
 def _build(name, tmp_path):
     command, with_venv, python_bin = LAB_BUILDS[name]
-    if name == "catkin_build" and shutil.which("catkin") is None:
-        pytest.skip("catkin_tools is missing: run scripts/setup.sh")
+    tool = command.split()[0]  # catkin_make, catkin_make_isolated or catkin (catkin_tools)
+    if shutil.which(tool) is None:
+        pytest.skip("%s is missing: run scripts/setup.sh" % tool)
     lab = _lab_workspace(tmp_path, with_venv=with_venv)
     env = _clean_environment(python_bin)
-    proc = subprocess.run(["bash", "-c", command], cwd=str(lab), env=env, capture_output=True,
-                          text=True, timeout=900)
-    return lab, env, command, proc
+    _run(command, str(lab), env)
+    return lab, env
 
 
 @pytest.fixture(scope="module")
 def lab_builds(request, tmp_path_factory):
     """The lab builds the selected tests check, started together and run two at a time: a
-    build is mostly cmake configuring, one core's work. {name: future of (lab, env,
-    command, finished process)}; a skip inside a build skips the test that waits for it."""
+    build is mostly cmake configuring, one core's work. {name: future of (lab, env)}; a
+    failed build fails, and a skip inside one skips, the test that waits for it."""
     wanted = sorted({BUILD_OF_TEST[item.originalname] for item in request.session.items
                      if item.module.__name__ == __name__ and item.originalname in BUILD_OF_TEST})
     with ThreadPoolExecutor(max_workers=max(1, min(2, os.cpu_count() or 1))) as pool:
@@ -176,11 +176,9 @@ def lab_builds(request, tmp_path_factory):
 
 
 def _built(lab_builds, name):
-    """The lab workspace of build ``name`` and its environment, once built."""
-    lab, env, command, proc = lab_builds[name].result()
-    assert proc.returncode == 0, "%s in %s failed:\n%s\n%s" % (
-        command, lab, proc.stdout[-4000:], proc.stderr[-4000:])
-    return lab, env
+    """The lab workspace of build ``name`` and its environment, once built (re-raising the
+    build's failure or skip in the test that asks)."""
+    return lab_builds[name].result()
 
 
 def test_catkin_make_devel_and_install(lab_builds):
