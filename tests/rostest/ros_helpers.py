@@ -1,13 +1,23 @@
-"""What the rostest nodes share: waiting for messages that satisfy a condition, and goals
-for the robot's move_base once its navigation is ready."""
+"""What the rostest nodes share: waiting for messages that satisfy a condition, the operator's
+LOA requests, goals for the robot's move_base once its navigation is ready, and the runner
+that puts a suite's tests in the order asked for."""
+import os
 import threading
 import time
+import unittest
 
 import actionlib
 import rosgraph
 import rospy
+import rostest
+from caa_mi_msgs.msg import LoaRequest, LoaState
 from geometry_msgs.msg import PoseArray, Twist
 from move_base_msgs.msg import MoveBaseAction, MoveBaseGoal
+
+#: The environment variable that orders a suite's tests: unset or "name" runs them in name
+#: order (unittest's), "reverse" in reverse name order. tests/integration runs every suite
+#: reversed: a test that only passes after another one it sorts behind then fails.
+ORDER_VARIABLE = "CAA_MI_TEST_ORDER"
 
 
 class Recorder:
@@ -41,25 +51,80 @@ class Recorder:
         with self._cond:
             return [(t, m) for t, m in self.messages if t >= start]
 
+    def latest(self, timeout=10.0):
+        """The newest message (waiting up to ``timeout`` for a first one), or None."""
+        if self.wait_for(lambda m: True, timeout) is None:
+            return None
+        with self._cond:
+            return self.messages[-1][1]
+
+    def wait_quiet(self, quiet, timeout):
+        """Wait until nothing has arrived for ``quiet`` seconds from now or later; False if
+        that did not happen within ``timeout``."""
+        called = time.monotonic()
+        deadline = called + timeout
+        while time.monotonic() < deadline:
+            with self._cond:
+                last = max(self.messages[-1][0], called) if self.messages else called
+            if time.monotonic() - last >= quiet:
+                return True
+            time.sleep(0.05)
+        return False
+
 
 class Repeater:
-    """Publishes a message at a fixed rate in a thread until stopped or replaced."""
+    """Publishes ``msg`` at a fixed rate in a thread while it is not None."""
 
     def __init__(self, publisher, rate):
         self.publisher = publisher
         self.period = 1.0 / rate
         self.msg = None
         self.last_sent = None
+        self._lock = threading.Lock()
         self._thread = threading.Thread(target=self._run, daemon=True)
         self._thread.start()
 
     def _run(self):
         while not rospy.is_shutdown():
-            msg = self.msg
-            if msg is not None:
-                self.publisher.publish(msg)
-                self.last_sent = time.monotonic()
+            with self._lock:
+                if self.msg is not None:
+                    self.publisher.publish(self.msg)
+                    self.last_sent = time.monotonic()
             time.sleep(self.period)
+
+    def stop(self):
+        """Stop sending; returns the time of the last message sent (None if none was): none
+        follows it, since sending holds the same lock."""
+        with self._lock:
+            self.msg = None
+            return self.last_sent
+
+
+class LoaClient:
+    """The operator's side of the mixer: the LOA in force (loa_state, published on a change
+    only) and requests for a level (loa_request, latched, so a late subscriber gets it)."""
+
+    def __init__(self):
+        self.states = Recorder("loa_state", LoaState)
+        self.publisher = rospy.Publisher("loa_request", LoaRequest, queue_size=1, latch=True)
+
+    def current(self, timeout=10.0):
+        """The LoaState in force; raises AssertionError if none arrived in ``timeout``."""
+        state = self.states.latest(timeout)
+        assert state is not None, "no loa_state in %.0f s" % timeout
+        return state
+
+    def request(self, level, timeout=10.0):
+        """Bring the mixer to ``level`` as the operator, unless it is there already; returns
+        the LoaState that shows the level, raises AssertionError if none did in time."""
+        if self.current().level == level:
+            return self.current()
+        since = time.monotonic()
+        self.publisher.publish(LoaRequest(level=level, initiator=LoaState.INITIATOR_OPERATOR,
+                                          reason="test"))
+        state = self.states.wait_for(lambda m: m.level == level, timeout, since=since)
+        assert state is not None, "loa_state never showed level %d" % level
+        return state
 
 
 def wait_for_subscribers(publishers, timeout=10.0):
@@ -139,3 +204,15 @@ def navigation_client(timeout=60.0):
     and the world's waypoints."""
     client = wait_for_navigation(timeout=timeout)["move_base"]
     return client, rospy.wait_for_message("waypoints", PoseArray, 30.0)
+
+
+def run_suite(name, test_case):
+    """Run ``test_case`` as rostest's test ``name`` of caa_mi_tests, its tests in the order
+    :data:`ORDER_VARIABLE` asks for."""
+    order = os.environ.get(ORDER_VARIABLE, "name")
+    if order not in ("name", "reverse"):
+        raise SystemExit("%s=%r: use name or reverse" % (ORDER_VARIABLE, order))
+    if order == "reverse":
+        # rostest.rosrun loads the tests with a default TestLoader, which sorts by this.
+        unittest.TestLoader.sortTestMethodsUsing = staticmethod(lambda a, b: (a < b) - (a > b))
+    rostest.rosrun("caa_mi_tests", name, test_case)
