@@ -8,13 +8,12 @@ import time
 import unittest
 
 import rospy
-import rostest
 from rospy.exceptions import ROSSerializationException
 from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTaskQuestion
 from std_msgs.msg import Bool, Float32
 from std_srvs.srv import Trigger
 
-from ros_helpers import Recorder, wait_for_subscribers
+from ros_helpers import Recorder, run_suite, wait_for_subscribers
 
 NODE = "secondary_task/"
 SESSION = 8.0  # s: room for two answers on a loaded machine; the node's timer ends it
@@ -53,22 +52,32 @@ class SecondaryTaskTest(unittest.TestCase):
         while cls.events.sub.get_num_connections() == 0 and time.monotonic() < deadline:
             time.sleep(0.05)
 
+    def setUp(self):
+        """No session running: stop one a test may have left, and wait for the blank."""
+        self.stop_session()
+        self.assertTrue(self._screen_cleared(), "the question of a stopped session stays")
+
     def latest_question(self, predicate, since, timeout=20.0):
         return self.questions.wait_for(predicate, timeout, since=since)
 
     def event(self, predicate, since, timeout=20.0):
         return self.events.wait_for(predicate, timeout, since=since)
 
-    def test_1_idle_until_started(self):
-        blank = self.latest_question(lambda m: True, 0.0)
+    def test_idle_until_started(self):
+        # What a display starting now is sent (latched): the blank, and ~active false.
+        start = time.monotonic()
+        questions = Recorder(NODE + "question", SecondaryTaskQuestion)
+        active = Recorder(NODE + "active", Bool)
+        blank = questions.latest(20.0)
         self.assertIsNotNone(blank, "no latched question")
-        self.assertEqual(blank.id, 0, "a question is shown before any session")
-        active = self.active.wait_for(lambda m: True, 20.0)
-        self.assertIsNotNone(active, "no latched ~active")
-        self.assertFalse(active.data)
-        self.assertEqual(self.events.messages, [])
+        self.assertEqual(blank.id, 0, "a question is shown without a session")
+        self.assertIsNotNone(active.latest(20.0), "no latched ~active")
+        self.assertFalse(active.latest().data)
+        time.sleep(1.0)  # the stretch watched
+        self.assertEqual(self.events.since(start), [])
+        self.assertEqual([m.id for _, m in questions.since(start)], [0])
 
-    def test_2_session_on_the_topic(self):
+    def test_session_on_the_topic(self):
         started = time.monotonic()
         self.pub_start.publish(Float32(SESSION))
         q1 = self.latest_question(lambda m: m.id == 1, started)
@@ -135,7 +144,7 @@ class SecondaryTaskTest(unittest.TestCase):
         self.assertIsNotNone(start)
         return start.header.stamp
 
-    def test_3_services(self):
+    def test_services(self):
         started = time.monotonic()
         response = self.start_session()
         self.assertTrue(response.success, response.message)
@@ -154,7 +163,7 @@ class SecondaryTaskTest(unittest.TestCase):
         starts = [m for _, m in self.events.since(started) if m.type == E.START]
         self.assertEqual(len(starts), 1, "the refused start started a session")
 
-    def test_4_a_broken_answer_connection_is_made_again(self):
+    def test_a_broken_answer_connection_is_made_again(self):
         started = time.monotonic()
         self.assertTrue(self.start_session().success)
         q1 = self.latest_question(lambda m: m.id == 1, started)
@@ -182,4 +191,4 @@ class SecondaryTaskTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("caa_mi_tests", "test_secondary_task", SecondaryTaskTest)
+    run_suite("test_secondary_task", SecondaryTaskTest)
