@@ -84,20 +84,56 @@ def test_bad_goals_abort_at_once_with_a_reason(goal, reason):
     assert nav.set_goal(3.0, -3.0, 0.0, (-3.0, 0.0, 0.0), 1.0).status == GoalState.ACTIVE
 
 
-def test_walled_off_goal_aborts_after_planner_patience_then_serves_the_next():
+def standing_still(nav, pose, until):
+    """(time, step) per 0.2 s cycle for a robot that stays at ``pose``, until the goal stops
+    being active or ``until``."""
+    steps, t = [], 0.0
+    while t < until:
+        t = round(t + 0.2, 6)
+        steps.append((t, nav.update(pose, (0.0, 0.0), t)))
+        if steps[-1][1].status != GoalState.ACTIVE:
+            break
+    return steps
+
+
+def test_walled_off_goal_aborts_after_the_recoveries_then_serves_the_next():
     nav = navigator_for(box_world(extra_walls=[[1, -5, 1, 5]]))
     pose = (-3.0, 0.0, 0.0)
     assert nav.set_goal(3.0, 0.0, 0.0, pose, 0.0).status == GoalState.ACTIVE
-    t, step = 0.0, None
-    while t < 10.0:
-        t += 0.2
-        step = nav.update(pose, (0.0, 0.0), t)
-        assert (step.linear, step.angular) == (0.0, 0.0)
-        if step.status != GoalState.ACTIVE:
-            break
-    assert step.status == GoalState.ABORTED and "no path" in step.reason
-    assert t == pytest.approx(nav.p.planner_patience + 0.2, abs=0.21)
-    assert nav.set_goal(-1.0, 3.0, 0.0, pose, t).status == GoalState.ACTIVE
+    steps = standing_still(nav, pose, 60.0)
+    t_end, last = steps[-1]
+    assert last.status == GoalState.ABORTED and "no path" in last.reason
+    assert "after clearing the costmap and rotating in place" in last.reason
+    recoveries = [(t, s.reason) for t, s in steps if s.reason.startswith("recovery")]
+    cleared = next(t for t, r in recoveries if r == "recovery: costmap cleared")
+    rotating = next(t for t, r in recoveries if r == "recovery: rotating")
+    assert cleared == pytest.approx(nav.p.planner_patience + 0.2, abs=0.01)
+    # The patience is not renewed: the next failed plan rotates at once (as move_base).
+    assert rotating - cleared <= 1.0 / nav.p.planner_frequency + 0.2 + 1e-6
+    assert t_end == pytest.approx(rotating + 2 * math.pi / nav.p.recovery_rotation_speed,
+                                  abs=1.0 / nav.p.planner_frequency + 0.21)
+    for t, step in steps:  # still, but for the rotation in place
+        rotating_now = step.reason == "recovery: rotating"
+        expected = (0.0, nav.p.recovery_rotation_speed) if rotating_now else (0.0, 0.0)
+        assert (step.linear, step.angular) == expected, t
+    assert nav.set_goal(-1.0, 3.0, 0.0, pose, t_end).status == GoalState.ACTIVE
+
+
+def test_phantom_obstacles_walling_the_robot_in_are_cleared_and_the_goal_driven_to():
+    # Laser noise can leave a ring of phantom hits that no clean beam crosses again.
+    nav = navigator_for(box_world())
+    pose = (-3.0, 0.0, 0.0)
+    angles = np.linspace(-math.pi, math.pi, 541)
+    nav.costmap.update_from_scan(pose[:2], angles, np.full(541, 0.8), 0.1, 30.0)
+    assert not nav.make_plan(pose[:2], (3.0, 0.0)).ok
+    assert nav.set_goal(3.0, 0.0, 0.0, pose, 0.0).status == GoalState.ACTIVE
+    steps = standing_still(nav, pose, nav.p.planner_patience + 2.0)
+    assert all(s.status == GoalState.ACTIVE for _, s in steps)
+    cleared = next(t for t, s in steps if s.reason == "recovery: costmap cleared")
+    assert cleared == pytest.approx(nav.p.planner_patience + 0.2, abs=0.01)
+    assert nav.costmap.obstacles.sum() == 0
+    assert any(s.linear > 0 for t, s in steps if t > cleared), "it did not drive off"
+    assert nav.recovery is RecoveryStage.CLEARED
 
 
 def test_scan_marks_clears_and_ignores_bad_beams():

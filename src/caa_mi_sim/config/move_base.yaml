@@ -7,7 +7,7 @@ window_from_command: false    # true for the expert: its last command, not odom,
 # move_base
 planner_frequency: 1.0        # Hz; also replans when the path is blocked
 controller_frequency: 5.0     # Hz
-planner_patience: 5.0         # s without a plan before aborting
+planner_patience: 5.0         # s without a plan before the recoveries, then aborting
 controller_patience: 15.0     # s without a valid command before recovering / aborting
 oscillation_timeout: 10.0     # s without oscillation_distance of progress: stuck (0: never; the expert, which does not drive)
 oscillation_distance: 0.5     # m

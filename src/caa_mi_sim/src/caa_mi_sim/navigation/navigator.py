@@ -1,11 +1,15 @@
 """One navigation goal at a time, as move_base runs it: plan, follow, recover, or abort.
 
 Recovery when stuck (no valid trajectory for controller_patience, or no progress for
-oscillation_timeout): clear the laser obstacles and replan, then rotate in place once; if
-the robot is still stuck after that it aborts. As in move_base, oscillation_timeout 0
-turns the progress check off and recovery_behavior_enabled false means no recoveries at
-all: a stuck goal aborts at once. A goal that cannot be planned for planner_patience
-aborts with the planner's reason (outside the map, in an obstacle, no path).
+oscillation_timeout), or when no plan was found for planner_patience: clear the laser
+obstacles and replan, then rotate in place once; if the robot is still stuck, or still has
+no plan, after that it aborts. As in move_base, oscillation_timeout 0 turns the progress
+check off and recovery_behavior_enabled false means no recoveries at all: such a goal
+aborts at once. A goal outside the map or in a mapped obstacle aborts when it is sent; a
+goal that cannot be planned aborts, after the recoveries, with the planner's reason (no
+path, or a goal the laser obstacles cover). Clearing matters after laser noise: its
+phantom obstacles stay in the costmap where no clean beam passes again, and can wall the
+robot in.
 """
 import enum
 import math
@@ -27,8 +31,9 @@ class GoalState(str, enum.Enum):
 
 
 class RecoveryStage(enum.Enum):
-    """How far the recoveries of a stuck goal have escalated, in the order they run (a
-    recovery under way gives its value as the step's reason: "recovery: rotating")."""
+    """How far the recoveries of a stuck or unplannable goal have escalated, in the order
+    they run (a recovery under way gives its value as the step's reason: "recovery:
+    rotating")."""
 
     NONE = "none"                # none since the goal started or last made progress
     CLEARED = "costmap cleared"  # the laser obstacles cleared and the path replanned
@@ -70,7 +75,7 @@ class NavigatorParameters:
 
     planner_frequency: float = 1.0     # Hz; replanning also happens when the path is blocked
     controller_frequency: float = 5.0  # Hz
-    planner_patience: float = 5.0      # s without a plan before aborting
+    planner_patience: float = 5.0      # s without a plan before the recoveries (then aborting)
     controller_patience: float = 15.0  # s without a valid command before aborting
     oscillation_timeout: float = 10.0  # s without oscillation_distance of progress: stuck (0: off)
     oscillation_distance: float = 0.5  # m
@@ -214,7 +219,9 @@ class Navigator:
             result = self._replan(pose, now)
             if not result.ok:
                 if now - self._plan_ok_at > p.planner_patience:
-                    return self._finish(GoalState.ABORTED, result.reason)
+                    # As move_base: the next recovery at once, each time planning fails
+                    # after the patience ran out (it is not renewed by a recovery).
+                    return self._recover(pose, now, result.reason)
                 return Step(0.0, 0.0, GoalState.ACTIVE, result.reason)
         command = self.local.compute(self.costmap, pose, velocity, 1.0 / p.controller_frequency)
         px, py, _ = self._progress
@@ -231,11 +238,16 @@ class Navigator:
             return Step(0.0, 0.0, GoalState.ACTIVE, "no valid trajectory")
         why = ("no progress for %.0f s" % p.oscillation_timeout if no_progress
                else "no valid trajectory for %.0f s" % p.controller_patience)
-        if not p.recovery_behavior_enabled:
-            return self._finish(GoalState.ABORTED, "stuck: %s (recovery behaviours are off)" % why)
-        # Stuck: escalate the recoveries, each with a fresh allowance of time.
+        # Stuck: each recovery with a fresh allowance of time to make progress.
         self._progress = (pose[0], pose[1], now)
         self._valid_cmd_at = now
+        return self._recover(pose, now, "stuck: " + why)
+
+    def _recover(self, pose, now, why):
+        """The next recovery for a goal that is stuck or has no plan (``why``), or the
+        abort once both have run or recoveries are off."""
+        if not self.p.recovery_behavior_enabled:
+            return self._finish(GoalState.ABORTED, "%s (recovery behaviours are off)" % why)
         if self.recovery is RecoveryStage.NONE:
             self.recovery = RecoveryStage.CLEARED
             self.costmap.clear_obstacles()
@@ -243,7 +255,7 @@ class Navigator:
             return self._recovering()
         if self.recovery is RecoveryStage.CLEARED:
             self.recovery = RecoveryStage.ROTATING
-            self._rotate_until = now + 2 * math.pi / p.recovery_rotation_speed  # while ROTATING
+            self._rotate_until = now + 2 * math.pi / self.p.recovery_rotation_speed
             return self._recovering()
-        return self._finish(GoalState.ABORTED, "stuck: no progress after clearing the costmap and "
-                            "rotating in place")
+        return self._finish(GoalState.ABORTED, "%s, after clearing the costmap and rotating in "
+                            "place" % why)
