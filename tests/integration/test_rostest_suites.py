@@ -1,4 +1,6 @@
-"""Runs every rostest suite under tests/rostest, each with its own master (rostest's)."""
+"""Runs every rostest suite under tests/rostest, each with its own master (rostest's), its
+tests in reverse name order: rostest by hand and ``catkin_make run_tests`` run them in name
+order, so a test that needs another to have run first fails one of the two."""
 import glob
 import os
 import shutil
@@ -27,6 +29,7 @@ def test_rostest_suite(suite, tmp_path):
     if reason:
         pytest.skip(reason)
     env = ros_environment(str(tmp_path))  # no ROS_MASTER_URI: rostest starts its own master
+    env["CAA_MI_TEST_ORDER"] = "reverse"  # tests/rostest/ros_helpers.py: run_suite
     # The timeout only guards against a hung suite; each <test> has its own time-limit.
     proc = subprocess.run(["rostest", suite], env=env, capture_output=True, text=True,
                           timeout=600)

@@ -5,32 +5,60 @@ import time
 import unittest
 
 import rospy
-import rostest
-from actionlib_msgs.msg import GoalStatus
-from geometry_msgs.msg import Twist
+from actionlib import SimpleGoalState
+from actionlib_msgs.msg import GoalStatus, GoalStatusArray
+from geometry_msgs.msg import PoseArray, Twist
 from move_base_msgs.msg import MoveBaseActionResult
 from nav_msgs.msg import Odometry
-from std_msgs.msg import UInt32
+from std_msgs.msg import Bool, UInt32
 from std_srvs.srv import Trigger
 
-from ros_helpers import Recorder, goal_at, navigation_client
+from ros_helpers import Recorder, goal_at, run_suite, wait_for_navigation
+
+
+#: A goal in these states still has a navigation's attention.
+BUSY = (GoalStatus.PENDING, GoalStatus.ACTIVE, GoalStatus.PREEMPTING, GoalStatus.RECALLING)
 
 
 class NavigationTest(unittest.TestCase):
+    """Each test starts with no goal on either navigation and the laser noise off (setUp);
+    the robot is wherever the last test left it, which none assumes."""
+
     @classmethod
     def setUpClass(cls):
         rospy.init_node("test_navigation")
-        cls.client, cls.waypoints = navigation_client()
+        clients = wait_for_navigation()
+        cls.client, cls.expert = clients["move_base"], clients["expert_move_base"]
+        cls.waypoints = rospy.wait_for_message("waypoints", PoseArray, 30.0)
         cls.robot_cmd = Recorder("cmd_vel", Twist)
         cls.expert_cmd = Recorder("cmd_vel_expert", Twist)
+        cls.expert_status = Recorder("expert_move_base/status", GoalStatusArray)
         cls.expert_results = Recorder("expert_move_base/result", MoveBaseActionResult)
+        cls.noise = Recorder("laser_noise/active", Bool)
+
+    def setUp(self):
+        # The expert drops a goal when the robot's is cancelled, not when it aborts.
+        self.expert.cancel_all_goals()
+        if self.client.simple_state != SimpleGoalState.DONE:
+            self.client.cancel_all_goals()
+            self.assertTrue(self.client.wait_for_result(rospy.Duration(20.0)),
+                            "move_base kept the last test's goal")
+        idle = self.expert_status.wait_for(
+            lambda m: not any(s.status in BUSY for s in m.status_list), 20.0,
+            since=time.monotonic())
+        self.assertIsNotNone(idle, "the expert kept the last test's goal")
+        self.assertIsNotNone(self.noise.latest(20.0), "no laser_noise/active")
+        quiet = self.noise.wait_for(lambda m: not m.data, 30.0,
+                                    since=self.noise.messages[-1][0])
+        self.assertIsNotNone(quiet, "the laser noise stayed on")
 
     def send(self, x, y, timeout):
         self.client.send_goal(goal_at(x, y))
         finished = self.client.wait_for_result(rospy.Duration(timeout))
         return finished, self.client.get_state(), self.client.get_goal_status_text()
 
-    def test_1_every_waypoint_without_a_collision(self):
+    def test_every_waypoint_without_a_collision(self):
+        start = time.monotonic()
         for i, pose in enumerate(self.waypoints.poses):
             finished, state, text = self.send(pose.position.x, pose.position.y, 180.0)
             self.assertTrue(finished, "waypoint %d not reached in time" % i)
@@ -38,14 +66,13 @@ class NavigationTest(unittest.TestCase):
         # The expert followed every goal sent to move_base (it plans from the robot's pose).
         # Each of its goals ends succeeded, or preempted by the next goal; the last one may
         # end a moment after the robot's.
-        deadline = time.monotonic() + 10.0
-        while (len(self.expert_results.messages) < len(self.waypoints.poses)
-               and time.monotonic() < deadline):
-            time.sleep(0.1)
-        self.assertEqual(len(self.expert_results.messages), len(self.waypoints.poses))
+        count = len(self.waypoints.poses)
+        self.expert_results.wait_for(lambda m: len(self.expert_results.since(start)) >= count,
+                                     10.0, since=start)
+        self.assertEqual(len(self.expert_results.since(start)), count)
         self.assertEqual(rospy.wait_for_message("collisions", UInt32, 5.0).data, 0)
 
-    def test_2_bad_goals_abort_with_a_reason(self):
+    def test_bad_goals_abort_with_a_reason(self):
         for (x, y), reason in (((40.0, 0.0), "outside the map"),
                                ((0.0, 0.0), "in an obstacle")):
             finished, state, text = self.send(x, y, 20.0)
@@ -60,7 +87,7 @@ class NavigationTest(unittest.TestCase):
         self.assertEqual(self.client.get_state(), GoalStatus.ABORTED)
         self.assertIn("not a unit quaternion", self.client.get_goal_status_text())
 
-    def test_3_noise_slows_the_robot_not_the_expert(self):
+    def test_noise_slows_the_robot_not_the_expert(self):
         start = rospy.wait_for_message("ground_truth", Odometry, 5.0).pose.pose.position
         target = max((p.position for p in self.waypoints.poses),
                      key=lambda q: (q.x - start.x) ** 2 + (q.y - start.y) ** 2)
@@ -87,4 +114,4 @@ class NavigationTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("caa_mi_tests", "test_navigation", NavigationTest)
+    run_suite("test_navigation", NavigationTest)

@@ -7,10 +7,9 @@ import unittest
 import cv2
 import numpy as np
 import rospy
-import rostest
 from caa_mi_msgs.msg import Availability, HeadPose
 
-from ros_helpers import Recorder
+from ros_helpers import Recorder, run_suite
 
 FACES = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "..", "shared",
                      "testdata", "faces")
@@ -61,4 +60,4 @@ class OperatorTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("caa_mi_tests", "test_operator", OperatorTest)
+    run_suite("test_operator", OperatorTest)

@@ -9,12 +9,12 @@ import time
 import unittest
 
 import rospy
-import rostest
 from actionlib_msgs.msg import GoalStatus, GoalStatusArray
-from caa_mi_msgs.msg import ControllerDiagnostics, LoaRequest, LoaState
+from caa_mi_msgs.msg import ControllerDiagnostics, LoaState
 from std_msgs.msg import UInt32
 
-from ros_helpers import Recorder, goal_at, navigation_client, wait_for_subscribers
+from ros_helpers import (LoaClient, Recorder, goal_at, navigation_client, run_suite,
+                         wait_for_subscribers)
 
 
 def _active(status_array):
@@ -27,30 +27,17 @@ class TrialTest(unittest.TestCase):
         rospy.init_node("test_trial")
         cls.diagnostics = Recorder("mi_controller/diagnostics", ControllerDiagnostics)
         cls.expert_status = Recorder("expert_move_base/status", GoalStatusArray)
-        cls.loa = Recorder("loa_state", LoaState)
-        cls.requests = rospy.Publisher("loa_request", LoaRequest, queue_size=1, latch=True)
+        cls.loa = LoaClient()
         cls.client, cls.waypoints = navigation_client()
-        assert wait_for_subscribers([cls.requests]), "nothing subscribes to loa_request"
+        assert wait_for_subscribers([cls.loa.publisher]), "nothing subscribes to loa_request"
         # The controller ticks (it publishes its diagnostics every tick once it is up).
         assert cls.diagnostics.wait_for(lambda m: True, 60.0), "mi_controller never ticked"
 
-    def request(self, level):
-        """Ask for ``level`` as the operator; return the LoaState that shows it (loa_state
-        is published on a change only: the latest one, if it shows the level already)."""
-        self.assertIsNotNone(self.loa.wait_for(lambda m: True, 10.0), "no loa_state")
-        since = time.monotonic()
-        if self.loa.messages[-1][1].level == level:
-            return self.loa.messages[-1][1]
-        self.requests.publish(LoaRequest(level=level, initiator=LoaState.INITIATOR_OPERATOR))
-        state = self.loa.wait_for(lambda m: m.level == level, 10.0, since=since)
-        self.assertIsNotNone(state, "loa_state never showed level %d" % level)
-        return state
-
     def setUp(self):
-        self.request(LoaState.AUTONOMY)
+        self.loa.request(LoaState.AUTONOMY)
 
     def test_the_trial_starts_in_the_launchs_initial_level(self):
-        first = self.loa.wait_for(lambda m: True, 10.0)
+        first = self.loa.states.wait_for(lambda m: True, 10.0)
         self.assertEqual(first.level, LoaState.AUTONOMY)  # trial.test: initial_level autonomy
 
     def test_drives_to_a_goal_through_the_mixer(self):
@@ -79,7 +66,7 @@ class TrialTest(unittest.TestCase):
             time.sleep(0.05)
         self.assertEqual(self.client.get_state(), GoalStatus.ACTIVE)
         stopped = time.monotonic()
-        self.request(LoaState.STOP)
+        self.loa.request(LoaState.STOP)
         self.assertTrue(self.client.wait_for_result(rospy.Duration(20.0)))
         self.assertEqual(self.client.get_state(), GoalStatus.PREEMPTED)
         self.assertIsNotNone(
@@ -88,4 +75,4 @@ class TrialTest(unittest.TestCase):
 
 
 if __name__ == "__main__":
-    rostest.rosrun("caa_mi_tests", "test_trial", TrialTest)
+    run_suite("test_trial", TrialTest)
