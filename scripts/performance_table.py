@@ -80,16 +80,22 @@ ROWS = [
      "{real_time[p90_ms]:.1f}) at real-time factor 1, {flat_out[median_ms]:.1f} ms "
      "({flat_out[p90_ms]:.1f}) with the sim flat out beside it; the planner alone in process "
      "{in_process_ms:.1f} ms, same run", "<= 50 ms at 1, <= 100 ms flat out"),
-    ("head pose, 640x480, one thread, re-detect every frame", "head_pose",
-     "{redetect[fps]:.0f} fps (decode {redetect[ms][decode]:.1f}, detect "
-     "{redetect[ms][detect]:.1f}, landmarks {redetect[ms][landmarks]:.1f}, pose "
-     "{redetect[ms][pose]:.1f} ms)", ">= 30 fps"),
-    ("head pose, 640x480, one thread, tracking", "head_pose",
-     "{tracking[fps]:.0f} fps (landmarks {tracking[ms][landmarks]:.1f} ms)", ">= 60 fps"),
-    ("each network alone, torch executor against cv2.dnn, one thread, same run",
-     "head_pose", "detector {executors[detector][torch]:.2f} ms against "
-     "{executors[detector][cv2.dnn]:.2f} ms, face mesh {executors[face mesh][torch]:.2f} ms "
-     "against {executors[face mesh][cv2.dnn]:.2f} ms", "torch <= cv2.dnn"),
+    ("head pose, 640x480, one thread, re-detect every frame, OpenCV (the CPU default)",
+     "head_pose", "{pipeline[opencv][redetect][fps]:.0f} fps (decode "
+     "{pipeline[opencv][redetect][ms][decode]:.1f}, detect "
+     "{pipeline[opencv][redetect][ms][detect]:.1f}, landmarks "
+     "{pipeline[opencv][redetect][ms][landmarks]:.1f}, pose "
+     "{pipeline[opencv][redetect][ms][pose]:.1f} ms)", ">= 30 fps"),
+    ("head pose, 640x480, one thread, tracking, OpenCV", "head_pose",
+     "{pipeline[opencv][tracking][fps]:.0f} fps (landmarks "
+     "{pipeline[opencv][tracking][ms][landmarks]:.1f} ms)", ">= 60 fps"),
+    ("same two with torch (`executor:=torch`), same run", "head_pose",
+     "{pipeline[torch][redetect][fps]:.0f} fps re-detecting, "
+     "{pipeline[torch][tracking][fps]:.0f} fps tracking", ""),
+    ("each network alone, OpenCV against torch, one thread, same run", "head_pose",
+     "detector {executors[detector][opencv]:.2f} ms against "
+     "{executors[detector][torch]:.2f} ms, face mesh {executors[face mesh][opencv]:.2f} ms "
+     "against {executors[face mesh][torch]:.2f} ms", "OpenCV <= torch (why it is the default)"),
     ("global plan, 480 x 480 grid, corner to corner, median of 20", "nav",
      "{plan_ms:.0f} ms (coarse 3x3 plan, then a 1 m corridor searched on its bounding box "
      "only)", "<= 50 ms"),

@@ -1,18 +1,24 @@
-"""Head pose: the torch networks against OpenCV's, accuracy on real faces, robustness."""
+"""Head pose: the two executors against each other, accuracy on real faces on each,
+robustness."""
 import csv
+import importlib.util
 import math
 import os
+import subprocess
+import sys
 
 import cv2
 import numpy as np
 import pytest
 
-pytest.importorskip("torch", reason="no torch (the Python 3.8 lane has none)")
-
-from caa_mi.head_pose import (DETECTOR_FILE, LANDMARK_FILE, HeadPoseEstimator,  # noqa: E402
+from caa_mi.head_pose import (DETECTOR_FILE, LANDMARK_FILE, HeadPoseEstimator,
                               ModelMissingError, model_dir, model_path, ssd_anchors)
-from caa_mi.tflite_torch import TfliteError, TfliteModel  # noqa: E402
+from caa_mi.tflite_executors import TfliteError, load_model, resolve_executor
 
+needs_torch = pytest.mark.skipif(importlib.util.find_spec("torch") is None,
+                                 reason="no torch (the Python 3.8 lane has none)")
+#: Each executor, torch only where it is installed.
+EXECUTOR_PARAMS = ["opencv", pytest.param("torch", marks=needs_torch)]
 FACES = os.path.join(os.path.dirname(__file__), "..", "..", "..", "shared", "testdata", "faces")
 MODELS_PRESENT = all(os.path.isfile(os.path.join(model_dir(), f))
                      for f in (DETECTOR_FILE, LANDMARK_FILE))
@@ -34,39 +40,58 @@ def load_rgb(name):
     return cv2.cvtColor(cv2.imread(os.path.join(FACES, name)), cv2.COLOR_BGR2RGB)
 
 
-@pytest.fixture(scope="module")
-def estimator():
-    return HeadPoseEstimator(tracking=False)
+@pytest.fixture(scope="module", params=EXECUTOR_PARAMS)
+def estimator(request):
+    return HeadPoseEstimator(tracking=False, executor=request.param)
+
+
+def test_auto_is_opencv_on_the_cpu_and_torch_on_cuda():
+    assert resolve_executor("auto", "cpu") == "opencv"
+    assert resolve_executor("auto", "cuda:0") == "torch"
+    assert resolve_executor("torch", "cpu") == "torch"
+    with pytest.raises(ValueError, match="CPU only"):
+        resolve_executor("opencv", "cuda")
+    with pytest.raises(ValueError, match="use one of auto, opencv, torch"):
+        resolve_executor("tflite", "cpu")
 
 
 @needs_models
+@needs_torch
 @pytest.mark.parametrize("name,size", [(DETECTOR_FILE, 128), (LANDMARK_FILE, 192)])
-def test_torch_matches_opencv(name, size):
+def test_the_executors_agree(name, size):
+    """Within 1e-4, beyond float32's rounding of the landmarks' pixel coordinates (< 192)."""
     path = model_path(name)
-    model = TfliteModel(path)
-    net = cv2.dnn.readNetFromTFLite(path)
+    torch_model, opencv_model = load_model(path, "torch"), load_model(path, "opencv")
+    assert torch_model.output_names == opencv_model.output_names
     rng = np.random.default_rng(5)
-    for low, high in ((-1.0, 1.0), (0.0, 1.0)):
-        x = rng.uniform(low, high, (1, size, size, 3)).astype(np.float32)
-        ours = model(x)
-        net.setInput(np.ascontiguousarray(np.transpose(x, (0, 3, 1, 2))))
-        theirs = dict(zip(net.getUnconnectedOutLayersNames(),
-                          net.forward(net.getUnconnectedOutLayersNames())))
-        for output_name, value in zip(model.output_names, ours):
-            reference = theirs[output_name].reshape(value.shape)
-            assert np.abs(value - reference).max() < 1e-3, output_name
+    for low, high, batch in ((-1.0, 1.0, 1), (0.0, 1.0, 1), (-1.0, 1.0, 3)):
+        x = rng.uniform(low, high, (batch, size, size, 3)).astype(np.float32)
+        for ours, theirs, output in zip(torch_model(x), opencv_model(x),
+                                        torch_model.output_names):
+            assert ours.shape == theirs.shape, output
+            np.testing.assert_allclose(ours, theirs, rtol=1e-6, atol=1e-4, err_msg=output)
 
 
 @needs_models
-def test_the_frozen_graph_takes_any_batch():
-    """The graph is traced on one image; a batch of tiles must give each tile's result."""
-    model = TfliteModel(model_path(DETECTOR_FILE))
+@pytest.mark.parametrize("executor", EXECUTOR_PARAMS)
+def test_a_batch_gives_each_images_result(executor):
+    """The detector runs a batch of tiles; each must give the result it gives alone."""
+    model = load_model(model_path(DETECTOR_FILE), executor)
     rng = np.random.default_rng(6)
     batch = rng.uniform(-1.0, 1.0, (3, 128, 128, 3)).astype(np.float32)
     together = model(batch)
     for k in range(3):
         for joint, alone in zip(together, model(batch[k:k + 1])):
             assert np.abs(joint[k] - alone[0]).max() < 1e-4
+
+
+@needs_models
+def test_the_opencv_executor_does_not_import_torch():
+    code = ("import sys; from caa_mi.head_pose import HeadPoseEstimator; "
+            "HeadPoseEstimator(executor='auto'); print('torch' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "False"
 
 
 def test_anchors():
@@ -131,13 +156,14 @@ def test_tracking_follows_the_face():
     assert third.face_found and third.box[0] > 330
 
 
-def test_missing_and_broken_models(tmp_path):
+@pytest.mark.parametrize("executor", EXECUTOR_PARAMS)
+def test_missing_and_broken_models(tmp_path, executor):
     with pytest.raises(ModelMissingError, match="run bash scripts/setup.sh"):
         model_path(DETECTOR_FILE, str(tmp_path))
     bad = tmp_path / "bad.tflite"
     bad.write_bytes(b"not a flatbuffer at all")
     with pytest.raises(TfliteError, match="cannot read"):
-        TfliteModel(str(bad))
+        load_model(str(bad), executor)
 
 
 @needs_models

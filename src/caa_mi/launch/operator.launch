@@ -8,7 +8,9 @@
 <launch>
   <arg name="camera" default="0" doc="V4L2 index, /dev/videoN or a video file"/>
   <arg name="fps" default="30.0"/>
-  <arg name="device" default="cpu" doc="torch device: cpu or cuda"/>
+  <arg name="device" default="cpu" doc="the head pose's device: cpu or cuda"/>
+  <arg name="executor" default="auto"
+       doc="the head pose's networks: auto (OpenCV on the CPU, torch on CUDA), opencv, torch"/>
   <arg name="debug_image" default="false"/>
   <arg name="attention_calibration" default="" doc="YAML from calibrate_attention"/>
 
@@ -22,6 +24,7 @@
 
   <node pkg="caa_mi" type="head_pose" name="head_pose" output="screen">
     <param name="device" value="$(arg device)"/>
+    <param name="executor" value="$(arg executor)"/>
     <param name="debug_image" value="$(arg debug_image)"/>
     <remap from="image" to="operator_camera/image_raw"/>
   </node>

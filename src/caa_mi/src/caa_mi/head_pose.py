@@ -4,8 +4,9 @@ Pipeline, as MediaPipe's face mesh runs it: BlazeFace (face_detection_short_rang
 finds the face; the face-mesh network (face_landmark.tflite) gives 468 3-D landmarks in a
 192 x 192 crop aligned with the eyes; the next frame's crop is tracked from those
 landmarks, and the detector runs again only when the mesh loses the face. Both networks
-run in torch (:mod:`caa_mi.tflite_torch`). Head yaw, pitch and roll come from the plane
-fitted to the 3-D landmarks and the eye line.
+run on OpenCV's DNN module or torch (:mod:`caa_mi.tflite_executors`: by default OpenCV on
+the CPU, torch on CUDA). Head yaw, pitch and roll come from the plane fitted to the 3-D
+landmarks and the eye line.
 
 Angles are in degrees. Yaw is positive when the face turns toward the image's LEFT edge
 (an operator facing an unmirrored webcam turning to their right), negative toward the
@@ -21,7 +22,7 @@ from typing import Optional, Tuple
 import cv2
 import numpy as np
 
-from caa_mi.tflite_torch import TfliteModel
+from caa_mi.tflite_executors import load_model, resolve_executor
 
 DETECTOR_FILE = "face_detection_short_range.tflite"
 LANDMARK_FILE = "face_landmark.tflite"
@@ -91,8 +92,9 @@ def _iou(a, b):
 class FaceDetector:
     """BlazeFace short range on a letterboxed 128 x 128 copy of the image."""
 
-    def __init__(self, path=None, device="cpu", score_threshold=0.5, nms_threshold=0.3):
-        self.model = TfliteModel(path or model_path(DETECTOR_FILE), device)
+    def __init__(self, path=None, device="cpu", score_threshold=0.5, nms_threshold=0.3,
+                 executor="auto"):
+        self.model = load_model(path or model_path(DETECTOR_FILE), executor, device)
         self.anchors = ssd_anchors()
         self.score_threshold = score_threshold
         self.nms_threshold = nms_threshold
@@ -202,8 +204,8 @@ def roi_from_landmarks(points, roll_degrees, scale=1.5):
 class FaceLandmarker:
     """The face mesh: 468 landmarks (x, y, z in image pixels) and a face-presence score."""
 
-    def __init__(self, path=None, device="cpu"):
-        self.model = TfliteModel(path or model_path(LANDMARK_FILE), device)
+    def __init__(self, path=None, device="cpu", executor="auto"):
+        self.model = load_model(path or model_path(LANDMARK_FILE), executor, device)
 
     def landmarks(self, rgb, roi):
         """(points 468 x 3 in image pixels, presence score 0..1) for the face in ``roi``."""
@@ -253,11 +255,16 @@ class HeadPoseResult:
 
 
 class HeadPoseEstimator:
-    """Detect or track, landmarks, pose: one call per frame."""
+    """Detect or track, landmarks, pose: one call per frame. ``executor`` (auto, opencv or
+    torch) runs both networks: :func:`caa_mi.tflite_executors.resolve_executor`."""
 
-    def __init__(self, directory=None, device="cpu", presence_threshold=0.5, tracking=True):
-        self.detector = FaceDetector(model_path(DETECTOR_FILE, directory), device)
-        self.landmarker = FaceLandmarker(model_path(LANDMARK_FILE, directory), device)
+    def __init__(self, directory=None, device="cpu", presence_threshold=0.5, tracking=True,
+                 executor="auto"):
+        self.executor = resolve_executor(executor, device)
+        self.detector = FaceDetector(model_path(DETECTOR_FILE, directory), device,
+                                     executor=self.executor)
+        self.landmarker = FaceLandmarker(model_path(LANDMARK_FILE, directory), device,
+                                         self.executor)
         self.presence_threshold = presence_threshold
         self.tracking = tracking
         self._roi = None

@@ -15,19 +15,25 @@ from caa_mi.availability import calibration_from_yaws
 from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi.csv_io import escaped
 from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
-from caa_mi.tflite_torch import TfliteError
+from caa_mi.tflite_executors import EXECUTORS, TfliteError, load_model, resolve_executor
 
 IMAGE_EXTENSIONS = (".jpg", ".jpeg", ".png", ".bmp", ".pgm", ".ppm", ".tif", ".tiff", ".webp")
 CSV_COLUMNS = ("file", "frame", "face_found", "yaw", "pitch", "roll", "confidence",
                "x0", "y0", "x1", "y1")
 
 
-def _estimator(tracking, device="cpu"):
+def _estimator(tracking, executor="auto"):
     try:
-        return HeadPoseEstimator(device=device, tracking=tracking)
+        return HeadPoseEstimator(tracking=tracking, executor=executor)
     except (ModelMissingError, TfliteError) as error:
         print("error: %s" % error, file=sys.stderr)
         sys.exit(2)
+
+
+def _add_executor_option(parser):
+    parser.add_argument("--executor", choices=EXECUTORS, default="auto",
+                        help="what runs the networks (default auto: OpenCV's DNN module on "
+                             "the CPU)")
 
 
 def frames_of(path):
@@ -70,8 +76,9 @@ def head_pose_image(argv=None):
     parser.add_argument("files", nargs="+", metavar="FILE", help="images or videos")
     parser.add_argument("--no-tracking", action="store_true",
                         help="detect the face anew on every video frame")
+    _add_executor_option(parser)
     args = parser.parse_args(argv)
-    estimator = _estimator(tracking=not args.no_tracking)
+    estimator = _estimator(not args.no_tracking, args.executor)
     writer = csv.writer(sys.stdout, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
     status = 0
@@ -126,6 +133,7 @@ def calibrate_attention(argv=None):
     parser.add_argument("--video", help="read the three steps from a video file in turn "
                                         "instead of a camera, without prompts")
     parser.add_argument("--frames", type=int, default=30, help="frames measured per step")
+    _add_executor_option(parser)
     args = parser.parse_args(argv)
     if args.frames < 1:
         parser.error("--frames must be >= 1")
@@ -140,7 +148,7 @@ def calibrate_attention(argv=None):
         ok, frame = capture.read()
         return cv2.cvtColor(frame, cv2.COLOR_BGR2RGB) if ok else None
 
-    estimator = _estimator(tracking=True)
+    estimator = _estimator(True, args.executor)
     measured = {}
     try:
         for key, instruction in CALIBRATION_STEPS:
@@ -174,18 +182,21 @@ def calibrate_attention(argv=None):
 
 
 def bench_head_pose(argv=None):
-    """``rosrun caa_mi bench_head_pose``: end-to-end fps at 640 x 480 on one CPU core."""
+    """``rosrun caa_mi bench_head_pose``: end-to-end fps at 640 x 480 on one CPU thread, with
+    each executor; then each network alone on each, in the same run."""
     import torch
     parser = argparse.ArgumentParser(
         prog="bench_head_pose",
-        description="Frames per second of decode + detect + landmarks + pose at 640x480 with "
-                    "torch on one thread, re-detecting every frame and with tracking; then "
-                    "each network alone in torch and in OpenCV's DNN module, same run.")
+        description="Frames per second of decode + detect + landmarks + pose at 640x480 on "
+                    "one thread, re-detecting every frame and with tracking, with OpenCV's "
+                    "DNN module (the default on the CPU) and with torch; then each network "
+                    "alone on each executor, same run.")
     parser.add_argument("image", help="a face image (pasted into a 640x480 frame)")
     parser.add_argument("--frames", type=int, default=100, help="frames per mode")
     add_json_option(parser)
     args = parser.parse_args(argv)
     torch.set_num_threads(1)
+    cv2.setNumThreads(1)
     face = cv2.imread(args.image)
     if face is None:
         print("bench_head_pose: error: cannot read %s" % args.image, file=sys.stderr)
@@ -194,62 +205,60 @@ def bench_head_pose(argv=None):
     side = 240
     frame[120:120 + side, 200:200 + side] = cv2.resize(face, (side, side))
     jpeg = cv2.imencode(".jpg", frame)[1]
-    figures = {"frames": args.frames}
-    for tracking in (False, True):
-        estimator = _estimator(tracking)
-        stages = {"decode": [], "detect": [], "landmarks": [], "pose": []}
-        start = time.perf_counter()
-        for _ in range(args.frames):
-            t0 = time.perf_counter()
-            rgb = cv2.cvtColor(cv2.imdecode(jpeg, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
-            stages["decode"].append(time.perf_counter() - t0)
-            result = estimator.process(rgb)
-            for name in ("detect", "landmarks", "pose"):
-                stages[name].append(result.timings.get(name, 0.0))
-        elapsed = time.perf_counter() - start
-        print("%-22s %6.1f fps; ms per frame: %s" % (
-            "tracking:" if tracking else "re-detect every frame:", args.frames / elapsed,
-            ", ".join("%s %.2f" % (k, 1e3 * statistics.mean(v)) for k, v in stages.items())))
-        figures["tracking" if tracking else "redetect"] = {
-            "fps": args.frames / elapsed,
-            "ms": {k: 1e3 * statistics.mean(v) for k, v in stages.items()}}
+    figures = {"frames": args.frames, "default": resolve_executor("auto", "cpu"),
+               "pipeline": {}}
+    for executor in ("opencv", "torch"):
+        figures["pipeline"][executor] = modes = {}
+        for tracking in (False, True):
+            mode = "tracking" if tracking else "redetect"
+            modes[mode] = _bench_pipeline(_estimator(tracking, executor), jpeg, args.frames)
+            print("%-7s %-22s %6.1f fps; ms per frame: %s" % (
+                executor + ":", "tracking:" if tracking else "re-detect every frame:",
+                modes[mode]["fps"],
+                ", ".join("%s %.2f" % item for item in modes[mode]["ms"].items())))
     figures["executors"] = _bench_executors(args.frames)
     write_figures(args.json, figures)
     return 0
 
 
+def _bench_pipeline(estimator, jpeg, frames):
+    """fps and mean ms per stage of ``frames`` decodes and estimates of one JPEG frame."""
+    stages = {"decode": [], "detect": [], "landmarks": [], "pose": []}
+    start = time.perf_counter()
+    for _ in range(frames):
+        t0 = time.perf_counter()
+        rgb = cv2.cvtColor(cv2.imdecode(jpeg, cv2.IMREAD_COLOR), cv2.COLOR_BGR2RGB)
+        stages["decode"].append(time.perf_counter() - t0)
+        result = estimator.process(rgb)
+        for name in ("detect", "landmarks", "pose"):
+            stages[name].append(result.timings.get(name, 0.0))
+    elapsed = time.perf_counter() - start
+    return {"fps": frames / elapsed,
+            "ms": {k: 1e3 * statistics.mean(v) for k, v in stages.items()}}
+
+
 def _bench_executors(runs):
-    """Each network alone, one thread, this project's torch executor against OpenCV's DNN
-    module on the same file and input, in the same run: the median ms of ``runs`` calls,
-    returned as {network: {executor: ms}}."""
+    """Each network alone, one thread, on each executor with the same file and input, in the
+    same run: the median ms of ``runs`` calls, returned as {network: {executor: ms}}."""
     from caa_mi.head_pose import DETECTOR_FILE, LANDMARK_FILE, model_path
-    from caa_mi.tflite_torch import TfliteModel
-    cv2.setNumThreads(1)
     rng = np.random.default_rng(1)
     medians = {}
     for label, name, size in (("detector", DETECTOR_FILE, 128),
                               ("face mesh", LANDMARK_FILE, 192)):
         path = model_path(name)
         x = rng.uniform(-1.0, 1.0, (1, size, size, 3)).astype(np.float32)
-        ours = TfliteModel(path)
-        net = cv2.dnn.readNetFromTFLite(path)
-        names = net.getUnconnectedOutLayersNames()
-        nchw = np.ascontiguousarray(np.transpose(x, (0, 3, 1, 2)))
-
-        def opencv():
-            net.setInput(nchw)
-            net.forward(names)
         times = {}
-        for executor, call in (("torch", lambda: ours(x)), ("cv2.dnn", opencv)):
-            call()  # warm-up: first-call allocations and kernel choice
+        for executor in ("torch", "opencv"):
+            model = load_model(path, executor)
+            model(x)  # warm-up: first-call allocations and kernel choice
             samples = []
             for _ in range(runs):
                 start = time.perf_counter()
-                call()
+                model(x)
                 samples.append(time.perf_counter() - start)
             times[executor] = 1e3 * statistics.median(samples)
-        print("%-10s one thread, median of %d: torch %.2f ms, cv2.dnn %.2f ms (torch / cv2.dnn "
-              "%.2f)" % (label + ":", runs, times["torch"], times["cv2.dnn"],
-                         times["torch"] / times["cv2.dnn"]))
+        print("%-10s one thread, median of %d: torch %.2f ms, opencv %.2f ms (torch / opencv "
+              "%.2f)" % (label + ":", runs, times["torch"], times["opencv"],
+                         times["torch"] / times["opencv"]))
         medians[label] = times
     return medians

@@ -12,6 +12,7 @@ import torch
 import torch.nn.functional as F
 
 import tflite
+from caa_mi.tflite_executors import TfliteError
 from tflite.BuiltinOperator import BuiltinOperator
 from tflite.TensorType import TensorType
 
@@ -20,10 +21,6 @@ _SAME = 0  # tflite.Padding.SAME
 _ACTIVATIONS = {0: None, 1: F.relu, 3: lambda x: torch.clamp(x, 0.0, 6.0)}
 _NUMPY_TYPES = {TensorType.FLOAT32: np.float32, TensorType.FLOAT16: np.float16,
                 TensorType.INT32: np.int32}
-
-
-class TfliteError(ValueError):
-    """The model file cannot be read or uses an operator this executor lacks."""
 
 
 def _options(op, cls):

@@ -3,7 +3,8 @@
 Subscribes: image (sensor_msgs/Image: rgb8, bgr8 or mono8; remap it to the operator
 camera). Publishes: head_pose (caa_mi_msgs/HeadPose) per frame; ~debug_image (rgb8, the
 landmarks drawn) only with ~debug_image:=true: by default no image of the operator's face
-leaves this node. Parameters: ~device (cpu, or cuda when present), ~tracking (true),
+leaves this node. Parameters: ~device (cpu, or cuda when present), ~executor (auto:
+OpenCV's DNN module on the CPU, torch on CUDA; or opencv, or torch), ~tracking (true),
 ~model_dir (default $CAA_MI_MODEL_DIR or ~/.cache/caa_mi/models), ~debug_image (false).
 """
 import threading
@@ -17,7 +18,7 @@ from caa_mi.head_pose import HeadPoseEstimator, ModelMissingError
 from caa_mi.ros.images import image_to_rgb, rgb_image_message
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, private_param
-from caa_mi.tflite_torch import TfliteError
+from caa_mi.tflite_executors import TfliteError
 
 
 class HeadPoseNode:
@@ -26,18 +27,22 @@ class HeadPoseNode:
     def __init__(self):
         device = private_param("device", "cpu")
         try:
-            self.estimator = HeadPoseEstimator(private_param("model_dir", "") or None,
-                                               device, tracking=private_param("tracking",
-                                                                                True))
+            self.estimator = HeadPoseEstimator(
+                private_param("model_dir", "") or None, device,
+                tracking=private_param("tracking", True),
+                executor=private_param("executor", "auto"))
         except (ModelMissingError, TfliteError) as error:
             fatal(str(error))
+        except ValueError as error:  # an executor unknown, or one that cannot run on device
+            fatal("~executor: %s" % error)
         self._busy = threading.Lock()
         self.pub = rospy.Publisher("head_pose", HeadPose, queue_size=10)
         self.debug = private_param("debug_image", False)
         if self.debug:
             self.pub_debug = rospy.Publisher("~debug_image", Image, queue_size=1)
         rospy.Subscriber("image", Image, self._on_image, queue_size=1, buff_size=2 ** 24)
-        rospy.loginfo("%s: head pose on %s (%s), waiting for %s", rospy.get_name(), device,
+        rospy.loginfo("%s: head pose on %s with %s (%s), waiting for %s", rospy.get_name(),
+                      device, self.estimator.executor,
                       "tracking" if self.estimator.tracking else "detecting every frame",
                       rospy.resolve_name("image"))
 
