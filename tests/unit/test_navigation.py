@@ -253,10 +253,71 @@ def test_local_inflation_after_a_scan_equals_inflating_the_whole_grid(seed):
         ranges = rng.uniform(0.05, 4.0, 360)
         ranges[rng.integers(0, 360, 20)] = np.inf
         costmap.update_from_scan(origin, angles, ranges, 0.1, 30.0)
-        windowed = costmap.costs.copy()
+        windowed, distance = costmap.costs.copy(), costmap.lethal_distance.copy()
+        costmap.update_from_scan(origin, angles, ranges, 0.1, 30.0)  # the same: no change
+        assert np.array_equal(windowed, costmap.costs)
         costmap.update_inflation()
         assert np.array_equal(windowed, costmap.costs)
         assert costmap.obstacles.any()
+        # The distance to lethal cells, exact within exact_distance and beyond it elsewhere.
+        exact = costmap.lethal_distance
+        near = exact <= costmap.exact_distance
+        assert np.array_equal(distance[near], exact[near])
+        assert (distance[~near] > costmap.exact_distance).all()
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_path_distance_equals_the_distance_transform_of_the_path(seed):
+    """The k-d tree's distances from cells to the path, against scipy's transform."""
+    from scipy import ndimage
+    rng = np.random.default_rng(seed)
+    costmap = Costmap(np.zeros((120, 160)), 0.05, (-1.0, -2.0))
+    turns = np.cumsum(rng.normal(0.0, 0.3, 80))
+    path = np.cumsum(np.column_stack([np.cos(turns), np.sin(turns)]) * 0.05, axis=0)
+    planner = LocalPlanner()
+    planner.set_path(costmap, path.tolist())
+    mask = np.ones(costmap.shape, dtype=bool)
+    rows, cols = costmap.world_to_cell(path[:, 0], path[:, 1])
+    ok = (rows >= 0) & (rows < 120) & (cols >= 0) & (cols < 160)
+    mask[rows[ok], cols[ok]] = False
+    oracle = ndimage.distance_transform_edt(mask)
+    q_rows, q_cols = rng.integers(0, 120, 500), rng.integers(0, 160, 500)
+    assert np.allclose(planner.path_distance(q_rows, q_cols), oracle[q_rows, q_cols])
+
+
+def footprint_hits_everywhere(planner, costmap, xs, ys, th):
+    """The oracle: the padded outline at every rollout pose, each point's cell looked up."""
+    c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+    ox, oy = planner._outline[:, 0], planner._outline[:, 1]
+    rows, cols = costmap.world_to_cell(xs[..., None] + c * ox - s * oy,
+                                       ys[..., None] + s * ox + c * oy)
+    within = (rows >= 0) & (rows < costmap.shape[0]) & (cols >= 0) & (cols < costmap.shape[1])
+    lethal = np.zeros(rows.shape, dtype=bool)
+    lethal[within] = costmap.costs[rows[within], cols[within]] == LETHAL
+    return lethal.any(axis=(1, 2))
+
+
+def test_footprint_check_of_the_poses_near_obstacles_equals_checking_every_pose():
+    """Poses farther from every lethal cell than the outline reaches are skipped."""
+    planner = LocalPlanner()
+    outcomes = set()
+    for seed in range(12):
+        rng = np.random.default_rng(seed)
+        cells = np.zeros((100, 100))
+        cells[rng.integers(0, 100, 25), rng.integers(0, 100, 25)] = 100
+        costmap = Costmap(cells, 0.05, (0.0, 0.0))
+        n, steps = 189, 20
+        x0, y0 = rng.uniform(-0.5, 5.5, 2)  # sometimes off the grid's edge
+        th = rng.uniform(-math.pi, math.pi) + rng.uniform(-0.9, 0.9, n)[:, None] * \
+            np.arange(1, steps + 1) * 0.1
+        speed = rng.uniform(0.0, 0.5, n)[:, None]
+        xs = x0 + np.cumsum(speed * np.cos(th) * 0.1, axis=1)
+        ys = y0 + np.cumsum(speed * np.sin(th) * 0.1, axis=1)
+        rows, cols = costmap.world_to_cell(xs, ys)
+        hits = planner._footprint_hits(costmap, xs, ys, th, rows, cols)
+        assert np.array_equal(hits, footprint_hits_everywhere(planner, costmap, xs, ys, th))
+        outcomes.update(hits.tolist())
+    assert outcomes == {True, False}  # rollouts that touch and rollouts that do not
 
 
 def test_goal_yaw_normalises_a_nearly_unit_quaternion_and_refuses_the_rest():

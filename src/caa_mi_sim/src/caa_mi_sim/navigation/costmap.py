@@ -45,7 +45,11 @@ class CostmapParameters:
 
 
 class Costmap:
-    """Static map plus laser obstacles, inflated; ``costs`` is uint8, row 0 at origin y."""
+    """Static map plus laser obstacles, inflated; ``costs`` is uint8, row 0 at origin y.
+    ``lethal_distance`` is each cell's distance (m, float32) to the nearest lethal cell,
+    exact wherever that distance is at most ``exact_distance`` (m, a little over the
+    inflation radius), and above it elsewhere: updates recompute it near changed cells
+    only."""
 
     def __init__(self, static_cells, resolution, origin, parameters=None):
         self.p = (parameters or CostmapParameters()).validate()
@@ -56,6 +60,8 @@ class Costmap:
         self.unknown = static < 0
         self.obstacles = np.zeros(static.shape, dtype=bool)
         self.shape = static.shape
+        self._margin = int(math.ceil(self.p.inflation_radius / self.resolution)) + 1  # cells
+        self.exact_distance = self._margin * self.resolution
         self.update_inflation()
 
     def world_to_cell(self, x, y):
@@ -75,6 +81,7 @@ class Costmap:
         """A copy whose costs stay as they are now, for planning while this one updates."""
         frozen = copy.copy(self)
         frozen.costs = self.costs.copy()
+        frozen.lethal_distance = self.lethal_distance.copy()
         frozen.obstacles = self.obstacles.copy()
         return frozen
 
@@ -86,6 +93,8 @@ class Costmap:
     def update_from_scan(self, origin_xy, angles, ranges, range_min, range_max):
         """Mark and clear with one scan taken at ``origin_xy`` (map frame); angles in map frame."""
         ox, oy = origin_xy
+        reach = self._cells_around(ox, oy, max(self.p.raytrace_range, self.p.obstacle_range))
+        before = self.obstacles[reach].copy()
         ranges = np.asarray(ranges, dtype=float)
         angles = np.asarray(angles, dtype=float)
         valid = ~np.isnan(ranges) & (ranges != -np.inf)
@@ -102,8 +111,14 @@ class Costmap:
         mark = hit & (ranges <= self.p.obstacle_range)
         self._set(ox + np.cos(angles[mark]) * ranges[mark],
                   oy + np.sin(angles[mark]) * ranges[mark], True)
-        reach = max(self.p.raytrace_range, self.p.obstacle_range)
-        self.update_inflation(self._cells_around(ox, oy, reach))
+        # Inflate again only around the cells whose lethal state changed: most scans
+        # re-mark what the last one marked, and a laser obstacle on a mapped one is no change.
+        changed = (before != self.obstacles[reach]) & ~self.static_lethal[reach]
+        if changed.any():
+            rows, cols = np.flatnonzero(changed.any(axis=1)), np.flatnonzero(changed.any(axis=0))
+            r0, c0 = reach[0].start, reach[1].start
+            self.update_inflation((slice(r0 + rows[0], r0 + rows[-1] + 1),
+                                   slice(c0 + cols[0], c0 + cols[-1] + 1)))
 
     def _set(self, xs, ys, value):
         rows, cols = world_to_cells(xs, ys, self.origin, self.resolution)
@@ -127,9 +142,10 @@ class Costmap:
         of the cells for one scan.
         """
         if changed is None:
-            self.costs = self._inflate(self.static_lethal | self.obstacles, self.unknown)
+            self.costs, self.lethal_distance = self._inflate(self.static_lethal | self.obstacles,
+                                                             self.unknown)
             return
-        margin = int(math.ceil(self.p.inflation_radius / self.resolution)) + 1
+        margin = self._margin
         rows, cols = changed
 
         def grow(part, by, size):
@@ -137,14 +153,16 @@ class Costmap:
 
         inner = (grow(rows, margin, self.shape[0]), grow(cols, margin, self.shape[1]))
         outer = (grow(rows, 2 * margin, self.shape[0]), grow(cols, 2 * margin, self.shape[1]))
-        costs = self._inflate(self.static_lethal[outer] | self.obstacles[outer],
-                              self.unknown[outer])
-        offset = (inner[0].start - outer[0].start, inner[1].start - outer[1].start)
-        self.costs[inner] = costs[offset[0]:offset[0] + inner[0].stop - inner[0].start,
-                                  offset[1]:offset[1] + inner[1].stop - inner[1].start]
+        costs, distance = self._inflate(self.static_lethal[outer] | self.obstacles[outer],
+                                        self.unknown[outer])
+        offset = (slice(inner[0].start - outer[0].start, inner[0].stop - outer[0].start),
+                  slice(inner[1].start - outer[1].start, inner[1].stop - outer[1].start))
+        self.costs[inner] = costs[offset]
+        self.lethal_distance[inner] = distance[offset]
 
     def _inflate(self, lethal, unknown):
-        """Costs of a grid (or window) with these lethal and unknown cells."""
+        """Costs of a grid (or window) with these lethal and unknown cells, and each cell's
+        distance to the nearest lethal one (m)."""
         shape = lethal.shape
         if not lethal.any():  # no obstacle within reach: the transform would be undefined
             distance = np.full(shape, np.inf)
@@ -158,7 +176,7 @@ class Costmap:
         costs[lethal] = LETHAL
         if self.p.track_unknown_space:
             costs[unknown & ~lethal] = NO_INFORMATION
-        return costs
+        return costs, distance.astype(np.float32)
 
     def cost_at(self, x, y):
         """Cost of the cell at a map-frame point; None outside the grid."""

@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import ndimage
+from scipy.spatial import cKDTree
 
 from caa_mi.validation import require_positive
 from caa_mi_sim.grid import inside, world_to_cells
@@ -60,7 +60,7 @@ class LocalPlanner:
     def __init__(self, parameters=None):
         self.p = (parameters or LocalPlannerParameters()).validate()
         self._path = None
-        self._path_distance = None
+        self._path_cells = None
         # The footprint's outline in base_link, every 10 cm: the corners swing wider than
         # the inscribed circle when the robot turns beside an obstacle.
         half_l = self.p.footprint_length / 2 + self.p.footprint_padding
@@ -72,16 +72,26 @@ class LocalPlanner:
             steps = max(1, int(math.ceil(np.hypot(*(b - a)) / 0.1)))
             outline += [a + (b - a) * k / steps for k in range(steps)]
         self._outline = np.array(outline)
+        self._reach = float(np.hypot(self._outline[:, 0], self._outline[:, 1]).max())
 
     def set_path(self, costmap, points):
         """Follow ``points`` (map-frame (x, y)) from now on."""
         self._path = np.asarray(points, dtype=float)
-        mask = np.ones(costmap.shape, dtype=bool)
         rows, cols = world_to_cells(self._path[:, 0], self._path[:, 1], costmap.origin,
                                     costmap.resolution)
         ok = inside(rows, cols, costmap.shape)
-        mask[rows[ok], cols[ok]] = False
-        self._path_distance = ndimage.distance_transform_edt(mask)  # in cells
+        # The distance from a cell to the path's nearest cell, in cells, asked of a few
+        # hundred cells a cycle: a k-d tree of the path's cells, not a transform of the grid.
+        cells = np.column_stack([rows[ok], cols[ok]])
+        self._path_cells = cKDTree(cells) if len(cells) else None
+
+    def path_distance(self, rows, cols):
+        """Distance (cells) from each cell (rows, cols) to the nearest cell of the path; 0
+        when no path cell lies on the grid."""
+        if self._path_cells is None:
+            return np.zeros(np.shape(rows))
+        distance, _ = self._path_cells.query(np.column_stack([rows, cols]))
+        return distance
 
     def local_goal(self, pose):
         """The path point local_goal_distance along the path from the point nearest ``pose``."""
@@ -92,17 +102,34 @@ class LocalPlanner:
         index = nearest + int(np.searchsorted(along, self.p.local_goal_distance))
         return path[min(index, len(path) - 1)], nearest
 
-    def _footprint_hits(self, costmap, xs, ys, th):
-        """Per trajectory: does the footprint outline touch a lethal cell at any step?"""
-        c, s = np.cos(th)[..., None], np.sin(th)[..., None]
+    def _footprint_hits(self, costmap, xs, ys, th, rows, cols):
+        """Per trajectory: does the footprint outline touch a lethal cell at any step?
+        (rows, cols): the cells of the rollout points (xs, ys)."""
+        # A pose whose cell lies farther from every lethal cell than the outline reaches
+        # (plus a cell's half diagonal for the pose and for the outline point each) cannot
+        # touch one: only the others are checked point by point.
+        near = costmap.exact_distance
+        reach = self._reach + math.sqrt(2) * costmap.resolution + 1e-6  # float32 distances
+        candidate = ~inside(rows, cols, costmap.shape)
+        on_grid = ~candidate
+        if reach <= near:
+            candidate[on_grid] = costmap.lethal_distance[rows[on_grid], cols[on_grid]] <= reach
+        else:  # the distances are not exact that far out: check every pose
+            candidate[:] = True
+        trajectory, step = np.nonzero(candidate)
+        hits = np.zeros(xs.shape[0], dtype=bool)
+        if trajectory.size == 0:
+            return hits
+        c, s = np.cos(th[trajectory, step])[:, None], np.sin(th[trajectory, step])[:, None]
         ox, oy = self._outline[:, 0], self._outline[:, 1]
-        px = xs[..., None] + c * ox - s * oy
-        py = ys[..., None] + s * ox + c * oy
-        rows, cols = world_to_cells(px, py, costmap.origin, costmap.resolution)
-        within = inside(rows, cols, costmap.shape)
-        lethal = np.zeros(rows.shape, dtype=bool)
-        lethal[within] = costmap.costs[rows[within], cols[within]] == LETHAL
-        return lethal.any(axis=(1, 2))
+        px = xs[trajectory, step][:, None] + c * ox - s * oy
+        py = ys[trajectory, step][:, None] + s * ox + c * oy
+        p_rows, p_cols = world_to_cells(px, py, costmap.origin, costmap.resolution)
+        within = inside(p_rows, p_cols, costmap.shape)
+        lethal = np.zeros(p_rows.shape, dtype=bool)
+        lethal[within] = costmap.costs[p_rows[within], p_cols[within]] == LETHAL
+        hits[trajectory[lethal.any(axis=1)]] = True
+        return hits
 
     def compute(self, costmap, pose, velocity, period):
         """Return (v, w) for the next ``period`` s, or None when every trajectory collides."""
@@ -135,7 +162,7 @@ class LocalPlanner:
         start_cost = costmap.cost_at(x0, y0) or 0
         # A robot already in an inflated cell may drive out of it, never deeper into lethal.
         blocked = (costs >= INSCRIBED) & ~((costs == INSCRIBED) & (start_cost >= INSCRIBED))
-        valid = ~blocked.any(axis=1) & ~self._footprint_hits(costmap, xs, ys, th)
+        valid = ~blocked.any(axis=1) & ~self._footprint_hits(costmap, xs, ys, th, rows, cols)
         if not valid.any():
             return None
         goal, _ = self.local_goal((x0, y0))
@@ -148,7 +175,7 @@ class LocalPlanner:
         f_rows, f_cols = world_to_cells(fx, fy, costmap.origin, costmap.resolution)
         f_rows = np.clip(f_rows, 0, costmap.shape[0] - 1)
         f_cols = np.clip(f_cols, 0, costmap.shape[1] - 1)
-        path_cost = self._path_distance[f_rows, f_cols]
+        path_cost = self.path_distance(f_rows, f_cols)
         goal_cost = np.hypot(fx - goal[0], fy - goal[1]) / costmap.resolution
         score = (p.path_distance_bias * path_cost + p.goal_distance_bias * goal_cost
                  + p.occdist_scale * costs.max(axis=1))

@@ -15,7 +15,10 @@ import enum
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from caa_mi.validation import require_at_least, require_positive
+from caa_mi_sim.grid import inside
 from caa_mi_sim.navigation.costmap import INSCRIBED
 from caa_mi_sim.navigation.global_planner import plan
 
@@ -172,12 +175,12 @@ class Navigator:
         if not self.path:
             return True
         _, nearest = self.local.local_goal(pose)
-        ahead = self.path[nearest + 4:]  # the cells right by the robot may be inflated
-        for x, y in ahead[::2]:
-            cost = self.costmap.cost_at(x, y)
-            if cost is not None and cost >= INSCRIBED:
-                return True
-        return False
+        ahead = np.asarray(self.path[nearest + 4:][::2])  # the cells by the robot may be inflated
+        if ahead.size == 0:
+            return False
+        rows, cols = self.costmap.world_to_cell(ahead[:, 0], ahead[:, 1])
+        on_grid = inside(rows, cols, self.costmap.shape)
+        return bool((self.costmap.costs[rows[on_grid], cols[on_grid]] >= INSCRIBED).any())
 
     def _recovering(self):
         """The Step of the recovery under way, its reason named by the stage."""
