@@ -111,6 +111,9 @@ ROWS = [
      "{wall_s:.0f} s wall for {sim_s:.0f} s of sim time (real-time factor "
      "{real_time_factor} over the trial); {cpu_s:.0f} CPU s ({cores_used:.2f} cores)",
      "<= 120 s wall"),
+    ("that trial: each navigation's CPU against the bridge's, same run", "trial",
+     "move_base {navigation_against_bridge[move_base]:.2f}, expert_move_base "
+     "{navigation_against_bridge[expert_move_base]:.2f}", "<= 0.35 each"),
     ("the whole experiment: 8 participants, 16 trials + 8 baselines, 2 jobs", "experiment",
      "{command_wall_s_clock}", "<= 15 min"),
 ]

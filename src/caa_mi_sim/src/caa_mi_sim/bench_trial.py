@@ -16,6 +16,11 @@ from caa_mi.bench_figures import add_json_option, write_figures
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 
 
+#: The simulation's process, and the navigations measured against it.
+BRIDGE = "sim_bridge"
+NAVIGATIONS = ("move_base", "expert_move_base")
+
+
 def _processes():
     """{pid: (ppid, cpu seconds, name)} for every process readable in /proc."""
     table = {}
@@ -108,8 +113,17 @@ def main(argv=None):
     print("%-28s %10s %8s" % ("process", "CPU s", "% core"))
     for name, seconds in sorted(by_name.items(), key=lambda item: -item[1]):
         print("%-28s %10.1f %8.1f" % (name, seconds, 100.0 * seconds / wall))
+    # Each navigation's CPU against the bridge's, the same trial: the ratio carries across
+    # machines where seconds do not.
+    bridge = by_name.get(BRIDGE, 0.0)
+    against_bridge = {name: by_name[name] / bridge for name in NAVIGATIONS
+                      if name in by_name and bridge > 0}
+    if against_bridge:
+        print("navigation CPU against %s's, same run: %s" % (BRIDGE, ", ".join(
+            "%s %.2f" % item for item in against_bridge.items())))
     write_figures(args.json, {
         "outcome": metrics["outcome"], "sim_s": sim, "wall_s": wall,
         "real_time_factor": metrics["run"]["real_time_factor_achieved"], "cpu_s": total,
-        "cores_used": total / wall, "cpu_s_by_process": by_name})
+        "cores_used": total / wall, "cpu_s_by_process": by_name,
+        "navigation_against_bridge": against_bridge})
     return 0
