@@ -105,8 +105,9 @@ ROWS = [
      "{leg_plan_ms:.1f} ms", ""),
     ("local planner cycle (up to 189 samples x 20 rollout steps, footprint checked)", "nav",
      "{local_cycle_ms:.1f} ms", "<= 20 ms"),
-    ("costmap update (scan, mark, clear, inflate only around the scan)", "nav",
-     "{costmap_update_ms:.1f} ms", ""),
+    ("costmap update (scan, mark, clear, inflate only around the cells it changed)", "nav",
+     "{costmap_update_ms:.1f} ms scanning from a new pose, {costmap_update_unchanged_ms:.1f} ms "
+     "for a scan that changes nothing", ""),
     ("one whole trial, camera off, paper's length", "trial",
      "{wall_s:.0f} s wall for {sim_s:.0f} s of sim time (real-time factor "
      "{real_time_factor} over the trial); {cpu_s:.0f} CPU s ({cores_used:.2f} cores)",

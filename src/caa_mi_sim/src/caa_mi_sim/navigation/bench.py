@@ -61,16 +61,34 @@ def main(argv=None):
     print("local planner cycle (%d x %d samples, %.1f s rollouts): median %.2f ms"
           % (local.p.vx_samples + 1, local.p.vth_samples, local.p.sim_time,
              figures["local_cycle_ms"]))
+    # Scans from two poses half a metre apart, in turn: each changes cells the other
+    # marked, as a moving robot's do; then one scan again, which changes nothing.
     sim = Simulation(world)
     laser = sim.laser
-    ranges = sim.scan()
-    (ox, oy, _), yaw = sim.laser_origin()
-    angles = laser.angle_min + np.arange(laser.beams) * laser.angle_increment + yaw
-    figures["costmap_update_ms"] = _median_ms(
-        lambda: costmap.update_from_scan((ox, oy), angles, ranges, laser.range_min,
-                                         laser.range_max), args.runs)
-    print("costmap update (541-beam scan, mark, clear, inflate): median %.1f ms"
-          % figures["costmap_update_ms"])
+    scans = []
+    for shift in (0.0, 0.5):
+        x, y, heading = world.robot_start
+        sim.set_pose(x + shift * np.cos(heading), y + shift * np.sin(heading), heading)
+        (ox, oy, _), yaw = sim.laser_origin()
+        scans.append(((ox, oy), laser.angle_min + np.arange(laser.beams) * laser.angle_increment
+                      + yaw, sim.scan()))
     sim.close()
+    mapped = rasterize(world, include_unmapped=False)
+    robot_costmap = Costmap(mapped.cells, mapped.resolution, mapped.origin)
+    turn = [0]
+
+    def next_scan():
+        origin, angles, ranges = scans[turn[0] % 2]
+        turn[0] += 1
+        robot_costmap.update_from_scan(origin, angles, ranges, laser.range_min,
+                                       laser.range_max)
+    figures["costmap_update_ms"] = _median_ms(next_scan, args.runs)
+    origin, angles, ranges = scans[0]
+    figures["costmap_update_unchanged_ms"] = _median_ms(
+        lambda: robot_costmap.update_from_scan(origin, angles, ranges, laser.range_min,
+                                               laser.range_max), args.runs)
+    print("costmap update (541-beam scan, mark, clear, inflate where it changed): median "
+          "%.1f ms; a scan that changes nothing: %.1f ms"
+          % (figures["costmap_update_ms"], figures["costmap_update_unchanged_ms"]))
     write_figures(args.json, figures)
     return 0
