@@ -6,6 +6,8 @@ import threading
 
 import rospy
 
+from caa_mi.parameters import build_parameters
+
 
 def read_parameters(cls, prefix="", **overrides):
     """Build ``cls`` (a dataclass) from private parameters ``~<prefix><field>``.
@@ -14,30 +16,14 @@ def read_parameters(cls, prefix="", **overrides):
     wrong type or out of range ends the node with a message naming the parameter: a robot
     must not run on a mistyped configuration. The effective values (``overrides``
     included) go back on the parameter server, so that ``rosparam`` shows what runs.
+    Typing and validation are caa_mi.parameters.build_parameters', as the lockstep trial's.
     """
-    values = {}
-    for f in dataclasses.fields(cls):
-        name = prefix + f.name
-        if name in overrides:
-            continue
-        value = rospy.get_param("~" + name, f.default)
-        if isinstance(f.default, bool):
-            if not isinstance(value, bool):  # bool("false") would be True
-                fatal("parameter ~%s = %r: expected true or false" % (name, value))
-            values[f.name] = value
-            continue
-        try:
-            values[f.name] = type(f.default)(value)
-        except (TypeError, ValueError):
-            fatal("parameter ~%s = %r: expected a %s" % (name, value, type(f.default).__name__))
-    values.update(overrides)
-    instance = cls(**values)
-    validate = getattr(instance, "validate", None)
-    if validate is not None:
-        try:
-            validate()
-        except ValueError as error:
-            fatal(str(error).replace("parameter ", "parameter ~" + prefix, 1))
+    try:
+        instance = build_parameters(cls, lambda name, default: rospy.get_param("~" + name,
+                                                                               default),
+                                    prefix, "~", **overrides)
+    except ValueError as error:
+        fatal(str(error))
     for f in dataclasses.fields(cls):
         rospy.set_param("~" + prefix + f.name, getattr(instance, f.name))
     return instance
