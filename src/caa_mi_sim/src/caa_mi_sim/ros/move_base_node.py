@@ -12,7 +12,6 @@ With ~follow set to another navigation's namespace (e.g. move_base) it also exec
 goal and cancel sent to that one: this is how the expert shadows the robot's navigation.
 Parameters: see config/move_base.yaml.
 """
-import math
 import threading
 
 import actionlib
@@ -28,36 +27,28 @@ from nav_msgs.srv import GetPlan, GetPlanResponse
 from sensor_msgs.msg import LaserScan
 from std_srvs.srv import Empty, EmptyResponse
 
-import numpy as np
-
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, private_param, read_parameters
-from caa_mi_sim.navigation.costmap import Costmap, CostmapParameters
-from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
-from caa_mi_sim.navigation.navigator import (GoalState, Navigator, NavigatorParameters,
-                                             goal_yaw)
+from caa_mi_sim.move_base import MoveBase, Request
+from caa_mi_sim.navigation.costmap import CostmapParameters
+from caa_mi_sim.navigation.local_planner import LocalPlannerParameters
+from caa_mi_sim.navigation.navigator import GoalState, NavigatorParameters, goal_yaw
 from caa_mi_sim.ros.convert import yaw_of, yaw_quaternion
 
 
 class MoveBaseNode:
-    """Costmap, planners and the MoveBase action server around the navigation core."""
+    """The MoveBase action server, tf and topics around the navigation core
+    (caa_mi_sim.move_base.MoveBase)."""
 
     def __init__(self):
         self.nav_p = read_parameters(NavigatorParameters)
-        self.local_p = read_parameters(LocalPlannerParameters)
-        self.costmap_p = read_parameters(CostmapParameters)
         self.global_frame = private_param("global_frame", "map")
         self.base_frame = private_param("robot_base_frame", "base_link")
         self._lock = threading.RLock()
-        self.navigator = None
-        self._map_problem = None  # why the last map was rejected
-        self._scan = None
-        self._velocity = (0.0, 0.0)
-        self._commanded = (0.0, 0.0)
-        # The expert, which never drives, takes its own last command as its velocity: it
-        # shows what an ideal robot would do, not a window around the real robot's stall.
+        # The expert, which never drives, takes its own last command as its velocity.
         self.window_from_command = bool(private_param("window_from_command", False))
-        self._was_active = False
+        self.core = MoveBase(self.nav_p, read_parameters(LocalPlannerParameters),
+                             read_parameters(CostmapParameters), self.window_from_command)
         self.tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self.tf)
         self.pub_cmd = rospy.Publisher("cmd_vel", Twist, queue_size=5)
@@ -67,12 +58,11 @@ class MoveBaseNode:
         self.pub_own_cancel = rospy.Publisher("~cancel", GoalID, queue_size=5)
         self.server = actionlib.SimpleActionServer(rospy.get_name(), MoveBaseAction,
                                                    auto_start=False)
-        # The server calls back with its own lock held: the callbacks only raise flags, and
-        # the control loop acts on them, so the two locks are never taken in both orders.
-        self._goal_pending = False
-        self._preempt_pending = False
-        self.server.register_goal_callback(self._flag_goal)
-        self.server.register_preempt_callback(self._flag_preempt)
+        # The server calls back with its own lock held: the callbacks only raise the core's
+        # flags, and the control loop acts on them, so the two locks are never taken in both
+        # orders.
+        self.server.register_goal_callback(self.core.flag_goal)
+        self.server.register_preempt_callback(self.core.flag_preempt)
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
         if not self.window_from_command:  # the expert has no use for 50 Hz odometry
@@ -94,31 +84,24 @@ class MoveBaseNode:
 
     def _on_map(self, msg):
         info = msg.info
-        try:
-            if len(msg.data) != info.width * info.height:
-                raise ValueError("%d cells for %d x %d" % (len(msg.data), info.width,
-                                                            info.height))
-            cells = np.asarray(msg.data, dtype=np.int16).reshape(info.height, info.width)
-            origin = (info.origin.position.x, info.origin.position.y)
-            costmap = Costmap(cells, info.resolution, origin, self.costmap_p)
-        except ValueError as error:
-            # A bad map is rejected; the node goes on serving with the map it had (if any).
-            self._map_problem = "the map on %s was rejected: %s" % (rospy.resolve_name("map"),
-                                                                    error)
-            rospy.logerr("%s: %s%s", rospy.get_name(), self._map_problem,
-                         "; keeping the previous map" if self.navigator else "")
-            return
         with self._lock:
-            self.navigator = Navigator(costmap, LocalPlanner(self.local_p), self.nav_p)
-            self._map_problem = None
+            try:
+                self.core.set_map(msg.data, info.width, info.height, info.resolution,
+                                  (info.origin.position.x, info.origin.position.y),
+                                  rospy.resolve_name("map"))
+            except ValueError as error:
+                # A bad map is rejected; the node goes on serving with the map it had (if any).
+                rospy.logerr("%s: %s%s", rospy.get_name(), error,
+                             "; keeping the previous map" if self.core.navigator else "")
+                return
         rospy.loginfo("%s: map %dx%d at %.3f m", rospy.get_name(), info.width, info.height,
                       info.resolution)
 
     def _on_scan(self, msg):
-        self._scan = msg  # integrated at the controller's rate, newest first
+        self.core.set_scan(msg)  # integrated at the controller's rate, newest first
 
     def _on_odom(self, msg):
-        self._velocity = (msg.twist.twist.linear.x, msg.twist.twist.angular.z)
+        self.core.set_odometry(msg.twist.twist.linear.x, msg.twist.twist.angular.z)
 
     def _on_simple_goal(self, msg):
         goal = MoveBaseActionGoal()
@@ -133,7 +116,7 @@ class MoveBaseNode:
         return tr.translation.x, tr.translation.y, yaw_of(tr.rotation)
 
     def _integrate_scan(self):
-        scan, self._scan = self._scan, None
+        scan = self.core.take_scan()
         if scan is None:
             return
         try:
@@ -144,26 +127,17 @@ class MoveBaseNode:
             rospy.logwarn_throttle(5.0, "%s: scan dropped, no transform: %s"
                                    % (rospy.get_name(), error))
             return
-        yaw = yaw_of(t.transform.rotation)
-        angles = scan.angle_min + np.arange(len(scan.ranges)) * scan.angle_increment + yaw
-        self.navigator.costmap.update_from_scan(
-            (t.transform.translation.x, t.transform.translation.y), angles, scan.ranges,
-            scan.range_min, scan.range_max)
+        self.core.integrate_scan(scan, (t.transform.translation.x, t.transform.translation.y,
+                                        yaw_of(t.transform.rotation)))
 
     # --- the action --------------------------------------------------------------------
-
-    def _flag_goal(self):
-        self._goal_pending = True
-
-    def _flag_preempt(self):
-        self._preempt_pending = True
 
     def _start_goal(self):
         """Accept the pending goal and plan for it (called with self._lock held)."""
         goal = self.server.accept_new_goal().target_pose
-        if self.navigator is None:
-            self.server.set_aborted(MoveBaseResult(), self._map_problem or "no map yet on %s"
-                                    % rospy.resolve_name("map"))
+        no_map = self.core.no_map_reason(rospy.resolve_name("map"))
+        if no_map:
+            self.server.set_aborted(MoveBaseResult(), no_map)
             return
         q = goal.pose.orientation
         try:
@@ -182,12 +156,12 @@ class MoveBaseNode:
             return
         p = goal.pose
         x, y = p.position.x, p.position.y
-        if not all(math.isfinite(v) for v in (x, y)):
-            self.server.set_aborted(MoveBaseResult(), "the goal's position is not finite")
-            return
         q = p.orientation
-        yaw = goal_yaw(q.x, q.y, q.z, q.w)
-        step = self.navigator.set_goal(x, y, yaw, pose, rospy.get_time())
+        step, problem = self.core.start_goal(x, y, goal_yaw(q.x, q.y, q.z, q.w), pose,
+                                             rospy.get_time())
+        if step is None:
+            self.server.set_aborted(MoveBaseResult(), problem)
+            return
         goal.header.frame_id = self.global_frame
         self.pub_goal.publish(goal)
         if step.status == GoalState.ABORTED:
@@ -199,8 +173,7 @@ class MoveBaseNode:
         self._publish_plan()
 
     def _preempt(self):
-        if self.navigator is not None:
-            self.navigator.cancel()
+        self.core.cancel()
         self.server.set_preempted(MoveBaseResult(), "cancelled")
         self.pub_cmd.publish(Twist())
 
@@ -217,26 +190,22 @@ class MoveBaseNode:
         return path
 
     def _publish_plan(self):
-        self.pub_plan.publish(self._path_message(self.navigator.path or []))
+        self.pub_plan.publish(self._path_message(self.core.navigator.path or []))
 
     def _control(self, _event):
         with self._lock:
-            if self._goal_pending:
-                self._goal_pending = self._preempt_pending = False
+            request = self.core.take_request()
+            if request is Request.GOAL:
                 self._start_goal()
-            elif self._preempt_pending:
-                self._preempt_pending = False
-                if self.server.is_active():
-                    self._preempt()
-            if self.navigator is None:
+            elif request is Request.PREEMPT and self.server.is_active():
+                self._preempt()
+            if self.core.navigator is None:
                 return
             self._integrate_scan()
             if not self.server.is_active():
-                if self._was_active:
+                if self.core.idle():
                     self.pub_cmd.publish(Twist())
-                self._was_active = False
                 return
-            self._was_active = True
             try:
                 pose = self._robot_pose()
             except (tf2_ros.LookupException, tf2_ros.ExtrapolationException,
@@ -245,11 +214,8 @@ class MoveBaseNode:
                                        % (rospy.get_name(), error))
                 self.pub_cmd.publish(Twist())
                 return
-            before = self.navigator.path
-            velocity = self._commanded if self.window_from_command else self._velocity
-            step = self.navigator.update(pose, velocity, rospy.get_time())
-            self._commanded = (step.linear, step.angular)
-            if self.navigator.path is not before:
+            step, replanned = self.core.update(pose, rospy.get_time())
+            if replanned:
                 self._publish_plan()
             cmd = Twist()
             cmd.linear.x, cmd.angular.z = step.linear, step.angular
@@ -275,13 +241,14 @@ class MoveBaseNode:
 
     def _on_make_plan(self, request):
         with self._lock:
-            if self.navigator is None:
+            if self.core.navigator is None:
                 return GetPlanResponse()
             start = (request.start.pose.position.x, request.start.pose.position.y)
             if request.start.header.frame_id == "" and start == (0.0, 0.0):
                 start = self._robot_pose()[:2]
             goal = (request.goal.pose.position.x, request.goal.pose.position.y)
-            navigator, costmap = self.navigator, self.navigator.costmap.snapshot()
+            navigator = self.core.navigator
+            costmap = navigator.costmap.snapshot()
         # Planned outside the lock, on a copy: the control loop goes on meanwhile.
         result = navigator.make_plan(start, goal, costmap)
         if not result.ok:
@@ -290,8 +257,8 @@ class MoveBaseNode:
 
     def _on_clear(self, _request):
         with self._lock:
-            if self.navigator is not None:
-                self.navigator.costmap.clear_obstacles()
+            if self.core.navigator is not None:
+                self.core.navigator.costmap.clear_obstacles()
         rospy.loginfo("%s: costmap cleared", rospy.get_name())
         return EmptyResponse()
 
