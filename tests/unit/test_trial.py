@@ -175,12 +175,6 @@ def test_the_radius_must_be_positive(radius):
 
 # --- the config files --------------------------------------------------------------------------
 
-def _node_module(name):
-    pytest.importorskip("caa_mi_msgs.msg", reason="caa_mi_msgs is not built: run "
-                        "scripts/setup.sh and source devel/setup.bash")
-    return pytest.importorskip(name)
-
-
 def test_director_yaml_equals_code_defaults():
     defaults = {}
     for cls in (DirectorParameters, ScheduleParameters):
@@ -190,8 +184,7 @@ def test_director_yaml_equals_code_defaults():
 
 
 def test_simulated_operator_yaml_equals_code_defaults():
-    node = _node_module("caa_mi_sim.ros.simulated_operator_node")
-    cls = node.SimulatedOperatorParameters
+    from caa_mi_sim.operator_station import SimulatedOperatorParameters as cls
     cls().validate()
     check_documented(config("simulated_operator.yaml", SIM_CONFIG),
            {f.name: f.default for f in dataclasses.fields(cls)})

@@ -16,11 +16,8 @@ secondary_task/answer (caa_mi_msgs/SecondaryTaskAnswer).
 Parameters: ~profile (participant.yaml written by run_trial; "" draws ~participant from
 ~population with ~population_seed), ~seed, and config/simulated_operator.yaml.
 """
-import math
 import threading
-from dataclasses import dataclass
 
-import numpy as np
 import rospy
 import tf2_ros
 from actionlib_msgs.msg import GoalStatusArray
@@ -36,44 +33,12 @@ from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.ros.topics import direct_publisher, publish_from_timer
 from caa_mi.teleop import TeleopParameters
-from caa_mi.validation import require_positive
-from caa_mi_sim.paths import config_path
-from caa_mi_sim.operator_model import Observation, Question, SimulatedOperator, StickMapping
-from caa_mi_sim.operator_profile import (PopulationError, draw_profile, load_population,
-                                         profile_from_yaml)
+from caa_mi_sim.operator_model import Observation, Question
+from caa_mi_sim.operator_profile import PopulationError
+from caa_mi_sim.operator_station import (Joystick, SimulatedOperatorParameters, head_pose_fields,
+                                         laser_clearances, load_profile, make_operator,
+                                         newest_goal_status)
 from caa_mi_sim.ros.convert import yaw_quaternion, yaw_of
-
-
-@dataclass
-class SimulatedOperatorParameters:
-    """The node's own parameters, defaults as in config/simulated_operator.yaml."""
-
-    profile: str = ""
-    population: str = ""          # "": the package's config/operator_population.yaml
-    participant: int = 1
-    population_seed: int = 0
-    seed: int = 1
-    joy_rate: float = 20.0        # Hz, as a joystick driver publishes
-    head_pose_rate: float = 20.0  # Hz, the vision node's rate on a CPU
-    front_sector: float = 0.5     # rad either side of ahead in which obstacles count
-    map_frame: str = "map"
-    base_frame: str = "base_link"
-
-    def validate(self):
-        """Raise ValueError naming the first parameter out of range."""
-        require_positive(self, ("joy_rate", "head_pose_rate", "front_sector"))
-        return self
-
-
-def _load_profile(p):
-    if p.profile:
-        try:
-            with open(p.profile, encoding="utf-8") as stream:
-                return profile_from_yaml(stream.read(), p.profile)
-        except OSError as error:
-            raise ValueError("%s: cannot read: %s" % (p.profile, error.strerror)) from None
-    population = p.population or config_path("operator_population.yaml")
-    return draw_profile(load_population(population), p.participant, p.population_seed)
 
 
 class SimulatedOperatorNode:
@@ -83,7 +48,7 @@ class SimulatedOperatorNode:
         self.p = read_parameters(SimulatedOperatorParameters)
         self.mapping = read_parameters(TeleopParameters)
         try:
-            self.profile = _load_profile(self.p)
+            self.profile = load_profile(self.p)
         except (ValueError, PopulationError) as error:
             fatal(str(error))
         self.model = None
@@ -93,11 +58,8 @@ class SimulatedOperatorNode:
         self._waypoint_poses = None
         self.tf = tf2_ros.Buffer()
         self._tf_listener = tf2_ros.TransformListener(self.tf)
-        n_axes = max(self.mapping.linear_axis, self.mapping.angular_axis, 5) + 1
-        n_buttons = max(self.mapping.button_teleop, self.mapping.button_autonomy,
-                        self.mapping.button_stop, self.mapping.enable_button, 11) + 1
-        self._joy = Joy(axes=[0.0] * n_axes, buttons=[0] * n_buttons)
-        self._held = None  # (button index, release time)
+        self.joystick = Joystick(self.mapping)
+        self._joy = Joy(axes=self.joystick.axes, buttons=self.joystick.buttons)
         self.pub_joy = direct_publisher("joy", Joy)
         self.pub_goal = rospy.Publisher("move_base_simple/goal", PoseStamped, queue_size=1)
         self.pub_head = direct_publisher("head_pose", HeadPose)
@@ -136,17 +98,12 @@ class SimulatedOperatorNode:
     def _make_model(self):
         if self.model is not None or self._info is None:
             return
-        names = list(self._info.waypoints)  # none in a secondary-task-only session
-        if names and self._waypoint_poses is None:
-            return
-        if names and len(names) > len(self._waypoint_poses):
-            fatal("trial/info names %d waypoints but %s shows %d"
-                  % (len(names), rospy.resolve_name("waypoints"), len(self._waypoint_poses)))
-        stick = StickMapping(self.mapping.linear_scale, self.mapping.angular_scale,
-                             self.mapping.deadzone)
-        waypoints = [(n, x, y) for n, (x, y) in zip(names, self._waypoint_poses or [])]
-        self.model = SimulatedOperator(self.profile, waypoints, self._info.waypoint_radius,
-                                       stick, self.p.seed)
+        try:
+            self.model = make_operator(self.profile, self._info.waypoints, self._waypoint_poses,
+                                       self._info.waypoint_radius, self.mapping, self.p.seed,
+                                       rospy.resolve_name("waypoints"))
+        except ValueError as error:
+            fatal(str(error))
 
     def _on_status_of_trial(self, msg):
         running = not msg.done
@@ -164,25 +121,17 @@ class SimulatedOperatorNode:
         self._obs.plan = [(q.pose.position.x, q.pose.position.y) for q in msg.poses]
 
     def _on_status(self, msg):
-        # actionlib drops a finished goal from the list after a few seconds; the display
-        # keeps showing how it ended until the next goal, and so does what the model sees.
-        newest = max(msg.status_list, key=lambda s: s.goal_id.stamp.to_sec(), default=None)
-        if newest is not None:
-            self._obs.goal_status = newest.status
+        # The display keeps showing how the newest goal ended until the next one, after
+        # actionlib has dropped it from the list: so does what the model sees.
+        status = newest_goal_status((s.goal_id.stamp.to_sec(), s.status)
+                                    for s in msg.status_list)
+        if status is not None:
+            self._obs.goal_status = status
 
     def _on_scan(self, msg):
-        ranges = np.asarray(msg.ranges, dtype=float)
-        angles = msg.angle_min + np.arange(len(ranges)) * msg.angle_increment
-        seen = np.isfinite(ranges) & (ranges >= msg.range_min)
-
-        def nearest(mask):
-            values = ranges[mask & seen]
-            return float(values.min()) if values.size else math.inf
-
-        sector = self.p.front_sector
-        self._obs.front_clearance = nearest(np.abs(angles) <= sector)
-        self._obs.left_clearance = nearest((angles > sector) & (angles <= 3 * sector))
-        self._obs.right_clearance = nearest((angles < -sector) & (angles >= -3 * sector))
+        self._obs.front_clearance, self._obs.left_clearance, self._obs.right_clearance = \
+            laser_clearances(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min,
+                             self.p.front_sector)
 
     def _on_question(self, msg):
         self._obs.question = Question(msg.id, msg.correct_answer) if msg.id else None
@@ -209,19 +158,9 @@ class SimulatedOperatorNode:
             self._obs.t = now
             self._obs.pose = self._pose()
             action = self.model.step(self._obs)
-        m = self.mapping
-        self._joy.axes[m.linear_axis] = action.linear_axis
-        self._joy.axes[m.angular_axis] = action.angular_axis
-        if self._held is not None and now >= self._held[1]:
-            self._joy.buttons[self._held[0]] = 0
-            self._held = None
-        if action.button is not None:
-            index = {Level.STOP: m.button_stop, Level.TELEOP: m.button_teleop,
-                     Level.AUTONOMY: m.button_autonomy}[action.button]
-            if index >= 0 and self._held is None:
-                self._joy.buttons[index] = 1
-                self._held = (index, now + 0.15)  # a press lasts a few Joy messages
-                rospy.loginfo("%s: presses %s", rospy.get_name(), action.button.name.lower())
+        pressed = self.joystick.apply(action, now)  # the Joy message holds its axes and buttons
+        if pressed is not None:
+            rospy.loginfo("%s: presses %s", rospy.get_name(), pressed.name.lower())
         self._joy.header.stamp = rospy.Time.from_sec(now)
         publish_from_timer(self.pub_joy, self._joy)
         if action.goal is not None:
@@ -243,8 +182,7 @@ class SimulatedOperatorNode:
             if self.model is None:
                 return
             found, yaw = self.model.head_pose(now)
-        msg = HeadPose(face_found=found, yaw=yaw, pitch=0.0 if found else math.nan,
-                       roll=0.0 if found else math.nan, confidence=0.9 if found else 0.0)
+        msg = HeadPose(**head_pose_fields(found, yaw))
         msg.header.stamp = rospy.Time.from_sec(now)
         publish_from_timer(self.pub_head, msg)
 
