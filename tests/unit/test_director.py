@@ -3,10 +3,12 @@ session starts, when the degradations fire, and how it ends."""
 import pytest
 
 from caa_mi_experiment.director import (BASELINE_STACK, TRIAL_STACK, Director, DirectorEvent,
-                                        DirectorParameters, DirectorState)
+                                        DirectorParameters, DirectorState, trial_info,
+                                        trial_waypoints)
 from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START,
                                      SECONDARY_TASK_START, TIMED_OUT, TRIAL_END, TRIAL_START,
-                                     WAYPOINT_VISITED, TrialSchedule)
+                                     WAYPOINT_VISITED, ScheduleParameters, TrialSchedule,
+                                     draw_schedule)
 
 # Two waypoints 20 m apart: halfway between them the robot is on a leg.
 WAYPOINTS = [("A", 0.0, 0.0), ("B", 20.0, 0.0)]
@@ -148,3 +150,32 @@ def test_the_parameters_name_what_is_out_of_range():
         DirectorParameters(participant="../x").validate()
     with pytest.raises(ValueError, match="waypoint_radius"):
         DirectorParameters(waypoint_radius=0).validate()
+
+
+def test_the_trial_visits_the_first_waypoints_of_its_world_and_a_baseline_none(tmp_path):
+    world = tmp_path / "world.yaml"
+    world.write_text("waypoints:\n  - {name: A, position: [1, 2]}\n"
+                     "  - {name: B, position: [3, 4]}\n")
+    p = DirectorParameters(world=str(world), waypoint_count=1)
+    assert trial_waypoints(p) == [("A", 1.0, 2.0)]
+    assert trial_waypoints(DirectorParameters(world=str(world))) == [("A", 1.0, 2.0),
+                                                                     ("B", 3.0, 4.0)]
+    assert trial_waypoints(DirectorParameters(session="baseline")) == []
+    with pytest.raises(ValueError, match=r"parameter ~waypoint_count = 3 but the world has 2"):
+        trial_waypoints(DirectorParameters(world=str(world), waypoint_count=3), "~")
+    with pytest.raises(ValueError, match="parameter world is empty"):
+        trial_waypoints(DirectorParameters())
+
+
+def test_the_info_carries_the_schedule_and_the_participant_file(tmp_path):
+    schedule = draw_schedule(3, ScheduleParameters())
+    participant = tmp_path / "participant.yaml"
+    participant.write_text("participant: 4\n")
+    p = DirectorParameters(participant="4", seed=3, participant_file=str(participant))
+    info = trial_info(p, schedule, [("A", 1.0, 2.0)])
+    assert (info["waypoints"], info["participant_yaml"]) == (["A"], "participant: 4\n")
+    assert info["schedule_yaml"] == schedule.to_yaml()
+    assert trial_info(DirectorParameters(degradations=False), schedule, [])["schedule_yaml"] == ""
+    missing = DirectorParameters(participant_file=str(tmp_path / "absent.yaml"))
+    with pytest.raises(ValueError, match="parameter ~participant_file: .*absent.yaml"):
+        trial_info(missing, schedule, [], "~")

@@ -19,7 +19,8 @@ from caa_mi.validation import require_at_least, require_positive
 from caa_mi_experiment.trial import (CAA_MI, COMPLETED, INTERRUPTED, LASER_NOISE_START,
                                      OPERATOR_HUMAN, OPERATOR_SIMULATED, SECONDARY_TASK_START,
                                      SESSION_BASELINE, SESSION_TRIAL, TIMED_OUT, TRIAL_END,
-                                     TRIAL_START, WAYPOINT_VISITED, WaypointTracker)
+                                     TRIAL_START, WAYPOINT_VISITED, WaypointsError,
+                                     WaypointTracker, read_waypoints)
 
 #: What the director waits to see before a session can start.
 TRIAL_STACK = frozenset({"simulation", "mixer", "navigation", "controller", "secondary_task"})
@@ -64,6 +65,47 @@ class DirectorParameters:
         except ValueError as error:
             raise ValueError("parameter participant: %s" % error) from None
         return self
+
+
+def trial_waypoints(p, marker=""):
+    """The waypoints a session of DirectorParameters ``p`` visits, (name, x, y) in order:
+    the first ``p.waypoint_count`` (0: all) of ``p.world``'s, none for a baseline. Raises
+    ValueError naming the parameter (as ``<marker>world``, e.g. ``~world``) and what is
+    wrong."""
+    if p.session != SESSION_TRIAL:
+        return []
+    if not p.world:
+        raise ValueError("parameter %sworld is empty: set it to a YAML file with the waypoints "
+                         "list (a world of caa_mi_sim's worlds/, or the lab's own site)" % marker)
+    try:
+        every_waypoint = read_waypoints(p.world)
+    except WaypointsError as error:
+        raise ValueError("parameter %sworld: %s" % (marker, error)) from None
+    if p.waypoint_count > len(every_waypoint):
+        raise ValueError("parameter %swaypoint_count = %d but the world has %d waypoints (%s)"
+                         % (marker, p.waypoint_count, len(every_waypoint), p.world))
+    return every_waypoint[:p.waypoint_count or None]
+
+
+def trial_info(p, schedule, waypoints, marker=""):
+    """caa_mi_msgs/TrialInfo's fields for a session of DirectorParameters ``p``, its drawn
+    ``schedule`` and ``waypoints`` (trial_waypoints'), the participant file's text included.
+    Raises ValueError naming the parameter (``<marker>participant_file``) when that file
+    cannot be read."""
+    participant_yaml = ""
+    if p.participant_file:
+        try:
+            with open(p.participant_file, encoding="utf-8") as stream:
+                participant_yaml = stream.read()
+        except OSError as error:
+            raise ValueError("parameter %sparticipant_file: %s: %s"
+                             % (marker, p.participant_file, error.strerror)) from None
+    return dict(participant=p.participant, controller=p.controller, seed=p.seed,
+                operator=p.operator, world=p.world,
+                waypoints=[name for name, _x, _y in waypoints],
+                waypoint_radius=p.waypoint_radius, timeout=p.timeout,
+                schedule_yaml=schedule.to_yaml() if p.degradations else "",
+                participant_yaml=participant_yaml)
 
 
 class DirectorState(enum.Enum):

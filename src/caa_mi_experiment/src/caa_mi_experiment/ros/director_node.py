@@ -31,27 +31,10 @@ from std_msgs.msg import Bool, Empty, Float32
 
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi_experiment.director import Director, DirectorParameters, DirectorState
-from caa_mi_experiment.trial import (LASER_NOISE_START, SECONDARY_TASK_START, SESSION_TRIAL,
-                                     TRIAL_END, TRIAL_START, ScheduleParameters, WaypointsError,
-                                     draw_schedule, read_waypoints)
-
-
-def read_trial_waypoints(p):
-    """The waypoints the trial visits (none for a baseline); exits naming a bad ~world."""
-    if p.session != SESSION_TRIAL:
-        return []
-    if not p.world:
-        fatal("parameter ~world is empty: set it to a YAML file with the waypoints list (a "
-              "world of caa_mi_sim's worlds/, or the lab's own site)")
-    try:
-        every_waypoint = read_waypoints(p.world)
-    except WaypointsError as error:
-        fatal("parameter ~world: %s" % error)
-    if p.waypoint_count > len(every_waypoint):
-        fatal("parameter ~waypoint_count = %d but the world has %d waypoints (%s)"
-              % (p.waypoint_count, len(every_waypoint), p.world))
-    return every_waypoint[:p.waypoint_count or None]
+from caa_mi_experiment.director import (Director, DirectorParameters, DirectorState,
+                                        trial_info, trial_waypoints)
+from caa_mi_experiment.trial import (LASER_NOISE_START, SECONDARY_TASK_START, TRIAL_END,
+                                     TRIAL_START, ScheduleParameters, draw_schedule)
 
 
 class DirectorNode:
@@ -60,22 +43,12 @@ class DirectorNode:
     def __init__(self):
         p = self.p = read_parameters(DirectorParameters)
         schedule = draw_schedule(p.seed, read_parameters(ScheduleParameters))
-        waypoints = read_trial_waypoints(p)
+        try:
+            waypoints = trial_waypoints(p, "~")
+            self.info = TrialInfo(**trial_info(p, schedule, waypoints, "~"))
+        except ValueError as error:
+            fatal(str(error))
         self.director = Director(p, schedule, waypoints)
-        participant_yaml = ""
-        if p.participant_file:
-            try:
-                with open(p.participant_file, encoding="utf-8") as stream:
-                    participant_yaml = stream.read()
-            except OSError as error:
-                fatal("parameter ~participant_file: %s: %s" % (p.participant_file,
-                                                               error.strerror))
-        self.info = TrialInfo(participant=p.participant, controller=p.controller, seed=p.seed,
-                              operator=p.operator, world=p.world,
-                              waypoints=[name for name, _x, _y in waypoints],
-                              waypoint_radius=p.waypoint_radius, timeout=p.timeout,
-                              schedule_yaml=schedule.to_yaml() if p.degradations else "",
-                              participant_yaml=participant_yaml)
         self._lock = threading.Lock()
         self._level = 0
         self.pub_info = rospy.Publisher("trial/info", TrialInfo, queue_size=1, latch=True)
