@@ -4,7 +4,7 @@ import math
 import pytest
 
 from caa_mi.controller import (ControllerParameters, ControllerState, MixedInitiativeController,
-                               TickInput)
+                               TickInput, TickResult, build_controller, diagnostics_fields)
 from caa_mi.fuzzy import load_rule_base
 from caa_mi.loa import Level
 
@@ -176,3 +176,22 @@ def test_a_new_lockout_applies_from_the_next_switch(rule_bases):
     with pytest.raises(ValueError, match="lockout_duration"):
         c.set_parameters(ControllerParameters(lockout_duration=-1.0))
     assert c.parameters.lockout_duration == 2.0
+
+
+def test_the_controller_of_a_nodes_parameters_and_its_calibration(tmp_path):
+    controller, limits = build_controller("caa_mi", "mi")
+    assert (controller.rule_base.name, controller.fallback.name, limits) == ("caa_mi", "mi",
+                                                                             None)
+    calibration = tmp_path / "attention.yaml"
+    calibration.write_text("yaw_offset: 2.0\navailable_max: 10.0\nunavailable_min: 14.0\n")
+    _, limits = build_controller("caa_mi", "mi", str(calibration))
+    assert limits == {"yaw_offset": 2.0, "available_max": 10.0, "unavailable_min": 14.0}
+    with pytest.raises(ValueError, match="needs a fallback"):
+        build_controller("caa_mi", "caa_mi")
+
+
+def test_the_diagnostics_fields_of_a_tick_before_loa_and_availability_are_known():
+    fields = diagnostics_fields(TickInput(1.0, 0.2, 0.1, True, None, None),
+                                TickResult(1.0, 1, 0.1, 0.05, 3))
+    assert (fields["current_loa"], fields["speed"], fields["ticks_in_average"]) == (0, 0.1, 3)
+    assert math.isnan(fields["cognitive_availability"]) and math.isnan(fields["output"])

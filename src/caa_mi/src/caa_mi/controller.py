@@ -21,6 +21,8 @@ import enum
 from dataclasses import dataclass, field
 from typing import Optional
 
+from caa_mi.availability import load_calibration
+from caa_mi.fuzzy import load_rule_base
 from caa_mi.loa import Level, toggled
 
 
@@ -182,3 +184,35 @@ class MixedInitiativeController:
             self._lockout_end = inp.t + p.lockout_duration
             extra.update(target_loa=int(toggled(inp.loa)), lockout_remaining=p.lockout_duration)
         return result(ControllerState.DECIDING, **extra)
+
+
+def build_controller(rule_base, fallback_rule_base, attention_calibration="", parameters=None):
+    """The controller a node's parameters describe: its rule base and the fallback (builtin
+    names or FLL paths), the calibrated attention thresholds (a calibrate_attention YAML;
+    "": the rule base's own) and its :class:`ControllerParameters`.
+
+    Returns (the :class:`MixedInitiativeController`, the thresholds read or None); raises
+    caa_mi.fuzzy.RuleBaseError or ValueError saying what is wrong.
+    """
+    main, fallback = load_rule_base(rule_base), load_rule_base(fallback_rule_base)
+    limits = None
+    if attention_calibration:
+        limits = load_calibration(attention_calibration)
+        main.set_availability_thresholds(limits["available_max"], limits["unavailable_min"])
+    return MixedInitiativeController(main, fallback, parameters), limits
+
+
+def diagnostics_fields(inp, result):
+    """caa_mi_msgs/ControllerDiagnostics's fields (its stamp aside) for one tick: its
+    :class:`TickInput` and :class:`TickResult`; an unknown LOA reads 0, an unknown
+    availability NaN."""
+    return dict(state=result.state, rule_base=result.rule_base,
+                availability_known=result.availability_known, goal_active=inp.goal_active,
+                v_expert=inp.v_expert, v_cmd=inp.v_cmd, error=result.error,
+                error_average=result.error_average, ticks_in_average=result.ticks_in_average,
+                speed=result.inputs.get("speed", inp.v_cmd),
+                current_loa=0 if inp.loa is None else int(inp.loa),
+                cognitive_availability=math.nan if inp.availability is None
+                else inp.availability,
+                output=result.output, rule=result.rule, switch_requested=result.switch,
+                lockout_remaining=result.lockout_remaining)

@@ -10,18 +10,16 @@ lockout).
 Parameters: see config/controller.yaml; enabled and lockout_duration also by
 dynamic_reconfigure (rqt_reconfigure).
 """
-import math
 import threading
 
 import rospy
 from actionlib_msgs.msg import GoalStatusArray
 from geometry_msgs.msg import Twist
 
-from caa_mi.availability import load_calibration
 from caa_mi.cfg import ControllerConfig
-from caa_mi.controller import ControllerParameters, MixedInitiativeController
+from caa_mi.controller import ControllerParameters, build_controller, diagnostics_fields
 from caa_mi.diagnostics import controller_report
-from caa_mi.fuzzy import CAA_MI_RULE_BASE, MI_RULE_BASE, RuleBaseError, load_rule_base
+from caa_mi.fuzzy import CAA_MI_RULE_BASE, MI_RULE_BASE, RuleBaseError
 from caa_mi.loa import Initiator, Level
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import init_node
@@ -29,10 +27,6 @@ from caa_mi.ros.params import exit_on_help, fatal, private_param, read_parameter
 from caa_mi.ros.reconfigure import serve_reconfigure
 from caa_mi.signals import SamplerTimeouts, TickSampler
 from caa_mi_msgs.msg import Availability, ControllerDiagnostics, LoaRequest, LoaState
-
-
-def _nan_if_none(value):
-    return math.nan if value is None else value
 
 
 class ControllerNode:
@@ -45,17 +39,13 @@ class ControllerNode:
                  private_param("fallback_rule_base", MI_RULE_BASE))
         calibration = private_param("attention_calibration", "")
         try:
-            rule_base, fallback = (load_rule_base(n) for n in names)
-            if calibration:
-                limits = load_calibration(calibration)
-                rule_base.set_availability_thresholds(limits["available_max"],
-                                                      limits["unavailable_min"])
-                rospy.loginfo("%s: attention thresholds %.1f / %.1f deg from %s",
-                              rospy.get_name(), limits["available_max"],
-                              limits["unavailable_min"], calibration)
-            self.controller = MixedInitiativeController(rule_base, fallback, parameters)
+            self.controller, limits = build_controller(*names, calibration, parameters)
         except (RuleBaseError, ValueError) as error:
             fatal(str(error))
+        if limits:
+            rospy.loginfo("%s: attention thresholds %.1f / %.1f deg from %s", rospy.get_name(),
+                          limits["available_max"], limits["unavailable_min"], calibration)
+        rule_base, fallback = self.controller.rule_base, self.controller.fallback
         self.sampler = TickSampler(timeouts)
         self._lock = threading.Lock()
         self._pub_request = rospy.Publisher("loa_request", LoaRequest, queue_size=10)
@@ -148,24 +138,8 @@ class ControllerNode:
 
     @staticmethod
     def _diagnostics(inp, result):
-        msg = ControllerDiagnostics()
+        msg = ControllerDiagnostics(**diagnostics_fields(inp, result))
         msg.header.stamp = rospy.Time.from_sec(result.t)
-        msg.state = result.state
-        msg.rule_base = result.rule_base
-        msg.availability_known = result.availability_known
-        msg.goal_active = inp.goal_active
-        msg.v_expert = inp.v_expert
-        msg.v_cmd = inp.v_cmd
-        msg.error = result.error
-        msg.error_average = result.error_average
-        msg.ticks_in_average = result.ticks_in_average
-        msg.speed = result.inputs.get("speed", inp.v_cmd)
-        msg.current_loa = 0 if inp.loa is None else int(inp.loa)
-        msg.cognitive_availability = _nan_if_none(inp.availability)
-        msg.output = result.output
-        msg.rule = result.rule
-        msg.switch_requested = result.switch
-        msg.lockout_remaining = result.lockout_remaining
         return msg
 
 
