@@ -2,7 +2,7 @@
 import pytest
 
 from caa_mi.loa import Initiator, Level
-from caa_mi.mixer import Mixer
+from caa_mi.mixer import Mixer, MixerParameters, finite_command
 
 
 def test_forwards_only_the_active_source():
@@ -128,3 +128,22 @@ def test_a_lock_timeout_set_while_running_engages_a_silent_lock():
     assert m.output(5.0) == "T"
     m.set_timeouts(0.5, 0.5, 1.0)
     assert m.output(5.0) is None
+
+
+def test_the_mixer_of_its_parameters_reports_its_state_as_loa_state_does():
+    mixer = Mixer.from_parameters(MixerParameters(initial_level="autonomy", teleop_timeout=0.2))
+    assert mixer.level == Level.AUTONOMY and mixer.teleop_timeout == 0.2
+    mixer.request(Level.TELEOP, Initiator.AI, "rule 3")
+    assert mixer.state_fields() == {"level": int(Level.TELEOP),
+                                    "previous_level": int(Level.AUTONOMY),
+                                    "initiator": int(Initiator.AI), "reason": "rule 3",
+                                    "operator_switches": 0, "ai_switches": 1,
+                                    "system_switches": 0}
+    with pytest.raises(ValueError, match="unknown level of autonomy"):
+        Mixer.from_parameters(MixerParameters(initial_level="fast"))
+
+
+def test_a_command_with_any_nan_or_inf_is_not_finite():
+    assert finite_command((0.5, 0.0, 0.0, 0.0, 0.0, -0.3))
+    assert not finite_command((0.5, 0.0, 0.0, 0.0, float("nan"), 0.0))
+    assert not finite_command((float("inf"),))

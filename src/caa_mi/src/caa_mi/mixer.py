@@ -28,6 +28,12 @@ IDLE_ZEROS = 3
 SOURCE_OF_LEVEL = {Level.TELEOP: "teleop", Level.AUTONOMY: "navigation"}
 
 
+def finite_command(values):
+    """Whether every component of a velocity command is finite: a NaN or inf one is
+    ignored, and zero is sent instead."""
+    return all(math.isfinite(v) for v in values)
+
+
 @dataclass
 class LevelChange:
     """A switch of level that the mixer carried out."""
@@ -87,6 +93,22 @@ class Mixer:
         self.switch_counts = {initiator: 0 for initiator in Initiator}
         #: Set while the ROS master is lost: nothing may drive the base until it is back.
         self.master_lost = False
+
+    @classmethod
+    def from_parameters(cls, p, heartbeat_clock=time.monotonic):
+        """The mixer of :class:`MixerParameters` ``p``; ValueError for a bad initial level."""
+        return cls(p.teleop_timeout, p.navigation_timeout, parse_level(p.initial_level),
+                   p.lock_timeout, p.quiet_when_idle, p.joystick_override, p.heartbeat_timeout,
+                   heartbeat_clock)
+
+    def state_fields(self):
+        """caa_mi_msgs/LoaState's fields (its stamp aside): the level, the one before, who
+        switched and why, and the switches each initiator made."""
+        return dict(level=int(self.level), previous_level=int(self.previous_level),
+                    initiator=int(self.initiator), reason=self.reason,
+                    operator_switches=self.switch_counts[Initiator.OPERATOR],
+                    ai_switches=self.switch_counts[Initiator.AI],
+                    system_switches=self.switch_counts[Initiator.SYSTEM])
 
     def set_timeouts(self, teleop_timeout, navigation_timeout, lock_timeout):
         """Set the sources' and the e-stop lock's timeouts (s; lock 0: never), at start or

@@ -12,7 +12,6 @@ the sources say, until the master answers again and the mixer is registered with
 Parameters: see config/mixer.yaml; teleop_timeout, navigation_timeout and lock_timeout
 also by dynamic_reconfigure (rqt_reconfigure).
 """
-import math
 import threading
 import time
 
@@ -23,18 +22,13 @@ from geometry_msgs.msg import Twist
 from std_msgs.msg import Bool, Empty
 
 from caa_mi.diagnostics import mixer_report
-from caa_mi.loa import Initiator, Level, parse_level
-from caa_mi.mixer import Mixer, MixerParameters
+from caa_mi.loa import Initiator, Level
+from caa_mi.mixer import Mixer, MixerParameters, finite_command
 from caa_mi.ros.diagnostics import DiagnosticsPublisher
 from caa_mi.ros.master_watch import SAFETY_POLL_PERIOD, init_node
 from caa_mi.cfg import MixerConfig
 from caa_mi.ros.params import exit_on_help, fatal, private_param, read_parameters
 from caa_mi.ros.reconfigure import serve_reconfigure
-
-
-def _finite(twist):
-    return all(math.isfinite(v) for v in (twist.linear.x, twist.linear.y, twist.linear.z,
-                                          twist.angular.x, twist.angular.y, twist.angular.z))
 
 
 class MixerNode:
@@ -46,9 +40,7 @@ class MixerNode:
         if not isinstance(cancel_topics, list):
             fatal("parameter ~cancel_topics = %r: expected a list of topic names" % cancel_topics)
         try:
-            self.mixer = Mixer(p.teleop_timeout, p.navigation_timeout, parse_level(p.initial_level),
-                               p.lock_timeout, p.quiet_when_idle, p.joystick_override,
-                               p.heartbeat_timeout)
+            self.mixer = Mixer.from_parameters(p)
         except ValueError as error:
             fatal(str(error))
         self.parameters = p
@@ -87,7 +79,8 @@ class MixerNode:
             self.parameters = p
 
     def _on_command(self, msg, source):
-        if not _finite(msg):
+        if not finite_command((msg.linear.x, msg.linear.y, msg.linear.z, msg.angular.x,
+                               msg.angular.y, msg.angular.z)):
             rospy.logwarn_throttle(5.0, "%s: %s command with NaN or inf ignored: sending zero"
                                    % (rospy.get_name(), source))
             msg = None
@@ -152,12 +145,7 @@ class MixerNode:
         self._publish_state()
 
     def _publish_state(self):
-        m = self.mixer
-        msg = LoaState(level=int(m.level), previous_level=int(m.previous_level),
-                       initiator=int(m.initiator), reason=m.reason,
-                       operator_switches=m.switch_counts[Initiator.OPERATOR],
-                       ai_switches=m.switch_counts[Initiator.AI],
-                       system_switches=m.switch_counts[Initiator.SYSTEM])
+        msg = LoaState(**self.mixer.state_fields())
         msg.header.stamp = rospy.Time.now()
         self._pub_state.publish(msg)
 
