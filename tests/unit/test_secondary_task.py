@@ -8,7 +8,8 @@ import yaml
 from yaml_defaults import check_documented
 
 from caa_mi_experiment.secondary_task import (MIRRORED, SAME, EventType, SecondaryTask,
-                                              SecondaryTaskParameters)
+                                              SecondaryTaskParameters, event_fields,
+                                              question_fields)
 from caa_mi_experiment.stimuli import parse_stimulus_id, stimulus_id
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -330,3 +331,14 @@ def test_stop_ends_and_withdraws_and_is_refused_when_idle():
     assert (e.type, e.stamp, e.reason, e.missed) == (EventType.END, 3.0, "stopped", 0)
     assert not t.running and t.current is None and t.withdrawn == 1 and t.session_end == 3.0
     assert t.stop(4.0).rejected == "no session is running"
+
+
+def test_the_messages_fields_of_an_event_and_of_the_question_shown():
+    task = SecondaryTask(SecondaryTaskParameters(seed=1))
+    _start, question_event = task.start(5.0, 30.0)
+    fields = event_fields(question_event)
+    assert fields["type"] == int(EventType.QUESTION) and fields["question_id"] == 1
+    assert fields["stimulus_id"] == task.current.stimulus_id
+    shown = question_fields(task.current)
+    assert (shown["id"], shown["timeout"]) == (1, task.current.timeout)
+    assert question_fields(None) == {}

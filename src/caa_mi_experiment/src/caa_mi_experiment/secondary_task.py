@@ -305,3 +305,20 @@ class SecondaryTask:
             fields.update(question_id=question.id, stimulus_id=question.stimulus_id)
         return Event(event_type, stamp, self.parameters.session, answers=self.answers,
                      correct_answers=self.correct_answers, missed=self.missed, **fields)
+
+
+def event_fields(event):
+    """caa_mi_msgs/SecondaryTaskEvent's fields (its stamp aside) for an :class:`Event`."""
+    return dict(type=int(event.type), session=event.session, question_id=event.question_id,
+                stimulus_id=event.stimulus_id, answer=event.answer, correct=event.correct,
+                response_time=event.response_time, answers=event.answers,
+                correct_answers=event.correct_answers, missed=event.missed)
+
+
+def question_fields(question):
+    """caa_mi_msgs/SecondaryTaskQuestion's fields (its stamp aside) for the current
+    :class:`Question`; None (no question shown) is the blank, id 0."""
+    if question is None:
+        return {}
+    return dict(id=question.id, stimulus_id=question.stimulus_id, rotation=question.rotation,
+                correct_answer=question.correct_answer, timeout=question.timeout)

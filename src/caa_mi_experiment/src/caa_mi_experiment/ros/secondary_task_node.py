@@ -38,7 +38,8 @@ from std_srvs.srv import Trigger, TriggerResponse
 
 from caa_mi.ros.master_watch import ReconnectingSubscription, init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi_experiment.secondary_task import EventType, SecondaryTask, SecondaryTaskParameters
+from caa_mi_experiment.secondary_task import (EventType, SecondaryTask, SecondaryTaskParameters,
+                                              event_fields, question_fields)
 from caa_mi_experiment.stimuli import read_answer_key
 from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTaskQuestion
 
@@ -137,32 +138,15 @@ class SecondaryTaskNode:
         if shown_id == self._shown_id:
             return
         self._shown_id = shown_id
-        msg = SecondaryTaskQuestion()
-        if question is None:
-            msg.header.stamp = rospy.Time.from_sec(max(0.0, now))
-        else:
-            msg.header.stamp = rospy.Time.from_sec(question.presented)
-            msg.id = question.id
-            msg.stimulus_id = question.stimulus_id
-            msg.rotation = question.rotation
-            msg.correct_answer = question.correct_answer
-            msg.timeout = question.timeout
+        msg = SecondaryTaskQuestion(**question_fields(question))
+        msg.header.stamp = rospy.Time.from_sec(max(0.0, now) if question is None
+                                               else question.presented)
         self.pub_question.publish(msg)
 
     @staticmethod
     def _event_msg(event):
-        msg = SecondaryTaskEvent()
+        msg = SecondaryTaskEvent(**event_fields(event))
         msg.header.stamp = rospy.Time.from_sec(max(0.0, event.stamp))
-        msg.type = int(event.type)
-        msg.session = event.session
-        msg.question_id = event.question_id
-        msg.stimulus_id = event.stimulus_id
-        msg.answer = event.answer
-        msg.correct = event.correct
-        msg.response_time = event.response_time
-        msg.answers = event.answers
-        msg.correct_answers = event.correct_answers
-        msg.missed = event.missed
         return msg
 
     def _log_start(self, event):
