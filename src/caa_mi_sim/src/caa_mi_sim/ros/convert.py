@@ -2,8 +2,8 @@
 import math
 
 import numpy as np
-from geometry_msgs.msg import Pose, PoseArray, Quaternion, TransformStamped
-from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry
+from geometry_msgs.msg import Pose, PoseArray, PoseStamped, Quaternion, TransformStamped
+from nav_msgs.msg import MapMetaData, OccupancyGrid, Odometry, Path
 from sensor_msgs.msg import LaserScan
 from visualization_msgs.msg import Marker, MarkerArray
 
@@ -66,6 +66,20 @@ def map_to_odom(ground_truth, odom):
     c, s = math.cos(yaw), math.sin(yaw)
     return gx - (c * ox - s * oy), gy - (s * ox + c * oy), math.atan2(math.sin(yaw),
                                                                      math.cos(yaw))
+
+
+def path_message(points, stamp, frame_id):
+    """A nav_msgs/Path through ``points`` (x, y), each pose stamped as the path, yaw 0."""
+    path = Path()
+    path.header.stamp = stamp
+    path.header.frame_id = frame_id
+    for x, y in points:
+        pose = PoseStamped()
+        pose.header = path.header
+        pose.pose.position.x, pose.pose.position.y = x, y
+        pose.pose.orientation.w = 1.0
+        path.poses.append(pose)
+    return path
 
 
 def camera_info_message(camera, stamp, frame_id):

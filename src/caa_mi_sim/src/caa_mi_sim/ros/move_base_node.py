@@ -33,7 +33,7 @@ from caa_mi_sim.move_base import MoveBase, Request
 from caa_mi_sim.navigation.costmap import CostmapParameters
 from caa_mi_sim.navigation.local_planner import LocalPlannerParameters
 from caa_mi_sim.navigation.navigator import GoalState, NavigatorParameters, goal_yaw
-from caa_mi_sim.ros.convert import yaw_of, yaw_quaternion
+from caa_mi_sim.ros.convert import path_message, yaw_of, yaw_quaternion
 
 
 class MoveBaseNode:
@@ -178,16 +178,7 @@ class MoveBaseNode:
         self.pub_cmd.publish(Twist())
 
     def _path_message(self, points):
-        path = Path()
-        path.header.stamp = rospy.Time.now()
-        path.header.frame_id = self.global_frame
-        for x, y in points:
-            pose = PoseStamped()
-            pose.header = path.header
-            pose.pose.position.x, pose.pose.position.y = x, y
-            pose.pose.orientation.w = 1.0
-            path.poses.append(pose)
-        return path
+        return path_message(points, rospy.Time.now(), self.global_frame)
 
     def _publish_plan(self):
         self.pub_plan.publish(self._path_message(self.core.navigator.path or []))
