@@ -43,6 +43,9 @@ from caa_mi_experiment.trial import SESSION_TRIAL
 SAME = message_constants("SecondaryTaskQuestion")["SAME"]
 MIRRORED = message_constants("SecondaryTaskQuestion")["MIRRORED"]
 ANSWER_NAMES = {SAME: "same", MIRRORED: "mirrored"}
+#: Hz at which a node calls update(): the resolution of question timeouts and of a
+#: session's end.
+UPDATE_RATE = 10.0
 
 #: What happened: SecondaryTaskEvent's type constants (START, END, QUESTION, ANSWER, MISSED).
 EventType = enum.IntEnum("EventType", {name: value for name, value in

@@ -38,12 +38,11 @@ from std_srvs.srv import Trigger, TriggerResponse
 
 from caa_mi.ros.master_watch import ReconnectingSubscription, init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
-from caa_mi_experiment.secondary_task import (EventType, SecondaryTask, SecondaryTaskParameters,
-                                              event_fields, question_fields)
+from caa_mi_experiment.secondary_task import (UPDATE_RATE, EventType, SecondaryTask,
+                                              SecondaryTaskParameters, event_fields,
+                                              question_fields)
 from caa_mi_experiment.stimuli import read_answer_key
 from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTaskQuestion
-
-UPDATE_RATE = 10.0  # Hz: the resolution of question timeouts and of the session's end
 
 
 class SecondaryTaskNode:
