@@ -21,23 +21,22 @@ full, 130 interrupted.
 import argparse
 import json
 import os
-import re
 import signal
 import subprocess
 import sys
 import threading
 import time
-from collections import namedtuple
 
 from caa_mi.loa import Level
 from caa_mi.own_master import Grace, OwnMaster
 from caa_mi.paths import package_path
 from caa_mi_experiment.metric_registry import BY_NAME
-from caa_mi_experiment.recorder import (ANSI_COLOUR, DISK_FULL, DISK_FULL_EXIT, ERROR_PREFIX,
-                                        MIN_FREE_MB, STOP_FREE_MB, DiskFull, check_free_space)
+from caa_mi_experiment.recorder import (DISK_FULL_EXIT, MIN_FREE_MB, STOP_FREE_MB, DiskFull,
+                                        check_free_space)
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED,
                                      ScheduleParameters)
+from caa_mi_sim.launch_log import launch_failure
 from caa_mi_sim.operator_profile import (PopulationError, draw_profile, load_population,
                                          profile_to_yaml)
 from caa_mi_sim.paths import config_path
@@ -173,6 +172,62 @@ class Progress:
             return (self.done[1] - self.first[1]) / (self.done[0] - self.first[0])
 
 
+def prepare_out(args, out):
+    """Write participant.yaml into ``out`` and clear what an earlier run left there; return
+    the drawn profile. DiskFull (before anything is cleared) when its disk has less than
+    --min-free free."""
+    os.makedirs(out, exist_ok=True)
+    check_free_space(out, args.min_free)
+    for name in ("trial.bag", "trial.bag.active", "metrics.json", "timeline.png"):
+        path = os.path.join(out, name)
+        if os.path.exists(path):
+            os.remove(path)
+    profile = draw_profile(load_population(args.population), args.participant,
+                           args.population_seed)
+    with open(os.path.join(out, "participant.yaml"), "w", encoding="utf-8") as stream:
+        stream.write(profile_to_yaml(profile))
+    return profile
+
+
+def launch_arguments(args, out):
+    """The launch file's arguments for a run of ``args`` writing into ``out``: both engines
+    read trial.launch with these (the lockstep one reads its parameters from it)."""
+    a, bag = args, os.path.join(out, "trial.bag")
+    if a.baseline:
+        values = {"operator": OPERATOR_SIMULATED, "participant": a.participant, "seed": a.seed,
+                  "participant_file": os.path.join(out, "participant.yaml"),
+                  "population_seed": a.population_seed,
+                  "secondary_duration": a.secondary_duration, "record": "true",
+                  "bag": bag, "record_min_free": a.min_free,
+                  "real_time_factor": a.real_time_factor}
+        return ["%s:=%s" % item for item in values.items()]
+    values = {"operator": OPERATOR_SIMULATED, "controller": a.controller,
+              "participant": a.participant, "seed": a.seed,
+              "participant_file": os.path.join(out, "participant.yaml"),
+              "population_seed": a.population_seed, "waypoints": a.waypoints,
+              "timeout": a.timeout, "secondary_duration": a.secondary_duration,
+              "secondary_earliest": a.secondary_start[0],
+              "secondary_latest": a.secondary_start[1],
+              "noise_period": a.noise_period, "record": "true", "bag": bag,
+              "record_min_free": a.min_free,
+              "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
+              "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),
+              "initial_level": "teleop",
+              # Faster than real time, a node starved for a moment sees its inputs go
+              # stale (CAA-MI would then fall back to MI): on a full machine the bridge
+              # yields, and simulated time slows instead.
+              "bridge_nice": BRIDGE_NICE}
+    return ["%s:=%s" % item for item in values.items()]
+
+
+def progress_line(status, wall):
+    """The progress line of a trial/status (TrialStatus) ``wall`` s into the run."""
+    return ("sim %6.1f s | waypoints %d/%d%s | LOA %-8s | wall %5.1f s"
+            % (status.elapsed, status.waypoints_visited, status.waypoints_total,
+               " (next %s)" % status.next_waypoint if status.next_waypoint else "",
+               _level_name(status.level), wall))
+
+
 class TrialRun:
     """One trial's processes and files."""
 
@@ -186,58 +241,14 @@ class TrialRun:
         self.progress = Progress()
         self.wall_start = None
 
-    def prepare(self):
-        """Write participant.yaml and clear what an earlier run left in --out; DiskFull
-        (before anything is cleared) when its disk has less than --min-free free."""
-        os.makedirs(self.out, exist_ok=True)
-        check_free_space(self.out, self.args.min_free)
-        for name in ("trial.bag", "trial.bag.active", "metrics.json", "timeline.png"):
-            path = os.path.join(self.out, name)
-            if os.path.exists(path):
-                os.remove(path)
-        profile = draw_profile(load_population(self.args.population), self.args.participant,
-                               self.args.population_seed)
-        with open(os.path.join(self.out, "participant.yaml"), "w", encoding="utf-8") as stream:
-            stream.write(profile_to_yaml(profile))
-        return profile
-
     def launch_file(self):
         """The launch file this run starts."""
         return launch_file("sim_baseline.launch" if self.args.baseline else "trial.launch")
 
-    def launch_arguments(self):
-        """The launch file's arguments for this run."""
-        a = self.args
-        if a.baseline:
-            values = {"operator": OPERATOR_SIMULATED, "participant": a.participant, "seed": a.seed,
-                      "participant_file": os.path.join(self.out, "participant.yaml"),
-                      "population_seed": a.population_seed,
-                      "secondary_duration": a.secondary_duration, "record": "true",
-                      "bag": self.bag, "record_min_free": a.min_free,
-                      "real_time_factor": a.real_time_factor}
-            return ["%s:=%s" % item for item in values.items()]
-        values = {"operator": OPERATOR_SIMULATED, "controller": a.controller,
-                  "participant": a.participant, "seed": a.seed,
-                  "participant_file": os.path.join(self.out, "participant.yaml"),
-                  "population_seed": a.population_seed, "waypoints": a.waypoints,
-                  "timeout": a.timeout, "secondary_duration": a.secondary_duration,
-                  "secondary_earliest": a.secondary_start[0],
-                  "secondary_latest": a.secondary_start[1],
-                  "noise_period": a.noise_period, "record": "true", "bag": self.bag,
-                  "record_min_free": a.min_free,
-                  "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
-                  "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),
-                  "initial_level": "teleop",
-                  # Faster than real time, a node starved for a moment sees its inputs go
-                  # stale (CAA-MI would then fall back to MI): on a full machine the bridge
-                  # yields, and simulated time slows instead.
-                  "bridge_nice": BRIDGE_NICE}
-        return ["%s:=%s" % item for item in values.items()]
-
     def start(self):
         """Start roslaunch (which starts the master on this trial's port), its output in
         launch.log after the command line; it gets SIGTERM if this runner dies."""
-        arguments = [self.launch_file()] + self.launch_arguments()
+        arguments = [self.launch_file()] + launch_arguments(self.args, self.out)
         self.wall_start = time.monotonic()
         # A session of its own: Ctrl-C on the terminal reaches this runner only, which then
         # stops the launch in order (SIGINT to roslaunch, which stops its nodes).
@@ -276,10 +287,7 @@ class TrialRun:
                     return "failed: the trial did not start within %.0f s" % START_TIMEOUT
                 if status is not None and not self.args.quiet and (tty or wall - last_line >= 15):
                     last_line = wall
-                    line = ("sim %6.1f s | waypoints %d/%d%s | LOA %-8s | wall %5.1f s"
-                            % (status.elapsed, status.waypoints_visited, status.waypoints_total,
-                               " (next %s)" % status.next_waypoint if status.next_waypoint
-                               else "", _level_name(status.level), wall))
+                    line = progress_line(status, wall)
                     print(("\r" + line) if tty else line, end="" if tty else "\n", flush=True)
             if tty:
                 print()
@@ -314,64 +322,27 @@ class TrialRun:
         return os.path.exists(self.bag)
 
 
-# roslaunch's and rospy's lines in launch.log that say why a launch ended.
-FATAL_LINE = re.compile(r"\[FATAL\] \[[^\]]*\]: (.*)")
-REQUIRED_DIED = re.compile(r"REQUIRED process \[(.+?)(?:-\d+)?\] has died")
-EXIT_CODE = re.compile(r"process has died \[pid \d+, exit code (-?\d+)")
+def write_results(out, outcome, wall_time, requested, achieved, engine="ros"):
+    """metrics.json and timeline.png in ``out`` from its trial.bag; return the metrics.
 
-
-class LaunchFailure(namedtuple("LaunchFailure", "status reason recorder")):
-    """Why a launch ended early: run_trial's exit status, the reason in words, and whether
-    the recorder stopped (then the bag does not hold the whole trial)."""
-
-
-def launch_failure(log_path):
-    """The :class:`LaunchFailure` that launch.log shows, or None.
-
-    In order: the recorder's error line (exit DISK_FULL_EXIT when the disk is full, else 1),
-    the nodes' FATAL lines (2: a node refused its configuration), the required node that
-    died (1).
+    The run block says how it ran: ``wall_time`` s, the real-time factor ``requested``
+    and the one ``achieved`` over the trial itself (not the start-up and shut-down around
+    it; None if unknown), the runner's ``outcome`` and the ``engine`` (ros or lockstep).
     """
-    try:
-        with open(log_path, encoding="utf-8", errors="replace") as stream:
-            lines = [ANSI_COLOUR.sub("", line).strip() for line in stream]
-    except OSError:
-        return None
-    for line in lines:
-        if ERROR_PREFIX in line:
-            reason = line.split(ERROR_PREFIX, 1)[1]
-            return LaunchFailure(DISK_FULL_EXIT if reason.startswith(DISK_FULL) else 1,
-                                 reason, True)
-    fatal = [m.group(1) for m in map(FATAL_LINE.search, lines) if m]
-    if fatal:
-        return LaunchFailure(2, "; ".join(dict.fromkeys(fatal)), False)  # each once, in order
-    for number, line in enumerate(lines):
-        died = REQUIRED_DIED.search(line)
-        if died:
-            code = EXIT_CODE.search(" ".join(lines[number:number + 2]))
-            return LaunchFailure(1, "the required node %s died%s" % (
-                died.group(1), " (exit code %s)" % code.group(1) if code else ""), False)
-    return None
-
-
-def write_results(run, outcome, wall_time):
-    """metrics.json and timeline.png from the bag; return the metrics."""
     from caa_mi_experiment.metrics import compute_metrics
     from caa_mi_experiment.trial_bag import read_trial_bag
     from caa_mi_experiment.timeline import plot_timeline
-    record = read_trial_bag(run.bag)
+    record = read_trial_bag(os.path.join(out, "trial.bag"))
     metrics = compute_metrics(record)
-    achieved = run.progress.real_time_factor()
     metrics["run"] = {"wall_time_s": round(wall_time, 2),
-                      "real_time_factor_requested": run.args.real_time_factor,
-                      # over the trial itself, not the start-up and shut-down around it
+                      "real_time_factor_requested": requested,
                       "real_time_factor_achieved": None if achieved is None
                       else round(achieved, 2),
-                      "runner_outcome": outcome}
-    with open(os.path.join(run.out, "metrics.json"), "w", encoding="utf-8") as stream:
+                      "runner_outcome": outcome, "engine": engine}
+    with open(os.path.join(out, "metrics.json"), "w", encoding="utf-8") as stream:
         json.dump(metrics, stream, indent=2, sort_keys=False)
         stream.write("\n")
-    plot_timeline(record, os.path.join(run.out, "timeline.png"), metrics)
+    plot_timeline(record, os.path.join(out, "timeline.png"), metrics)
     return metrics
 
 
@@ -388,8 +359,8 @@ SUMMARY = [("outcome", "outcome"), ("completion_time_s", "completion time"),
            ("secondary_accuracy", "  accuracy")]
 
 
-def print_summary(metrics, out):
-    """The metrics as a small table."""
+def print_summary(metrics, out, log="launch.log"):
+    """The metrics as a small table, and the files in ``out`` (``log``: the run's log)."""
     print("trial: participant %s, controller %s, seed %s" % (
         metrics.get("participant"), metrics.get("controller"), metrics.get("seed")))
     for key, label in SUMMARY:
@@ -398,8 +369,8 @@ def print_summary(metrics, out):
     run = metrics["run"]
     print("  %-38s %.1f s (real-time factor %s)" % ("wall time", run["wall_time_s"],
                                                      run["real_time_factor_achieved"]))
-    print("files: %s/{trial.bag, metrics.json, timeline.png, participant.yaml, launch.log}"
-          % out)
+    print("files: %s/{trial.bag, metrics.json, timeline.png, participant.yaml, %s}"
+          % (out, log))
 
 
 def _interrupt(_signum, _frame):
@@ -411,7 +382,7 @@ def main(argv=None):
     args = parse_args(sys.argv[1:] if argv is None else argv)
     run = TrialRun(args)
     try:
-        profile = run.prepare()
+        profile = prepare_out(args, run.out)
     except DiskFull as error:
         print("run_trial: error: %s" % error, file=sys.stderr)
         return DISK_FULL_EXIT
@@ -461,7 +432,8 @@ def main(argv=None):
             because, log), file=sys.stderr)
         return failure.status if failure else 1
     try:
-        metrics = write_results(run, outcome, wall_time)
+        metrics = write_results(run.out, outcome, wall_time, args.real_time_factor,
+                                run.progress.real_time_factor())
     except Exception as error:  # a bag too damaged to analyse: say so, keep the bag
         print("run_trial: error: the trial ran but its bag could not be analysed: %s" % error,
               file=sys.stderr)
