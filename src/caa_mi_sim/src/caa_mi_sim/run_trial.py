@@ -14,6 +14,11 @@ The trial needs --min-free MB free on the disk of --out to start, and ends at on
 closed, when the recorder stops (the disk fills up: see caa_mi_experiment.recorder). When the
 launch fails, the failing node's FATAL line (or the required node that died) is printed.
 
+With --engine lockstep the trial runs in this one process instead, on fixed steps of sim
+time, without a master or transport, as fast as the machine allows (caa_mi_sim.lockstep:
+the same nodes' cores on the same parameters, read from trial.launch); it leaves the same
+files, lockstep.log in place of launch.log, and the same seed gives the same bag and metrics.
+
 Exit status: 0 completed or timed out, 1 the trial could not run (see launch.log),
 2 bad arguments (those a node of the launch refuses with a FATAL line too), 3 the disk is
 full, 130 interrupted.
@@ -53,6 +58,7 @@ REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR = 3.0, 1.0, 12
 REAL_TIME_FACTORS_HELP = "%g headless, %g with --gui, %g for --baseline" % (
     REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR)
 BRIDGE_NICE = 5  # niceness of the simulation bridge in a trial (see launch_arguments)
+ENGINES = ("ros", "lockstep")
 
 
 def launch_file(name):
@@ -73,6 +79,11 @@ def parse_args(argv):
         prog="run_trial", description=__doc__.split("\n\n")[0],
         epilog="Example: rosrun caa_mi_sim run_trial --controller mi --participant 3 "
                "--seed 7 --out trials/p3_mi")
+    parser.add_argument("--engine", choices=ENGINES, default=ENGINES[0],
+                        help="ros: trial.launch on a master of its own (default); lockstep: "
+                             "the same nodes' cores in this one process on fixed steps of sim "
+                             "time, a message one physics step late, no master, as fast as "
+                             "the machine allows: a seed gives the same bag and metrics")
     parser.add_argument("--baseline", action="store_true",
                         help="the secondary-task-only baseline session (no robot, no controller)")
     parser.add_argument("--controller", default=CAA_MI,
@@ -132,6 +143,10 @@ def parse_args(argv):
             parser.error(message)
     if args.baseline and args.gui:
         parser.error("--gui shows the robot: a --baseline session has none")
+    if args.engine == "lockstep" and (args.baseline or args.gui
+                                      or args.real_time_factor is not None):
+        parser.error("--engine lockstep runs a trial headless and unpaced: no --baseline, "
+                     "--gui or --real-time-factor")
     if args.real_time_factor is None:
         args.real_time_factor = (GUI_REAL_TIME_FACTOR if args.gui else BASELINE_REAL_TIME_FACTOR
                                  if args.baseline else REAL_TIME_FACTOR)
@@ -380,6 +395,9 @@ def _interrupt(_signum, _frame):
 def main(argv=None):
     """Run one trial; see --help."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
+    if args.engine == "lockstep":
+        from caa_mi_sim.lockstep.runner import run_lockstep
+        return run_lockstep(args)
     run = TrialRun(args)
     try:
         profile = prepare_out(args, run.out)
