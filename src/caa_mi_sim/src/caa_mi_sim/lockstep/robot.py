@@ -184,8 +184,9 @@ class MoveBaseNode(Node):
             self.subscribe(follow + "/goal", MoveBaseActionGoal,
                            lambda m: self.publish("~goal", m))
             self.subscribe(follow + "/cancel", GoalID, lambda m: self.publish("~cancel", m))
-        self.timer(nav_p.controller_frequency, self._control)
+        # The action server's status timer starts before the control loop's, as in the node.
         self.timer(STATUS_RATE, self.server.publish_status)
+        self.timer(nav_p.controller_frequency, self._control)
 
     def _on_map(self, msg):
         info = msg.info
