@@ -19,6 +19,7 @@
   <exec_depend>caa_mi_experiment</exec_depend>
   <exec_depend>rospy</exec_depend>
   <exec_depend>rosbag</exec_depend>
+  <exec_depend>genpy</exec_depend>
   <exec_depend>rosgraph</exec_depend>
   <exec_depend>actionlib</exec_depend>
   <exec_depend>actionlib_msgs</exec_depend>
