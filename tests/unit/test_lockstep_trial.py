@@ -1,7 +1,11 @@
-"""A short lockstep trial (run_trial --engine lockstep), run twice in this process: the same
-seed gives the same metrics (but for the wall clock's run block) and the same bag, message
-for message; the bag holds what the metrics read, under the recorder's topic names."""
+"""A short lockstep trial (run_trial --engine lockstep), run twice: in this process, and in
+a process of its own with another hash seed. The same seed gives the same metrics (but for
+the wall clock's run block) and the same bag, message for message; the bag holds what the
+metrics read, under the recorder's topic names."""
 import json
+import os
+import subprocess
+import sys
 
 import pytest
 
@@ -15,14 +19,15 @@ pytest.importorskip("roslaunch")
 # Two short trials of about 20 s of sim time each.
 pytestmark = pytest.mark.slow
 
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 #: The secondary task, then the noise, start within the trial's 20 s.
 ARGS = ["--engine", "lockstep", "--seed", "5", "--waypoints", "1", "--timeout", "20",
         "--secondary-start", "4", "4", "--secondary-duration", "10", "--noise-period", "4",
         "--quiet"]
 
 
-def run(out):
-    assert run_trial.main(ARGS + ["--out", str(out)]) == 0
+def read(out):
+    """The metrics, the bag's messages (topic, bytes, time) in order, and its topics' types."""
     with open(out / "metrics.json", encoding="utf-8") as stream:
         metrics = json.load(stream)
     with rosbag.Bag(str(out / "trial.bag")) as bag:
@@ -33,9 +38,27 @@ def run(out):
     return metrics, messages, types
 
 
+def run_here(out):
+    assert run_trial.main(ARGS + ["--out", str(out)]) == 0
+    return read(out)
+
+
+def run_apart(out):
+    """In a process of its own, its sets and dicts hashed with another seed."""
+    env = dict(os.environ, PYTHONHASHSEED="12345", PYTHONPATH=os.pathsep.join(
+        [os.path.join(ROOT, "src", p, "src") for p in ("caa_mi", "caa_mi_experiment",
+                                                        "caa_mi_sim")]
+        + [os.environ.get("PYTHONPATH", "")]))
+    script = os.path.join(ROOT, "src", "caa_mi_sim", "scripts", "run_trial")
+    done = subprocess.run([sys.executable, script] + ARGS + ["--out", str(out)], env=env,
+                          capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return read(out)
+
+
 def test_the_same_seed_gives_the_same_metrics_and_bag(tmp_path):
-    first, messages, types = run(tmp_path / "a")
-    second, again, _ = run(tmp_path / "b")
+    first, messages, types = run_here(tmp_path / "a")
+    second, again, _ = run_apart(tmp_path / "b")
     assert first.pop("run")["engine"] == "lockstep"
     second.pop("run")
     assert first == second
@@ -45,7 +68,7 @@ def test_the_same_seed_gives_the_same_metrics_and_bag(tmp_path):
     recorded, _ = recorded_topics()
     assert set(types) <= set(recorded)  # under the names the recorder gives them
     for topic in ("/clock", "tf", "tf_static", "scan", "scan_with_noise", "odom", "joy",
-                  "cmd_vel", "move_base/status", "move_base/goal", "secondary_task/answer"):
+                  "cmd_vel", "move_base/status", "move_base/goal", "secondary_task/events"):
         assert topic in types
     for topic, msg_type in BAG_TOPICS.values():
         assert types[topic] == msg_type
