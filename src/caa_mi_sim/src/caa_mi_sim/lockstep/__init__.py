@@ -27,8 +27,10 @@ The modelled message delay is therefore one physics step (10 ms of sim time) per
 message published at a step reaches its subscribers at the next, and what a callback
 publishes on receipt (laser_noise's noisy scan, the mixer's forwarded command, the expert's
 copy of a goal) one step later again. A callback reads the clock of its step (the last
-tick, as in ROS). Nothing reads the wall clock; the only random draws are the nodes'
-own seeded ones (the trial's seed), so a seed gives the same bag and metrics every run.
+tick, as in ROS). Nothing in the loop decides on the wall clock (the simulation's own
+timings and run_trial's progress line and run block only measure it), and the only random
+draws are the nodes' own seeded ones (the trial's seed): a seed gives the same bag and
+metrics every run, however loaded the machine.
 
 The bag (caa_mi_sim.lockstep.bus.Bag) holds exactly the topics the trial's recorder records
 (config/record.yaml, the camera's with --camera), every message of each at the rate it is
