@@ -18,6 +18,7 @@ from caa_mi_sim.lockstep.bus import Bus, Names, Timer
 from caa_mi_sim.lockstep.launch import TRIAL_NODES, Node, TrialLaunch
 from caa_mi_sim.lockstep.transforms import TransformListener
 from caa_mi_sim.ros.convert import transform_message
+from caa_mi_sim import run_trial
 from caa_mi_sim.run_trial import launch_arguments, launch_file, parse_args
 
 
@@ -206,3 +207,13 @@ def test_a_node_names_itself_and_the_parameter_it_refuses():
     node = Node("mixer", launch, Bus(), lambda level, text: None)
     with pytest.raises(ValueError, match=r"^/mixer: parameter ~rate = -1.0 is out of range"):
         node.parameters(MixerParameters)
+
+
+def test_a_node_refusing_its_configuration_ends_the_run_with_2_naming_it(tmp_path, capsys):
+    pytest.importorskip("roslaunch")
+    missing = str(tmp_path / "absent.fll")
+    assert run_trial.main(["--engine", "lockstep", "--controller", missing, "--quiet",
+                           "--out", str(tmp_path / "out")]) == 2
+    error = capsys.readouterr().err
+    assert error.startswith("run_trial: error: /mi_controller: ") and missing in error
+    assert "[FATAL]" in (tmp_path / "out" / "lockstep.log").read_text()

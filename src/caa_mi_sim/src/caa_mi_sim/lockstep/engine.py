@@ -12,6 +12,17 @@ from caa_mi_sim.lockstep.station import (AvailabilityNode, ControllerNode, Mixer
 START_LIMIT = 30.0
 
 
+def _made(name, factory, *args):
+    """``factory(*args)``, node ``name``; a ValueError it raises names the node, as the node's
+    FATAL line would."""
+    try:
+        return factory(*args)
+    except ValueError as error:
+        text = str(error)
+        raise ValueError(text if text.startswith("/%s: " % name)
+                         else "/%s: %s" % (name, text)) from None
+
+
 class LockstepTrial:
     """The nodes of ``launch`` (a caa_mi_sim.lockstep.launch.TrialLaunch) on one bus that
     records into ``bag`` (a caa_mi_sim.lockstep.bus.Bag, or None), logging through
@@ -21,17 +32,21 @@ class LockstepTrial:
     def __init__(self, launch, bag, log):
         self.bus = Bus(bag)
         args = (launch, self.bus, self._logged(log))
-        self.map_server = MapServer(*args)
-        self.bridge = Bridge(*args)
+        self.map_server = _made("map_server", MapServer, *args)
+        self.bridge = _made("sim_bridge", Bridge, *args)
         # A clock tick may fall short of a timer's due time by float sums of physics steps,
         # never by half a step.
         self.bus.tolerance = self.bridge.p.physics_timestep / 2
         try:
-            self.nodes = [LaserNoiseNode(*args), MoveBaseNode("move_base", *args),
-                          MoveBaseNode("expert_move_base", *args), MixerNode(*args),
-                          TeleopNode(*args), ControllerNode(*args),
-                          SimulatedOperatorNode(*args), AvailabilityNode(*args),
-                          SecondaryTaskNode(*args), DirectorNode(*args)]
+            self.nodes = [_made("laser_noise", LaserNoiseNode, *args),
+                          _made("move_base", MoveBaseNode, "move_base", *args),
+                          _made("expert_move_base", MoveBaseNode, "expert_move_base", *args),
+                          _made("mixer", MixerNode, *args), _made("teleop", TeleopNode, *args),
+                          _made("mi_controller", ControllerNode, *args),
+                          _made("simulated_operator", SimulatedOperatorNode, *args),
+                          _made("availability", AvailabilityNode, *args),
+                          _made("secondary_task", SecondaryTaskNode, *args),
+                          _made("trial_director", DirectorNode, *args)]
             self.director = self.nodes[-1]
             if not self.director.p.timeout > 0:
                 raise ValueError("/trial_director: parameter ~timeout = %r: a lockstep trial "

@@ -100,14 +100,12 @@ def run_lockstep(args):
         except DiskFull as error:
             _error(error)
             return DISK_FULL_EXIT
-        except ValueError as error:  # a node refused its parameters, as with a FATAL line
-            log("FATAL", trial.bus.now if trial else 0.0, str(error))
-            _error(error)
-            return 2
-        except (RuntimeError, FileNotFoundError) as error:
+        except (ValueError, RuntimeError, FileNotFoundError) as error:
             log("FATAL", trial.bus.now if trial else 0.0, str(error))
             _error("%s; see %s" % (error, os.path.join(out, LOG)))
-            return 1
+            # Before the trial is built, a node refusing its parameters is a bad argument
+            # (its ROS node would end with a FATAL line); once it runs, the trial failed.
+            return 2 if trial is None and isinstance(error, ValueError) else 1
         finally:
             signal.signal(signal.SIGTERM, previous)
             if bag is not None:
