@@ -157,8 +157,8 @@ class MoveBaseNode:
         p = goal.pose
         x, y = p.position.x, p.position.y
         q = p.orientation
-        step, problem = self.core.start_goal(x, y, goal_yaw(q.x, q.y, q.z, q.w), pose,
-                                             rospy.get_time())
+        yaw = goal_yaw(q.x, q.y, q.z, q.w)
+        step, problem = self.core.start_goal(x, y, yaw, pose, rospy.get_time())
         if step is None:
             self.server.set_aborted(MoveBaseResult(), problem)
             return
