@@ -49,9 +49,12 @@ def _corridor(costs, start, goal, factor, corridor_cells, cost_factor):
     rows, cols = costs.shape[0] // factor * factor, costs.shape[1] // factor * factor
     if rows < factor * 4 or cols < factor * 4:
         return None
-    # Pool the uint8 costs (cheap); crossing costs grow with them, so the minimum carries.
-    pooled = costs[:rows, :cols].reshape(rows // factor, factor, cols // factor, factor)
-    coarse = traversal_costs(pooled.min(axis=(1, 3)), cost_factor)
+    # Pool the uint8 costs; crossing costs grow with them, so the minimum carries. The
+    # minimum of the factor x factor strided views is numpy's fast path (a reduction over
+    # two axes of one reshaped array is several times slower).
+    pooled = np.minimum.reduce([costs[i:rows:factor, j:cols:factor]
+                                for i in range(factor) for j in range(factor)])
+    coarse = traversal_costs(pooled, cost_factor)
     cs = (min(start[0] // factor, coarse.shape[0] - 1), min(start[1] // factor,
                                                             coarse.shape[1] - 1))
     cg = (min(goal[0] // factor, coarse.shape[0] - 1), min(goal[1] // factor,
