@@ -8,6 +8,7 @@ from scipy.sparse.csgraph import dijkstra
 
 from caa_mi_sim.laser_noise import LaserNoise
 from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, Costmap
+from caa_mi_sim.navigation import global_planner
 from caa_mi_sim.navigation.global_planner import plan, traversal_costs
 from caa_mi_sim.navigation.local_planner import LocalPlanner, LocalPlannerParameters
 from caa_mi_sim.navigation.navigator import (GoalState, Navigator, NavigatorParameters,
@@ -213,20 +214,42 @@ def test_laser_noise_reconfigured_while_running():
     assert noise.noise_period == 5.0
 
 
-def test_corridor_search_falls_back_when_the_coarse_plan_misleads():
+def test_corridor_search_falls_back_when_the_coarse_plan_misleads(monkeypatch):
     # A one-cell wall vanishes in the coarse grid (each coarse cell is as cheap as its
     # cheapest fine cell), so the coarse plan goes straight through it; the only gap is
-    # far outside the corridor, and the full search must find it.
+    # far outside that corridor. The pessimistic coarse plan (each coarse cell as dear as
+    # its dearest) goes round, and its corridor holds the path: no search of the whole grid.
     static = np.zeros((100, 100))
     static[:96, 51] = 100
     costmap = Costmap(static, 0.05, (0.0, 0.0))
     costmap.costs[:] = np.where(static == 100, LETHAL, 0).astype(np.uint8)
+    searched, search = [], global_planner._search
+
+    def recorded(costs, start, goal, cost_factor, mask=None):
+        searched.append(mask is not None)  # False: the whole grid
+        return search(costs, start, goal, cost_factor, mask)
+    monkeypatch.setattr(global_planner, "_search", recorded)
     start, goal = (0.525, 0.525), (4.525, 0.525)
     result = plan(costmap, start, goal)
     assert result.ok
+    assert searched == [True, True]  # two corridors, the second one holding the path
     assert max(y for _, y in result.points) > 4.75  # through the gap at the far end
     expected = dijkstra_cost(traversal_costs(costmap.costs), (10, 10), (10, 90))
     assert result.cost / costmap.resolution == pytest.approx(expected, rel=0.01)
+
+
+def test_a_robot_walled_in_has_no_path_without_a_search(monkeypatch):
+    # Phantom hits all round, closer than the inscribed radius: no cell next to the
+    # robot's can be crossed. The whole grid's search agrees there is no path.
+    costmap = Costmap(np.zeros((100, 100)), 0.05, (0.0, 0.0))
+    angles = np.linspace(-math.pi, math.pi, 541)
+    costmap.update_from_scan((2.5, 2.5), angles, np.full(541, 0.3), 0.1, 30.0)
+    _, route = global_planner._search(costmap.costs, (50, 50), (50, 90), 3.0)
+    assert route is None
+    monkeypatch.setattr(global_planner, "_search", lambda *args: pytest.fail("searched"))
+    result = plan(costmap, (2.5, 2.5), (4.5, 2.5))
+    assert not result.ok and not result.goal_invalid
+    assert "no path" in result.reason and "every cell around the robot" in result.reason
 
 
 def test_corridor_plan_equals_the_full_search_on_the_arena():

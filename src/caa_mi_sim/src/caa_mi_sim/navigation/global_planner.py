@@ -8,8 +8,9 @@ times the step length) finds the path, as NavFn's Dijkstra does on move_base's c
 A search of the whole 480 x 480 arena takes about 75 ms here, so the planner first plans
 on a grid coarsened 3 x 3 (each coarse cell as cheap as its cheapest fine cell, so the
 coarse plan never misses a passage), then searches the fine grid only within
-corridor_width of that plan, and falls back to the whole fine grid when the corridor holds
-no path. The tests hold its costs against scipy's Dijkstra on the full graph.
+corridor_width of that plan. When that corridor holds no path, it tries the corridor of a
+pessimistic coarse plan (each coarse cell as dear as its dearest fine cell), and only then
+the whole fine grid. The tests hold its costs against scipy's Dijkstra on the full graph.
 """
 import math
 from dataclasses import dataclass
@@ -44,16 +45,21 @@ def traversal_costs(costs, cost_factor=3.0):
     return cell
 
 
-def _corridor(costs, start, goal, factor, corridor_cells, cost_factor):
-    """The fine cells within ``corridor_cells`` coarse cells of the coarse plan, or None."""
+def _corridor(costs, start, goal, factor, corridor_cells, cost_factor, pool=np.minimum):
+    """The fine cells within ``corridor_cells`` coarse cells of the coarse plan, or None.
+
+    Each coarse cell costs what ``pool`` makes of its fine cells' costs: the minimum (as
+    cheap as its cheapest cell, so the coarse plan misses no passage, but may lead through
+    one the fine grid blocks) or the maximum (passable only where all its cells are, so the
+    corridor holds a fine path wherever the coarse plan found one)."""
     rows, cols = costs.shape[0] // factor * factor, costs.shape[1] // factor * factor
     if rows < factor * 4 or cols < factor * 4:
         return None
-    # Pool the uint8 costs; crossing costs grow with them, so the minimum carries. The
-    # minimum of the factor x factor strided views is numpy's fast path (a reduction over
-    # two axes of one reshaped array is several times slower).
-    pooled = np.minimum.reduce([costs[i:rows:factor, j:cols:factor]
-                                for i in range(factor) for j in range(factor)])
+    # Crossing costs grow with the uint8 costs, so pooling those carries over. Reducing the
+    # factor x factor strided views is numpy's fast path (a reduction over two axes of one
+    # reshaped array is several times slower).
+    pooled = pool.reduce([costs[i:rows:factor, j:cols:factor]
+                          for i in range(factor) for j in range(factor)])
     coarse = traversal_costs(pooled, cost_factor)
     cs = (min(start[0] // factor, coarse.shape[0] - 1), min(start[1] // factor,
                                                             coarse.shape[1] - 1))
@@ -113,18 +119,32 @@ def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_facto
         return PlanResult([], math.inf, "the goal (%.2f, %.2f) is in an obstacle" % goal,
                           goal_invalid=True)
     start_cell, goal_cell = (s_row, s_col), (g_row, g_col)
+    no_path = "no path from (%.2f, %.2f) to the goal (%.2f, %.2f)" % (start + goal)
+    r0, c0 = max(0, s_row - 1), max(0, s_col - 1)
+    blocked = costmap.costs[r0:s_row + 2, c0:s_col + 2] >= INSCRIBED
+    blocked[s_row - r0, s_col - c0] = True  # the robot's own cell, which it may leave
+    if start_cell != goal_cell and blocked.all():
+        # Every cell next to the robot's is impassable: no search can leave it (after laser
+        # noise this is most plans that fail, and a search of the whole grid each).
+        return PlanResult([], math.inf, no_path + ": every cell around the robot is in an "
+                          "obstacle")
     total, route = math.inf, None
     if coarse_factor > 1:
         corridor_cells = max(1, int(round(corridor_width / (costmap.resolution * coarse_factor))))
-        mask = _corridor(costmap.costs, start_cell, goal_cell, coarse_factor, corridor_cells,
-                         cost_factor)
-        if mask is not None:
-            total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor, mask)
+        # The optimistic corridor first; where the fine grid blocks it (phantom obstacles
+        # of laser noise, a gap the coarse cells overstate), the pessimistic one, which
+        # avoids every coarse cell holding an obstacle; the whole grid last.
+        for pool in (np.minimum, np.maximum):
+            mask = _corridor(costmap.costs, start_cell, goal_cell, coarse_factor,
+                             corridor_cells, cost_factor, pool)
+            if mask is not None:
+                total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor, mask)
+            if route is not None:
+                break
     if route is None:
         total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor)
     if route is None:
-        return PlanResult([], math.inf, "no path from (%.2f, %.2f) to the goal (%.2f, %.2f)"
-                          % (start + goal))
+        return PlanResult([], math.inf, no_path)
     xs, ys = costmap.cell_to_world(route[:, 0], route[:, 1])
     points = list(zip(xs.tolist(), ys.tolist()))
     points[-1] = (float(goal[0]), float(goal[1]))
