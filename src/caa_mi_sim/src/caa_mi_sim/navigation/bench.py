@@ -1,4 +1,6 @@
-"""``rosrun caa_mi_sim bench_nav``: global plan, local planner cycle and costmap update times."""
+"""``rosrun caa_mi_sim bench_nav``: global plan, local planner cycle and costmap update times,
+and each stage's cost a controller cycle while the robot's navigation drives legs of the
+arena in process, beside the simulation's own cost for the same cycles."""
 import argparse
 import statistics
 import time
@@ -9,6 +11,7 @@ from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi_sim.navigation.costmap import Costmap
 from caa_mi_sim.navigation.global_planner import plan
 from caa_mi_sim.navigation.local_planner import LocalPlanner
+from caa_mi_sim.navigation.navigator import GoalState, Navigator
 from caa_mi_sim.physics import Simulation
 from caa_mi_sim.world import default_world_path, load_world, rasterize
 
@@ -27,6 +30,9 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="bench_nav", description=__doc__.splitlines()[0])
     parser.add_argument("--world", default=default_world_path(), help="world YAML")
     parser.add_argument("--runs", type=int, default=20, help="repetitions (default 20)")
+    parser.add_argument("--legs", type=int, default=3,
+                        help="waypoint legs driven in process for the per-cycle costs "
+                             "(default 3; 0: none)")
     add_json_option(parser)
     args = parser.parse_args(argv)
     world = load_world(args.world)
@@ -90,5 +96,64 @@ def main(argv=None):
     print("costmap update (541-beam scan, mark, clear, inflate where it changed): median "
           "%.1f ms; a scan that changes nothing: %.1f ms"
           % (figures["costmap_update_ms"], figures["costmap_update_unchanged_ms"]))
+    if args.legs:
+        figures["drive"] = drive_legs(world, args.legs)
+        drive = figures["drive"]
+        print("the robot's navigation in process over %d legs (%.0f s of sim time, %d cycles), "
+              "ms a cycle: scan %.2f, navigator %.2f (of which plans %.2f), against the "
+              "simulation's %.2f (physics and laser): navigation / simulation %.2f"
+              % (args.legs, drive["sim_s"], drive["cycles"], drive["scan_ms"],
+                 drive["navigator_ms"], drive["plan_ms"], drive["simulation_ms"],
+                 (drive["scan_ms"] + drive["navigator_ms"]) / drive["simulation_ms"]))
     write_figures(args.json, figures)
     return 0
+
+
+def drive_legs(world, legs):
+    """Drive the robot's navigation (static map, clean laser) in process over the first
+    ``legs`` waypoint legs, one scan per controller cycle as the node integrates them;
+    mean ms a cycle of each stage, and of the simulation that produced the cycle."""
+    sim = Simulation(world)
+    grid = rasterize(world, include_unmapped=False)
+    navigator = Navigator(Costmap(grid.cells, grid.resolution, grid.origin), LocalPlanner())
+    laser = sim.laser
+    beams = laser.angle_min + np.arange(laser.beams) * laser.angle_increment
+    steps = int(round(1.0 / (navigator.p.controller_frequency * sim.timestep)))
+    spent = {"scan": 0.0, "navigator": 0.0, "plan": 0.0, "simulation": 0.0}
+    plan_calls = navigator._plan
+
+    def timed_plan(*args, **kwargs):
+        began = time.perf_counter()
+        try:
+            return plan_calls(*args, **kwargs)
+        finally:
+            spent["plan"] += time.perf_counter() - began
+    navigator._plan = timed_plan
+    cycles = 0
+    try:
+        for waypoint in world.waypoints[:legs]:
+            x, y = waypoint.position
+            navigator.set_goal(x, y, 0.0, sim.pose(), sim.time)
+            while navigator.status == GoalState.ACTIVE and sim.time < 600.0 * legs:
+                t0 = time.perf_counter()
+                ranges = sim.scan()
+                (ox, oy, _), yaw = sim.laser_origin()
+                t1 = time.perf_counter()
+                navigator.costmap.update_from_scan((ox, oy), beams + yaw, ranges,
+                                                   laser.range_min, laser.range_max)
+                t2 = time.perf_counter()
+                step = navigator.update(sim.pose(), sim.body_velocity(), sim.time)
+                t3 = time.perf_counter()
+                for _ in range(steps):
+                    sim.drive.command(step.linear, step.angular, sim.time)
+                    sim.step()
+                spent["simulation"] += (t1 - t0) + time.perf_counter() - t3
+                spent["scan"] += t2 - t1
+                spent["navigator"] += t3 - t2
+                cycles += 1
+        sim_s = sim.time
+    finally:
+        sim.close()
+    figures = {name + "_ms": 1e3 * seconds / max(cycles, 1) for name, seconds in spent.items()}
+    figures.update({"cycles": cycles, "sim_s": sim_s})
+    return figures
