@@ -6,12 +6,14 @@ from rospy.impl.registration import get_topic_manager
 
 
 def publish_from_timer(publisher, msg):
-    """Publish from a timer callback: at shutdown rospy closes the topic under the timer's
-    feet, and the message is then dropped rather than raised as a traceback."""
+    """Publish from a timer or subscriber callback: at shutdown rospy closes the topic under
+    the callback's feet, and the message is then dropped rather than raised as a traceback.
+    rospy closes its topics in a pre-shutdown hook, before is_shutdown() turns true, so
+    the test is whether a shutdown was requested."""
     try:
         publisher.publish(msg)
     except rospy.ROSException:
-        if not rospy.is_shutdown():
+        if not rospy.core.is_shutdown_requested():
             raise
 
 

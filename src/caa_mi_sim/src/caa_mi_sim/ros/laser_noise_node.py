@@ -17,6 +17,7 @@ from std_srvs.srv import Trigger, TriggerResponse
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
 from caa_mi.ros.reconfigure import serve_reconfigure
+from caa_mi.ros.topics import publish_from_timer
 from caa_mi_sim.cfg import LaserNoiseConfig
 from caa_mi_sim.laser_noise import LaserNoise, LaserNoiseParameters
 
@@ -66,7 +67,7 @@ class LaserNoiseNode:
                 msg.ranges = self.noise.apply(msg.ranges, msg.range_min, msg.range_max,
                                               now).astype("float32").tolist()
         self._report(now)
-        self.pub.publish(msg)
+        publish_from_timer(self.pub, msg)
 
 
 def main():
