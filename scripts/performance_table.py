@@ -47,9 +47,10 @@ BENCHMARKS = {
     "head_pose": ("rosrun caa_mi bench_head_pose ../shared/testdata/faces/1.jpg",
                   ["rosrun", "caa_mi", "bench_head_pose", FACE], True),
     "nav": ("rosrun caa_mi_sim bench_nav", ["rosrun", "caa_mi_sim", "bench_nav"], True),
-    "trial": ("rosrun caa_mi_sim bench_trial -- --participant 2 --controller caa_mi --seed 2",
-              ["rosrun", "caa_mi_sim", "bench_trial", "--", "--participant", "2",
-               "--controller", "caa_mi", "--seed", "2"], True),
+    "trial": ("rosrun caa_mi_sim bench_trial --engines ros lockstep -- --participant 2 "
+              "--controller caa_mi --seed 2",
+              ["rosrun", "caa_mi_sim", "bench_trial", "--engines", "ros", "lockstep", "--",
+               "--participant", "2", "--controller", "caa_mi", "--seed", "2"], True),
     "experiment": ("time rosrun caa_mi_sim run_experiment --participants 8 --jobs 2",
                    ["rosrun", "caa_mi_sim", "run_experiment", "--participants", "8",
                     "--jobs", "2", "--out", "{work}/experiment"], False),
@@ -108,11 +109,15 @@ ROWS = [
     ("costmap update (scan, mark, clear, inflate only around the cells it changed)", "nav",
      "{costmap_update_ms:.1f} ms scanning from a new pose, {costmap_update_unchanged_ms:.1f} ms "
      "for a scan that changes nothing", ""),
-    ("one whole trial, camera off, paper's length", "trial",
+    ("one whole trial on the ROS engine, camera off, paper's length", "trial",
      "{wall_s:.0f} s wall for {sim_s:.0f} s of sim time (real-time factor "
      "{real_time_factor} over the trial); {cpu_s:.0f} CPU s ({cores_used:.2f} cores)",
      "<= 120 s wall"),
-    ("that trial: each navigation's CPU against the bridge's, same run", "trial",
+    ("the same trial on the lockstep engine (`--engine lockstep`), same run", "trial",
+     "{lockstep[wall_s]:.0f} s wall, {lockstep[cpu_s]:.0f} CPU s for {lockstep[sim_s]:.0f} s "
+     "of sim time: {lockstep_against_ros[cpu]:.2f} of the ROS engine's CPU, "
+     "{lockstep_against_ros[wall]:.2f} of its wall time", "<= 0.25 of its CPU"),
+    ("the ROS trial: each navigation's CPU against the bridge's, same run", "trial",
      "move_base {navigation_against_bridge[move_base]:.2f}, expert_move_base "
      "{navigation_against_bridge[expert_move_base]:.2f}", "<= 0.35 each"),
     ("the whole experiment: 8 participants, 16 trials + 8 baselines, 2 jobs", "experiment",
