@@ -109,6 +109,10 @@ ROWS = [
     ("costmap update (scan, mark, clear, inflate only around the cells it changed)", "nav",
      "{costmap_update_ms:.1f} ms scanning from a new pose, {costmap_update_unchanged_ms:.1f} ms "
      "for a scan that changes nothing", ""),
+    ("the robot's navigation driving three legs in process, a controller cycle", "nav",
+     "scan {drive[scan_ms]:.1f} ms, navigator {drive[navigator_ms]:.1f} ms (plans "
+     "{drive[plan_ms]:.1f}), against the simulation's {drive[simulation_ms]:.1f} ms for the "
+     "same cycles", ""),
     ("one whole trial on the ROS engine, camera off, paper's length", "trial",
      "{wall_s:.0f} s wall for {sim_s:.0f} s of sim time (real-time factor "
      "{real_time_factor} over the trial); {cpu_s:.0f} CPU s ({cores_used:.2f} cores)",
