@@ -45,7 +45,8 @@ def test_the_table_is_replaced_between_its_markers_only(tmp_path):
     page.write_text("# Title\n\n%s\nold table\n%s\n\nProse after.\n" % (table.BEGIN, table.END))
     recorded = {"nav": {"machine": "m", "date": "d", "commit": "c", "figures": {
         "plan_ms": 31.2, "plan_whole_grid_ms": 61.0, "leg_plan_ms": 8.5, "local_cycle_ms": 3.5,
-        "costmap_update_ms": 1.7, "costmap_update_unchanged_ms": 1.2}}}
+        "costmap_update_ms": 1.7, "costmap_update_unchanged_ms": 1.2,
+        "drive": {"scan_ms": 2.0, "navigator_ms": 3.0, "plan_ms": 1.0, "simulation_ms": 5.0}}}}
     assert table.write_table(recorded, str(page))
     text = page.read_text()
     assert text.startswith("# Title\n\n") and text.endswith("\n\nProse after.\n")
