@@ -283,6 +283,13 @@ def fake_task_bad_arguments(spec):
     return tt.task_result("failed", retry=False, reason="run_trial refused its arguments")
 
 
+def fake_task_needs_lockstep(spec):
+    """A trial that runs only when given run_trial's --engine lockstep."""
+    if _args_value(spec["args"], "--engine") != "lockstep":
+        return tt.task_result("failed", retry=False, reason="run_trial ran on the ros engine")
+    return _done(spec)
+
+
 def fake_task_shared(spec):
     """A trial writing into the shared staging directory, as run_trial_task does."""
     import tempfile
@@ -582,6 +589,25 @@ def test_main_writes_the_summary_and_reports_failures(tmp_path, capsys):
     # Run again: everything is finished, nothing is run, the summary is written again.
     assert rx.main(["--participants", "2", "--out", str(out)], task=fake_task_always_fails) == 0
     assert "6 finished already (skipped), 0 to run" in capsys.readouterr().out
+
+
+def test_the_engine_goes_to_every_session_and_an_experiment_resumes_on_its_own(tmp_path,
+                                                                              capsys):
+    out = tmp_path / "e"
+    assert rx.main(["--participants", "1", "--jobs", "1", "--engine", "lockstep", "--retries",
+                    "0", "--out", str(out)], task=fake_task_needs_lockstep) == 0, \
+        capsys.readouterr().err
+    recorded = json.loads((out / "experiment.json").read_text())["trial_settings"]
+    assert recorded["engine"] == "lockstep"
+    # The same directory on the other engine would mix results run two ways.
+    assert rx.main(["--participants", "2", "--out", str(out)], task=fake_task_ok) == 2
+    assert "engine = \"lockstep\", now \"ros\"" in capsys.readouterr().err
+
+
+def test_lockstep_is_unpaced(capsys):
+    with pytest.raises(SystemExit) as exit_:
+        rx.parse_args(["--engine", "lockstep", "--real-time-factor", "1"])
+    assert exit_.value.code == 2 and "no --real-time-factor" in capsys.readouterr().err
 
 
 def test_main_lists_failed_trials_and_exits_1(tmp_path, capsys):

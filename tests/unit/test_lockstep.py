@@ -1,6 +1,7 @@
 """The lockstep trial's pieces (caa_mi_sim.lockstep), without a master: the bus's delay,
 copies and latching, timers on the clock's ticks, names, tf, the action server, and
-trial.launch read as the ROS engine launches it."""
+trial.launch read as the ROS engine launches it, and the baseline session on its clock."""
+import json
 import math
 from types import SimpleNamespace
 
@@ -207,6 +208,31 @@ def test_a_node_names_itself_and_the_parameter_it_refuses():
     node = Node("mixer", launch, Bus(), lambda level, text: None)
     with pytest.raises(ValueError, match=r"^/mixer: parameter ~rate = -1.0 is out of range"):
         node.parameters(MixerParameters)
+
+
+def test_the_baseline_session_runs_on_its_clock_alone_and_the_same_seed_repeats_it(tmp_path):
+    pytest.importorskip("roslaunch")
+    rosbag = pytest.importorskip("rosbag")
+    args = ["--engine", "lockstep", "--baseline", "--participant", "3", "--seed", "4",
+            "--secondary-duration", "20", "--quiet"]
+    runs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        assert run_trial.main(args + ["--out", str(out)]) == 0
+        metrics = json.loads((out / "metrics.json").read_text())
+        metrics.pop("run")
+        with rosbag.Bag(str(out / "trial.bag")) as bag:
+            topics = set(bag.get_type_and_topic_info().topics)
+            runs.append((metrics, [(t, raw[1]) for t, raw, _ in bag.read_messages(raw=True)]))
+    (metrics, messages), again = runs
+    assert again == (metrics, messages)
+    assert metrics["controller"] == "baseline" and metrics["outcome"] == "completed"
+    assert 19.0 < metrics["completion_time_s"] < 21.0 and metrics["secondary_answers"] > 0
+    assert {"/clock", "secondary_task/question", "secondary_task/events",
+            "trial/events"} <= topics
+    assert not topics & {"scan", "odom", "cmd_vel"}  # no robot
+    log = (tmp_path / "a" / "lockstep.log").read_text()
+    assert "/sim_clock: 30 Hz" in log and "/sim_bridge" not in log
 
 
 def test_a_node_refusing_its_configuration_ends_the_run_with_2_naming_it(tmp_path, capsys):

@@ -31,7 +31,7 @@ from caa_mi_sim.cluster import (STAGING, Experiment, IgnoreTerminalInterrupt, cl
 from caa_mi_sim.experiment import (COMPLETED, FAILED, INTERRUPTED, NOT_RUN, TIMED_OUT, VARIABLES,
                                    ExperimentError, check_settings, design, format_value,
                                    parse_vary, read_metrics, split_finished, write_settings)
-from caa_mi_sim.run_trial import REAL_TIME_FACTORS_HELP
+from caa_mi_sim.run_trial import ENGINES, REAL_TIME_FACTORS_HELP
 from caa_mi_sim.trial_task import run_trial_task
 
 #: Wall-clock limit of one trial: a guard against a hung simulation (sim time that stops),
@@ -157,6 +157,10 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
                         help="output directory (default experiments/latest)")
     parser.add_argument("--seed", type=int, default=1, metavar="SEED",
                         help="base seed: participant i gets SEED*1000 + i (default 1)")
+    parser.add_argument("--engine", choices=ENGINES, default=ENGINES[0],
+                        help="run_trial's engine for every session: ros, each on a master of "
+                             "its own (default), or lockstep, each in one process, unpaced "
+                             "and deterministic (see run_trial --help)")
     parser.add_argument("--real-time-factor", type=float, default=None, metavar="X",
                         help="sim s per wall s, passed to every run_trial (default: "
                              "run_trial's: %s)" % REAL_TIME_FACTORS_HELP)
@@ -182,6 +186,8 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
     for ok, message in checks:
         if not ok:
             parser.error(message)
+    if args.engine == "lockstep" and args.real_time_factor is not None:
+        parser.error("--engine lockstep runs unpaced: no --real-time-factor")
     try:
         args.sweep = parse_vary(args.vary) if args.vary else None
     except ExperimentError as error:
@@ -224,8 +230,12 @@ def main(argv=None, task=run_trial_task):
     options = [("--timeout", format_value(args.timeout)), ("--waypoints", str(args.waypoints))]
     if args.real_time_factor is not None:
         options.append(("--real-time-factor", format_value(args.real_time_factor)))
+    if args.engine != ENGINES[0]:
+        options.append(("--engine", args.engine))
+    # The engine changes a result (lockstep's delays are modelled, the ROS engine's real):
+    # an experiment is resumed on the engine it started on.
     settings = OrderedDict([("seed", args.seed), ("timeout", args.timeout),
-                            ("waypoints", args.waypoints)])
+                            ("waypoints", args.waypoints), ("engine", args.engine)])
     try:
         writable_folder(out, "--out")
         plan = design(args.participants, args.seed, out, not args.no_baseline, options,

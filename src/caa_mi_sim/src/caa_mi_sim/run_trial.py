@@ -16,8 +16,9 @@ launch fails, the failing node's FATAL line (or the required node that died) is 
 
 With --engine lockstep the trial runs in this one process instead, on fixed steps of sim
 time, without a master or transport, as fast as the machine allows (caa_mi_sim.lockstep:
-the same nodes' cores on the same parameters, read from trial.launch); it leaves the same
-files, lockstep.log in place of launch.log, and the same seed gives the same bag and metrics.
+the same nodes' cores on the same parameters, read from trial.launch, or sim_baseline.launch
+with --baseline); it leaves the same files, lockstep.log in place of launch.log, and the
+same seed gives the same bag and metrics.
 
 Exit status: 0 completed or timed out, 1 the trial could not run (see launch.log),
 2 bad arguments (those a node of the launch refuses with a FATAL line too), 3 the disk is
@@ -143,10 +144,9 @@ def parse_args(argv):
             parser.error(message)
     if args.baseline and args.gui:
         parser.error("--gui shows the robot: a --baseline session has none")
-    if args.engine == "lockstep" and (args.baseline or args.gui
-                                      or args.real_time_factor is not None):
-        parser.error("--engine lockstep runs a trial headless and unpaced: no --baseline, "
-                     "--gui or --real-time-factor")
+    if args.engine == "lockstep" and (args.gui or args.real_time_factor is not None):
+        parser.error("--engine lockstep runs a session headless and unpaced: no --gui or "
+                     "--real-time-factor")
     if args.real_time_factor is None:
         args.real_time_factor = (GUI_REAL_TIME_FACTOR if args.gui else BASELINE_REAL_TIME_FACTOR
                                  if args.baseline else REAL_TIME_FACTOR)

@@ -22,15 +22,27 @@ TRIAL_NODES = {
     "trial_director": ("caa_mi_experiment", "trial_director"),
     "trial_recorder": ("caa_mi_experiment", "trial_recorder"),
 }
+#: The nodes of sim_baseline.launch (operator:=simulated record:=true): the secondary task
+#: alone, on a clock without a simulation.
+BASELINE_NODES = {
+    "sim_clock": ("caa_mi_sim", "sim_clock"),
+    "simulated_operator": ("caa_mi_sim", "simulated_operator"),
+    "availability": ("caa_mi", "availability"),
+    "secondary_task": ("caa_mi_experiment", "secondary_task"),
+    "trial_director": ("caa_mi_experiment", "trial_director"),
+    "trial_recorder": ("caa_mi_experiment", "trial_recorder"),
+}
 
 
 class TrialLaunch:
     """What the launch file ``path`` with ``arguments`` (name:=value) starts, through
     roslaunch's own loader (it resolves $(find), $(arg), <rosparam> files and <remap>
     as roslaunch does; no master is involved). ValueError when it cannot be loaded, or
-    starts other nodes than TRIAL_NODES."""
+    starts other nodes than ``expected`` ({name: (package, type)}: TRIAL_NODES, or
+    BASELINE_NODES for sim_baseline.launch)."""
 
-    def __init__(self, path, arguments):
+    def __init__(self, path, arguments, expected=None):
+        expected = TRIAL_NODES if expected is None else expected
         from rospkg import ResourceNotFound
         from roslaunch.config import ROSLaunchConfig
         from roslaunch.core import RLException
@@ -43,10 +55,10 @@ class TrialLaunch:
         self.path = path
         self.nodes = {n.name: n for n in config.nodes if n.namespace == "/"}
         found = {name: (n.package, n.type) for name, n in self.nodes.items()}
-        if found != TRIAL_NODES or len(config.nodes) != len(self.nodes):
-            extra = sorted(set(found.items()) - set(TRIAL_NODES.items()))
-            missing = sorted(set(TRIAL_NODES.items()) - set(found.items()))
-            raise ValueError("%s starts other nodes than the lockstep trial runs (more: %s; "
+        if found != expected or len(config.nodes) != len(self.nodes):
+            extra = sorted(set(found.items()) - set(expected.items()))
+            missing = sorted(set(expected.items()) - set(found.items()))
+            raise ValueError("%s starts other nodes than the lockstep engine runs (more: %s; "
                              "missing: %s)" % (path, extra or "none", missing or "none"))
         self._params = {}
         for key, param in config.params.items():

@@ -1,6 +1,7 @@
 """The robot's side of the lockstep trial, each node as its ROS node drives its core: the
 map server, the simulation bridge (caa_mi_sim.physics), the laser noise
-(caa_mi_sim.laser_noise) and both navigations (caa_mi_sim.move_base)."""
+(caa_mi_sim.laser_noise) and both navigations (caa_mi_sim.move_base); and the baseline
+session's clock without a robot (sim_clock)."""
 from actionlib_msgs.msg import GoalID
 from geometry_msgs.msg import PoseStamped, Quaternion, Twist
 from move_base_msgs.msg import MoveBaseActionGoal
@@ -25,6 +26,7 @@ from caa_mi_sim.physics import CameraParameters, LaserParameters, Simulation
 from caa_mi_sim.ros.convert import (camera_info_message, occupancy_grid_message,
                                     odometry_messages, path_message, scan_message,
                                     transform_message, waypoint_messages)
+from caa_mi_sim.sim_clock import SimClockParameters
 from caa_mi_sim.world import default_world_path, load_world, rasterize
 
 # camera_link (x forward, z up) -> camera_optical_frame (z forward, x right, y down)
@@ -61,10 +63,15 @@ class Bridge(Node):
                           "clock": Schedule(p.clock_rate)}
         if p.camera:
             self.schedules["camera"] = Schedule(self.sim.camera.rate)
+        self.tolerance = p.physics_timestep / 2
         self.subscribe("cmd_vel", Twist, self._on_cmd_vel)
         self._publish_static()
         self.log("INFO", "world %s (%d solids, %d waypoints), camera %s", self.world.name,
                  len(self.world.solids), len(self.world.waypoints), "on" if p.camera else "off")
+
+    def close(self):
+        """Let the simulation go."""
+        self.sim.close()
 
     def _publish_static(self):
         stamp, p = self.stamp(), self.p
@@ -123,6 +130,33 @@ class Bridge(Node):
             self.publish("collisions", UInt32(sim.collisions), latch=True)
             self.log("WARN", "collision %d at t = %.2f s with %s", sim.collisions, now,
                      ", ".join(sim.new_contacts))
+
+
+class SimClock(Node):
+    """sim_clock: the baseline's clock, no simulation. Each step is one tick of 1 / ~rate
+    s of sim time, so a message is one tick late (the engine's one step); ~real_time_factor
+    is the ROS node's pacing, which an unpaced lockstep run has none of."""
+
+    def __init__(self, *args):
+        super().__init__("sim_clock", *args)
+        self.p = self.parameters(SimClockParameters)
+        self.period = 1.0 / self.p.rate
+        self.tolerance = self.period / 2
+        self._ticks = 0
+        self.log("INFO", "%.0f Hz", self.p.rate)
+
+    def step(self):
+        """One tick: the clock moves and /clock is published; always True."""
+        self._ticks += 1
+        self.bus.now = self._ticks * self.period
+        self.publish("/clock", Clock(clock=self.stamp()))
+        return True
+
+    def publish_sensors(self):
+        """No sensors without a robot."""
+
+    def close(self):
+        """Nothing to let go."""
 
 
 class LaserNoiseNode(Node):

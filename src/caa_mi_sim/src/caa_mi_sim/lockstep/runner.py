@@ -1,4 +1,5 @@
-"""``run_trial --engine lockstep``: one trial in this process (caa_mi_sim.lockstep), with the
+"""``run_trial --engine lockstep``: one trial (or with --baseline the secondary-task-only
+session) in this process (caa_mi_sim.lockstep), with the
 ROS engine's outputs made by the same code: participant.yaml (run_trial.prepare_out),
 trial.bag with the recorder's topics, metrics.json and timeline.png
 (run_trial.write_results), and lockstep.log, the nodes' log lines with their sim time.
@@ -15,9 +16,9 @@ from caa_mi_experiment.recorder import DISK_FULL_EXIT, DiskFull, recorded_topics
 from caa_mi_experiment.trial import INTERRUPTED
 from caa_mi_sim.lockstep.bus import Bag
 from caa_mi_sim.lockstep.engine import LockstepTrial
-from caa_mi_sim.lockstep.launch import TrialLaunch
+from caa_mi_sim.lockstep.launch import BASELINE_NODES, TRIAL_NODES, TrialLaunch
 from caa_mi_sim.operator_profile import PopulationError
-from caa_mi_sim.run_trial import (Progress, launch_arguments, launch_file, prepare_out,
+from caa_mi_sim.run_trial import (BASELINE, Progress, launch_arguments, launch_file, prepare_out,
                                   print_summary, progress_line, write_results)
 
 #: wall s between two progress lines when the output is not a terminal
@@ -53,13 +54,16 @@ class _Printer:
 
 
 def _build(args, out, log):
-    """The trial and its bag, from trial.launch with run_trial's arguments."""
-    launch = TrialLaunch(launch_file("trial.launch"), launch_arguments(args, out))
+    """The session and its bag, from trial.launch (sim_baseline.launch with --baseline) with
+    run_trial's arguments."""
+    launch = TrialLaunch(launch_file("sim_baseline.launch" if args.baseline else "trial.launch"),
+                         launch_arguments(args, out),
+                         BASELINE_NODES if args.baseline else TRIAL_NODES)
     topics, compression = recorded_topics(
         camera=launch.option("trial_recorder", "--camera") == "true")
     bag = Bag(os.path.join(out, "trial.bag"), topics, compression)
     try:
-        return LockstepTrial(launch, bag, log), bag
+        return LockstepTrial(launch, bag, log, args.baseline), bag
     except BaseException:
         bag.close()
         raise
@@ -80,7 +84,8 @@ def run_lockstep(args):
         print("run_trial: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f), "
               "controller %s, seed %d, lockstep engine" % (
                   profile.participant, profile.drive_speed, profile.autonomy_preference,
-                  profile.accuracy, args.controller, args.seed), flush=True)
+                  profile.accuracy, BASELINE if args.baseline else args.controller, args.seed),
+              flush=True)
     started = time.monotonic()
     progress = Progress()
     printer = _Printer(progress, args.quiet, started)

@@ -5,28 +5,13 @@ a trial's, so it can run faster than real time. Publishes /clock (rosgraph_msgs/
 ~rate Hz of sim time, paced at ~real_time_factor sim s per wall s (0: as fast as possible).
 """
 import time
-from dataclasses import dataclass
 
 import rospy
 from rosgraph_msgs.msg import Clock
 
 from caa_mi.ros.master_watch import init_node
 from caa_mi.ros.params import exit_on_help, read_parameters
-from caa_mi.validation import require_at_least, require_positive
-
-
-@dataclass
-class SimClockParameters:
-    """The clock's parameters."""
-
-    rate: float = 30.0              # Hz of /clock in sim time (a trial's, see trial_sim.yaml)
-    real_time_factor: float = 1.0   # sim s per wall s; 0: as fast as possible
-
-    def validate(self):
-        """Raise ValueError naming the first parameter out of range."""
-        require_positive(self, ("rate",))
-        require_at_least(self, ("real_time_factor",), 0, "0 runs as fast as possible")
-        return self
+from caa_mi_sim.sim_clock import SimClockParameters
 
 
 def main():
