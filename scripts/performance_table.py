@@ -51,6 +51,9 @@ BENCHMARKS = {
               "--controller caa_mi --seed 2",
               ["rosrun", "caa_mi_sim", "bench_trial", "--engines", "ros", "lockstep", "--",
                "--participant", "2", "--controller", "caa_mi", "--seed", "2"], True),
+    "equivalence": ("rosrun caa_mi_sim bench_equivalence --participants 10 --jobs 2",
+                    ["rosrun", "caa_mi_sim", "bench_equivalence", "--participants", "10",
+                     "--jobs", "2", "--out", "{work}/equivalence"], True),
     "experiment": ("time rosrun caa_mi_sim run_experiment --participants 8 --jobs 2",
                    ["rosrun", "caa_mi_sim", "run_experiment", "--participants", "8",
                     "--jobs", "2", "--out", "{work}/experiment"], False),
@@ -124,6 +127,15 @@ ROWS = [
     ("the ROS trial: each navigation's CPU against the bridge's, same run", "trial",
      "move_base {navigation_against_bridge[move_base]:.2f}, expert_move_base "
      "{navigation_against_bridge[expert_move_base]:.2f}", "<= 0.35 each"),
+    ("the engines agree: one experiment on each (10 participants x MI and CAA-MI, no "
+     "baselines, 2 jobs), per controller on completion time, LOA switches, AI switches, AI "
+     "switches to teleop while away, time in autonomy, secondary-task correct answers",
+     "equivalence", "{agreeing} of {compared} agree ({agreement}); smallest p {min_p:.2f}",
+     "all: permutation p > 0.05, means within 10%"),
+    ("the same two experiments' cost, lockstep against ros, same run", "equivalence",
+     "wall {cost[ros][wall_s]:.0f} s on ros, {cost[lockstep][wall_s]:.0f} s on lockstep: "
+     "{lockstep_against_ros[wall_s]:.2f} of the wall time, {lockstep_against_ros[cpu_s]:.2f} "
+     "of the CPU", "<= 0.25 of the wall time"),
     ("the whole experiment: 8 participants, 16 trials + 8 baselines, 2 jobs", "experiment",
      "{command_wall_s_clock}", "<= 15 min"),
 ]

@@ -18,6 +18,7 @@ catkin_install_python(PROGRAMS
   nodes/sim_bridge
   nodes/sim_clock
   nodes/simulated_operator
+  scripts/bench_equivalence
   scripts/bench_make_plan
   scripts/bench_nav
   scripts/bench_sim
