@@ -45,6 +45,21 @@ def installed_workspace(root):
     return os.path.join(root, "install", "setup.bash")
 
 
+def workspace_ready():
+    """None when the workspace is built and sourced (rosrun finds its packages), else why
+    not, for pytest.skip."""
+    if shutil.which("rosrun") is None or shutil.which("roslaunch") is None:
+        return "ROS is not installed: run scripts/setup.sh"
+    packages = subprocess.run(["rospack", "list-names"], capture_output=True,
+                              text=True).stdout.split()
+    if "caa_mi_sim" not in packages:
+        return "the workspace is not sourced: source devel/setup.bash (scripts/run_tests.sh does)"
+    found = subprocess.run(["rospack", "find", "caa_mi_sim"], capture_output=True, text=True)
+    if found.returncode != 0:
+        return "caa_mi_sim is not built: run scripts/setup.sh"
+    return None
+
+
 def wait_until(predicate, timeout, what, shows=lambda: ""):
     """The first truthy value of ``predicate()`` within ``timeout`` s, else AssertionError
     saying ``what`` did not happen, with ``shows()`` (what there was to see)."""

@@ -3,33 +3,21 @@
 About 1-2 minutes on 2 idle cores (two simulations at once); it needs the built and sourced
 workspace (scripts/run_tests.sh does both) and is skipped, saying why, without it.
 """
-import shutil
 import subprocess
 
 import pytest
 
 from caa_mi.own_master import ros_environment
 
+from processes import workspace_ready
+
 # Wall seconds for the whole command: two trials of up to 120 sim s at a real-time factor
 # of 3 take 1-2 minutes; the rest is slack for a loaded machine.
 TIMEOUT_S = 900
 
 
-def _workspace_ready():
-    if shutil.which("rosrun") is None:
-        return "rosrun is not installed: run scripts/setup.sh"
-    packages = subprocess.run(["rospack", "list-names"], capture_output=True,
-                              text=True).stdout.split()
-    if "caa_mi_sim" not in packages:
-        return "the workspace is not sourced: source devel/setup.bash (scripts/run_tests.sh does)"
-    found = subprocess.run(["rospack", "find", "caa_mi_sim"], capture_output=True, text=True)
-    if found.returncode != 0:
-        return "caa_mi_sim is not built: run scripts/setup.sh"
-    return None
-
-
 def test_two_short_trials_on_a_local_cluster(tmp_path):
-    reason = _workspace_ready()
+    reason = workspace_ready()
     if reason:
         pytest.skip(reason)
     out = tmp_path / "experiment"

@@ -16,6 +16,8 @@ import pytest
 from caa_mi.own_master import master_uri, processes_of_master
 from caa_mi_experiment.recorder import recorded_topics
 
+from processes import workspace_ready
+
 SHORT = ["--waypoints", "2", "--timeout", "240", "--secondary-start", "8", "12",
          "--secondary-duration", "25", "--noise-period", "8", "--quiet"]
 # Published only when something happens that a short trial need not contain: a stop, a
@@ -30,17 +32,9 @@ def _short_with_waypoints(count):
     return args
 
 
-def _workspace_ready():
-    from shutil import which
-    if which("rosrun") is None or which("roslaunch") is None:
-        return "ROS is not installed: run scripts/setup.sh"
-    out = subprocess.run(["rospack", "find", "caa_mi_sim"], capture_output=True, text=True)
-    return None if out.returncode == 0 else "the workspace is not sourced: source devel/setup.bash"
-
-
 @pytest.fixture(scope="module")
 def short_trial(tmp_path_factory):
-    reason = _workspace_ready()
+    reason = workspace_ready()
     if reason:
         pytest.skip(reason)
     out = tmp_path_factory.mktemp("trial")
@@ -136,7 +130,7 @@ def test_metrics_agree_with_the_bag(short_trial):
 
 
 def test_ctrl_c_closes_the_bag_and_marks_the_metrics_incomplete(tmp_path):
-    reason = _workspace_ready()
+    reason = workspace_ready()
     if reason:
         pytest.skip(reason)
     # Four waypoints: after A is logged, three legs remain, so the Ctrl-C lands inside the
@@ -196,7 +190,7 @@ def _error_lines(stderr):
      "/mi_controller: rule base /etc/passwd: expected one output variable and one rule block"),
 ])
 def test_a_launch_that_fails_shows_the_fatal_line_and_exits_2(tmp_path, argv, fatal):
-    reason = _workspace_ready()
+    reason = workspace_ready()
     if reason:
         pytest.skip(reason)
     proc = subprocess.run(["rosrun", "caa_mi_sim", "run_trial", "--out", str(tmp_path),
@@ -211,7 +205,7 @@ def test_a_launch_that_fails_shows_the_fatal_line_and_exits_2(tmp_path, argv, fa
 
 def test_a_nearly_full_disk_is_refused_before_the_trial_starts(tmp_path):
     from mounts import tmpfs
-    reason = _workspace_ready()
+    reason = workspace_ready()
     if reason:
         pytest.skip(reason)
     with tmpfs(tmp_path / "small", "3m") as disk:
@@ -241,7 +235,7 @@ def test_a_disk_that_fills_up_ends_the_trial_at_once_with_its_bag_closed(tmp_pat
     # A disk of 48 MB, with --min-free 20 to start; once the trial runs, a file takes all
     # but 5 MB, below the 10 MB a recording keeps free.
     from mounts import tmpfs
-    reason = _workspace_ready()
+    reason = workspace_ready()
     if reason:
         pytest.skip(reason)
     longer = _short_with_waypoints(6)
