@@ -40,6 +40,43 @@ class Names:
         return self.remaps.get(name, name)
 
 
+class BagTime(genpy.Time):
+    """A message's time in the bag, compared as one integer of nanoseconds. rosbag keeps
+    each connection's index sorted by insertion (bisect.insort: a dozen comparisons of
+    times per message written), and genpy's comparisons of two times cost several calls
+    each: a third of a trial's writing time. The bag's bytes are genpy's."""
+
+    __slots__ = ("_nsec",)
+
+    def __init__(self, secs=0, nsecs=0):
+        super().__init__(secs, nsecs)
+        self._nsec = self.secs * 1000000000 + self.nsecs
+
+    def _key(self, other):
+        return other._nsec if type(other) is BagTime else other.to_nsec()
+
+    def __lt__(self, other):
+        return self._nsec < self._key(other)
+
+    def __le__(self, other):
+        return self._nsec <= self._key(other)
+
+    def __gt__(self, other):
+        return self._nsec > self._key(other)
+
+    def __ge__(self, other):
+        return self._nsec >= self._key(other)
+
+    def __eq__(self, other):
+        return isinstance(other, genpy.Time) and self._nsec == self._key(other)
+
+    def __ne__(self, other):
+        return not self == other
+
+    def __hash__(self):
+        return genpy.Time.__hash__(self)
+
+
 class Bag:
     """The trial's bag: the recorded ``topics`` (config/record.yaml's), each under the name
     the list gives it (rosbag record keeps a relative name relative), each message at the
@@ -72,7 +109,7 @@ class Bag:
         if latch:
             header["latching"] = "1"
         self._bag.write(topic, (msg._type, data, msg._md5sum, None, type(msg)),
-                        genpy.Time.from_sec(now), raw=True, connection_header=header)
+                        BagTime.from_sec(now), raw=True, connection_header=header)
 
     def close(self):
         """Close the bag and give it its name."""

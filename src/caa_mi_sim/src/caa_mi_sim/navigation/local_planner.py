@@ -162,7 +162,11 @@ class LocalPlanner:
         start_cost = costmap.cost_at(x0, y0) or 0
         # A robot already in an inflated cell may drive out of it, never deeper into lethal.
         blocked = (costs >= INSCRIBED) & ~((costs == INSCRIBED) & (start_cost >= INSCRIBED))
-        valid = ~blocked.any(axis=1) & ~self._footprint_hits(costmap, xs, ys, th, rows, cols)
+        valid = ~blocked.any(axis=1)
+        # The footprint only of the trajectories whose centre line is clear: beside a wall
+        # most of the others are blocked already, and their outlines cost the most to check.
+        valid[valid] = ~self._footprint_hits(costmap, xs[valid], ys[valid], th[valid],
+                                             rows[valid], cols[valid])
         if not valid.any():
             return None
         goal, _ = self.local_goal((x0, y0))
