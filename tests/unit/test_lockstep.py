@@ -15,7 +15,7 @@ from tf2_msgs.msg import TFMessage
 
 from caa_mi.mixer import MixerParameters
 from caa_mi_sim.lockstep.action_server import ACCEPTED, REPLACED, SimpleActionServer
-from caa_mi_sim.lockstep.bus import Bus, Names, Timer
+from caa_mi_sim.lockstep.bus import BagTime, Bus, Names, Timer
 from caa_mi_sim.lockstep.launch import TRIAL_NODES, Node, TrialLaunch
 from caa_mi_sim.lockstep.transforms import TransformListener
 from caa_mi_sim.ros.convert import transform_message
@@ -88,6 +88,19 @@ def test_a_timer_fires_on_the_first_tick_at_or_after_each_period():
     assert fired == [0.1, 0.2]
     with pytest.raises(ValueError, match="/n: rate 0 Hz"):
         Timer("/n", 0, lambda: None, 0.0)
+
+
+def test_bag_times_order_and_equal_as_genpy_times_do():
+    times = [0.0, 0.01, 0.02, 1.0, 1.005, 12.34]
+    ours, genpys = [BagTime.from_sec(t) for t in times], [genpy.Time.from_sec(t) for t in times]
+    assert all(isinstance(t, BagTime) for t in ours)
+    assert [(t.secs, t.nsecs) for t in ours] == [(t.secs, t.nsecs) for t in genpys]
+    for i, (a, ga) in enumerate(zip(ours, genpys)):
+        for b, gb in zip(ours, genpys):
+            assert (a < b, a <= b, a > b, a >= b, a == b, a != b) == \
+                (ga < gb, ga <= gb, ga > gb, ga >= gb, ga == gb, ga != gb)
+            assert (a < gb, a == gb) == (ga < gb, ga == gb)  # against a plain genpy time
+        assert hash(a) == hash(ga) and a != times[i]
 
 
 def test_names_resolve_private_names_and_remappings():
