@@ -9,8 +9,10 @@ from caa_mi.loa import Level
 from caa_mi.teleop import TeleopParameters
 from caa_mi_sim.operator_model import Action
 from caa_mi_sim.operator_profile import OperatorProfile
+from caa_mi_sim.operator_model import Observation
 from caa_mi_sim.operator_station import (PRESS_DURATION, Joystick, head_pose_fields,
-                                         laser_clearances, make_operator, newest_goal_status)
+                                         laser_clearances, make_operator, newest_goal_status,
+                                         observe_goal_status, observe_scan)
 
 
 def test_clearances_are_the_nearest_return_ahead_and_to_either_side():
@@ -31,6 +33,24 @@ def _clearances(angles, ranges):
 def test_returns_below_range_min_and_no_returns_are_not_obstacles():
     assert laser_clearances([0.05, math.inf, math.nan], -0.1, 0.1, 0.1, 0.5) == (
         math.inf, math.inf, math.inf)
+
+
+def test_what_the_model_sees_of_the_goal_list_and_the_scan():
+    from actionlib_msgs.msg import GoalID, GoalStatus, GoalStatusArray
+    from sensor_msgs.msg import LaserScan
+    import genpy
+    obs = Observation(t=0.0, started=True)
+    goals = GoalStatusArray(status_list=[
+        GoalStatus(status=GoalStatus.SUCCEEDED, goal_id=GoalID(stamp=genpy.Time(5))),
+        GoalStatus(status=GoalStatus.ACTIVE, goal_id=GoalID(stamp=genpy.Time(9)))])
+    observe_goal_status(obs, goals)
+    assert obs.goal_status == GoalStatus.ACTIVE
+    observe_goal_status(obs, GoalStatusArray())  # actionlib dropped it: still shown
+    assert obs.goal_status == GoalStatus.ACTIVE
+    observe_scan(obs, LaserScan(angle_min=-0.1, angle_increment=0.1, range_min=0.1,
+                                ranges=[3.0, 2.0, 9.0]), 0.5)
+    assert (obs.front_clearance, obs.left_clearance, obs.right_clearance) == (
+        2.0, math.inf, math.inf)
 
 
 def test_the_newest_goal_gives_the_status_and_none_without_goals():

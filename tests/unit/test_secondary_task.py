@@ -8,8 +8,8 @@ import yaml
 from yaml_defaults import check_documented
 
 from caa_mi_experiment.secondary_task import (MIRRORED, SAME, EventType, SecondaryTask,
-                                              SecondaryTaskParameters, event_fields,
-                                              question_fields)
+                                              SecondaryTaskParameters, ShownQuestion,
+                                              event_fields, question_fields)
 from caa_mi_experiment.stimuli import parse_stimulus_id, stimulus_id
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -19,6 +19,20 @@ PACKAGE = os.path.join(ROOT, "src", "caa_mi_experiment")
 def task(**overrides):
     overrides.setdefault("seed", 1)
     return SecondaryTask(SecondaryTaskParameters(**overrides))
+
+
+def test_the_shown_question_changes_only_with_the_question_and_the_blank_is_stamped_now():
+    t, shown = task(duration=100.0, inter_question_interval=1.0), ShownQuestion()
+    assert shown.update(t, -0.5) == ({}, 0.0)  # the blank before the session, never < 0
+    assert shown.update(t, 3.0) is None
+    t.start(10.0)
+    t.update(12.0)
+    question = t.current
+    fields, stamp = shown.update(t, 12.5)
+    assert fields["id"] == question.id and stamp == question.presented
+    assert shown.update(t, 13.0) is None  # the same question: nothing to publish
+    t.answer(question.id, question.correct_answer, 13.5)
+    assert t.current is None and shown.update(t, 13.5) == ({}, 13.5)
 
 
 def types(events):

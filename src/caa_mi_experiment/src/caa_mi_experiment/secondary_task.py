@@ -318,6 +318,26 @@ def event_fields(event):
                 correct_answers=event.correct_answers, missed=event.missed)
 
 
+class ShownQuestion:
+    """What the task's ~question topic shows: the current question, or the blank (id 0)
+    when there is none, published (latched) only when it changes."""
+
+    def __init__(self):
+        self._shown_id = None
+
+    def update(self, task, now):
+        """(the message's fields, its stamp in s) when the question shown changes at ``now``
+        (a :class:`SecondaryTask`'s current one), else None. The stamp is when the question
+        was presented, or ``now`` (at least 0) for the blank."""
+        question = task.current
+        shown_id = 0 if question is None else question.id
+        if shown_id == self._shown_id:
+            return None
+        self._shown_id = shown_id
+        return question_fields(question), (max(0.0, now) if question is None
+                                           else question.presented)
+
+
 def question_fields(question):
     """caa_mi_msgs/SecondaryTaskQuestion's fields (its stamp aside) for the current
     :class:`Question`; None (no question shown) is the blank, id 0."""

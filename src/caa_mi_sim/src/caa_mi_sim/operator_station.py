@@ -97,6 +97,22 @@ def newest_goal_status(statuses):
     return None if newest is None else newest[1]
 
 
+def observe_goal_status(observation, msg):
+    """Set ``observation.goal_status`` from an actionlib_msgs/GoalStatusArray ``msg``: the
+    newest goal's status, left as it was when the list is empty (see
+    :func:`newest_goal_status`)."""
+    status = newest_goal_status((s.goal_id.stamp.to_sec(), s.status) for s in msg.status_list)
+    if status is not None:
+        observation.goal_status = status
+
+
+def observe_scan(observation, msg, sector):
+    """Set ``observation``'s front, left and right clearances from a sensor_msgs/LaserScan
+    ``msg`` (see :func:`laser_clearances`)."""
+    observation.front_clearance, observation.left_clearance, observation.right_clearance = \
+        laser_clearances(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min, sector)
+
+
 class Joystick:
     """The joystick the model holds: its axes and buttons as Joy carries them, with the
     teleop node's mapping (caa_mi.teleop.TeleopParameters)."""

@@ -39,8 +39,8 @@ from std_srvs.srv import Trigger, TriggerResponse
 from caa_mi.ros.master_watch import ReconnectingSubscription, init_node
 from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi_experiment.secondary_task import (UPDATE_RATE, EventType, SecondaryTask,
-                                              SecondaryTaskParameters, event_fields,
-                                              question_fields)
+                                              SecondaryTaskParameters, ShownQuestion,
+                                              event_fields)
 from caa_mi_experiment.stimuli import read_answer_key
 from caa_mi_msgs.msg import SecondaryTaskAnswer, SecondaryTaskEvent, SecondaryTaskQuestion
 
@@ -63,7 +63,7 @@ class SecondaryTaskNode:
         # Callbacks and the timer run in different threads; one lock keeps the core's state
         # and the order of published events consistent.
         self._lock = threading.Lock()
-        self._shown_id = None
+        self._shown = ShownQuestion()
         self.pub_question = rospy.Publisher("~question", SecondaryTaskQuestion, queue_size=1,
                                             latch=True)
         self.pub_events = rospy.Publisher("~events", SecondaryTaskEvent, queue_size=50)
@@ -132,15 +132,11 @@ class SecondaryTaskNode:
 
     def _publish_question(self, now):
         """Publish the current question, or the blank (id 0), when it changed."""
-        question = self.task.current
-        shown_id = 0 if question is None else question.id
-        if shown_id == self._shown_id:
-            return
-        self._shown_id = shown_id
-        msg = SecondaryTaskQuestion(**question_fields(question))
-        msg.header.stamp = rospy.Time.from_sec(max(0.0, now) if question is None
-                                               else question.presented)
-        self.pub_question.publish(msg)
+        shown = self._shown.update(self.task, now)
+        if shown is not None:
+            msg = SecondaryTaskQuestion(**shown[0])
+            msg.header.stamp = rospy.Time.from_sec(shown[1])
+            self.pub_question.publish(msg)
 
     @staticmethod
     def _event_msg(event):

@@ -12,8 +12,8 @@ from std_msgs.msg import Bool, Empty, Float32
 from caa_mi_experiment.director import (Director, DirectorParameters, trial_info,
                                         trial_waypoints)
 from caa_mi_experiment.secondary_task import (UPDATE_RATE, EventType, SecondaryTask,
-                                              SecondaryTaskParameters, event_fields,
-                                              question_fields)
+                                              SecondaryTaskParameters, ShownQuestion,
+                                              event_fields)
 from caa_mi_experiment.stimuli import read_answer_key
 from caa_mi_experiment.trial import (LASER_NOISE_START, SECONDARY_TASK_START, TRIAL_END,
                                      TRIAL_START, ScheduleParameters, draw_schedule)
@@ -32,7 +32,7 @@ class SecondaryTaskNode(Node):
             stimuli = [(e.figure, e.rotation, e.mirrored)
                        for e in read_answer_key(parameters.stimuli)]
         self.task = SecondaryTask(parameters, stimuli)
-        self._shown_id = None
+        self._shown = ShownQuestion()
         self._publish_question(self.now())
         self.publish("~active", Bool(False), latch=True)
         self.subscribe("~answer", SecondaryTaskAnswer, self._on_answer)
@@ -74,15 +74,11 @@ class SecondaryTaskNode(Node):
         self._publish_question(events[-1].stamp)
 
     def _publish_question(self, now):
-        question = self.task.current
-        shown_id = 0 if question is None else question.id
-        if shown_id == self._shown_id:
-            return
-        self._shown_id = shown_id
-        msg = SecondaryTaskQuestion(**question_fields(question))
-        msg.header.stamp = genpy.Time.from_sec(max(0.0, now) if question is None
-                                               else question.presented)
-        self.publish("~question", msg, latch=True)
+        shown = self._shown.update(self.task, now)
+        if shown is not None:
+            msg = SecondaryTaskQuestion(**shown[0])
+            msg.header.stamp = genpy.Time.from_sec(shown[1])
+            self.publish("~question", msg, latch=True)
 
 
 class DirectorNode(Node):

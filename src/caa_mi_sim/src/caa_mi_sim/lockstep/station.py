@@ -24,8 +24,8 @@ from caa_mi_sim.lockstep.launch import Node
 from caa_mi_sim.lockstep.transforms import TransformListener
 from caa_mi_sim.operator_model import Observation, Question
 from caa_mi_sim.operator_station import (Joystick, SimulatedOperatorParameters, head_pose_fields,
-                                         laser_clearances, load_profile, make_operator,
-                                         newest_goal_status)
+                                         load_profile, make_operator, observe_goal_status,
+                                         observe_scan)
 from caa_mi_sim.ros.convert import yaw_quaternion
 
 
@@ -54,8 +54,9 @@ class SimulatedOperatorNode(Node):
             self._obs, "level", Level(m.level) if m.level in (0, 1, 2) else None))
         self.subscribe("move_base/plan", Path, lambda m: setattr(
             self._obs, "plan", [(q.pose.position.x, q.pose.position.y) for q in m.poses]))
-        self.subscribe("move_base/status", GoalStatusArray, self._on_status)
-        self.subscribe("scan", LaserScan, self._on_scan)
+        self.subscribe("move_base/status", GoalStatusArray,
+                       lambda m: observe_goal_status(self._obs, m))
+        self.subscribe("scan", LaserScan, lambda m: observe_scan(self._obs, m, self.p.front_sector))
         self.subscribe("secondary_task/question", SecondaryTaskQuestion, lambda m: setattr(
             self._obs, "question", Question(m.id, m.correct_answer) if m.id else None))
         self.subscribe("secondary_task/active", Bool,
@@ -76,17 +77,6 @@ class SimulatedOperatorNode(Node):
             self.model = make_operator(self.profile, self._info.waypoints, self._waypoint_poses,
                                        self._info.waypoint_radius, self.mapping, self.p.seed,
                                        self.names("waypoints"))
-
-    def _on_status(self, msg):
-        status = newest_goal_status((s.goal_id.stamp.to_sec(), s.status)
-                                    for s in msg.status_list)
-        if status is not None:
-            self._obs.goal_status = status
-
-    def _on_scan(self, msg):
-        self._obs.front_clearance, self._obs.left_clearance, self._obs.right_clearance = \
-            laser_clearances(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min,
-                             self.p.front_sector)
 
     def _pose(self):
         try:

@@ -2,8 +2,8 @@
 
 It acts only through a person's interfaces and sees only what the display shows.
 Subscribes: trial/info (caa_mi_msgs/TrialInfo: the waypoints to visit), trial/status
-(caa_mi_msgs/TrialStatus: it starts when the trial runs and stops when it is done), waypoints (geometry_msgs/PoseArray),
-tf (map -> base_link, the robot on the map), odom (nav_msgs/Odometry: the robot's speed),
+(caa_mi_msgs/TrialStatus: it starts when the trial runs and stops when it is done),
+waypoints (geometry_msgs/PoseArray), tf (map -> base_link, the robot on the map), odom (nav_msgs/Odometry: the robot's speed),
 loa_state (caa_mi_msgs/LoaState), move_base/plan (nav_msgs/Path), move_base/status
 (actionlib_msgs/GoalStatusArray), scan (sensor_msgs/LaserScan: obstacles close ahead),
 secondary_task/question (caa_mi_msgs/SecondaryTaskQuestion), secondary_task/active
@@ -36,8 +36,8 @@ from caa_mi.teleop import TeleopParameters
 from caa_mi_sim.operator_model import Observation, Question
 from caa_mi_sim.operator_profile import PopulationError
 from caa_mi_sim.operator_station import (Joystick, SimulatedOperatorParameters, head_pose_fields,
-                                         laser_clearances, load_profile, make_operator,
-                                         newest_goal_status)
+                                         load_profile, make_operator, observe_goal_status,
+                                         observe_scan)
 from caa_mi_sim.ros.convert import yaw_quaternion, yaw_of
 
 
@@ -121,17 +121,10 @@ class SimulatedOperatorNode:
         self._obs.plan = [(q.pose.position.x, q.pose.position.y) for q in msg.poses]
 
     def _on_status(self, msg):
-        # The display keeps showing how the newest goal ended until the next one, after
-        # actionlib has dropped it from the list: so does what the model sees.
-        status = newest_goal_status((s.goal_id.stamp.to_sec(), s.status)
-                                    for s in msg.status_list)
-        if status is not None:
-            self._obs.goal_status = status
+        observe_goal_status(self._obs, msg)
 
     def _on_scan(self, msg):
-        self._obs.front_clearance, self._obs.left_clearance, self._obs.right_clearance = \
-            laser_clearances(msg.ranges, msg.angle_min, msg.angle_increment, msg.range_min,
-                             self.p.front_sector)
+        observe_scan(self._obs, msg, self.p.front_sector)
 
     def _on_question(self, msg):
         self._obs.question = Question(msg.id, msg.correct_answer) if msg.id else None
