@@ -6,6 +6,7 @@ import pytest
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import dijkstra
 
+from caa_mi_sim.grid import world_to_cells
 from caa_mi_sim.laser_noise import LaserNoise
 from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, Costmap
 from caa_mi_sim.navigation import global_planner
@@ -287,6 +288,47 @@ def test_local_inflation_after_a_scan_equals_inflating_the_whole_grid(seed):
         near = exact <= costmap.exact_distance
         assert np.array_equal(distance[near], exact[near])
         assert (distance[~near] > costmap.exact_distance).all()
+
+
+def _cleared_by_sampling(costmap, origin, angles, ranges, range_min, range_max):
+    """The oracle of a scan's clearing: each beam sampled every half cell up to one cell
+    short of its end (the raytrace range for no return), each sample's cell through
+    world_to_cells, one at a time."""
+    cleared = set()
+    step = costmap.resolution / 2
+    for angle, value in zip(angles, ranges):
+        if np.isnan(value) or value == -np.inf or value < range_min:
+            continue
+        end = costmap.p.raytrace_range if (value == np.inf or value > range_max) \
+            else min(value, costmap.p.raytrace_range)
+        for k in range(int(math.ceil(costmap.p.raytrace_range / step))):
+            s = k * step
+            if s >= costmap.p.raytrace_range or s >= end - costmap.resolution:
+                break
+            cell = world_to_cells(origin[0] + math.cos(angle) * s,
+                                  origin[1] + math.sin(angle) * s, costmap.origin,
+                                  costmap.resolution)
+            if costmap.inside(*cell):
+                cleared.add(cell)
+    return cleared
+
+
+@pytest.mark.parametrize("origin", [(5.0, 5.0), (0.4, 9.8), (-0.5, 5.0)])
+def test_a_scan_clears_the_cells_its_beams_pass_through_inside_the_grid_or_at_its_edge(
+        origin):
+    rng = np.random.default_rng(1)
+    costmap = Costmap(np.zeros((200, 200)), 0.05, (0.0, 0.0))
+    costmap.obstacles[:] = True  # every cell a laser obstacle: what a scan clears shows
+    angles = np.linspace(-math.pi, math.pi, 181)
+    ranges = rng.uniform(0.05, 5.0, 181)
+    ranges[::7] = np.inf
+    ranges[::11] = np.nan
+    expected = _cleared_by_sampling(costmap, origin, angles, ranges, 0.1, 30.0)
+    costmap.update_from_scan(origin, angles, ranges, 0.1, 30.0)
+    # Marking sets hits again; the oracle's cleared cells are the others the scan changed.
+    hits = set(zip(*np.nonzero(costmap.obstacles)))
+    cleared = {(r, c) for r, c in zip(*np.nonzero(~costmap.obstacles))}
+    assert cleared == expected - hits and len(cleared) > 1000
 
 
 @pytest.mark.parametrize("seed", range(4))

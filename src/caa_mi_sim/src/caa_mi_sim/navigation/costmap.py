@@ -93,7 +93,8 @@ class Costmap:
     def update_from_scan(self, origin_xy, angles, ranges, range_min, range_max):
         """Mark and clear with one scan taken at ``origin_xy`` (map frame); angles in map frame."""
         ox, oy = origin_xy
-        reach = self._cells_around(ox, oy, max(self.p.raytrace_range, self.p.obstacle_range))
+        radius = max(self.p.raytrace_range, self.p.obstacle_range)
+        reach = self._cells_around(ox, oy, radius)
         before = self.obstacles[reach].copy()
         ranges = np.asarray(ranges, dtype=float)
         angles = np.asarray(angles, dtype=float)
@@ -113,8 +114,14 @@ class Costmap:
             values += start
             values -= origin
             values /= self.resolution
-            cells.append(np.floor(values[along]).astype(int))
-        self._set_cells(cells[0], cells[1], False)
+            cells.append(np.floor(values, out=values))
+        if self._reaches_within(reach, radius):
+            # Every cell cleared lies on the grid: one flat index, selected once.
+            cells[0] *= self.shape[1]
+            cells[0] += cells[1]
+            self.obstacles.reshape(-1)[cells[0][along].astype(int)] = False
+        else:
+            self._set_cells(cells[0][along].astype(int), cells[1][along].astype(int), False)
         mark = hit & (ranges <= self.p.obstacle_range)
         self._set(ox + np.cos(angles[mark]) * ranges[mark],
                   oy + np.sin(angles[mark]) * ranges[mark], True)
@@ -139,6 +146,12 @@ class Costmap:
             ok = (rows >= 0) & (rows < height) & (cols >= 0) & (cols < width)
             rows, cols = rows[ok], cols[ok]
         self.obstacles.reshape(-1)[rows * width + cols] = value
+
+    def _reaches_within(self, reach, radius):
+        """Whether ``reach`` (:meth:`_cells_around` of ``radius`` m) was not clipped by the
+        grid's edges: then every point within ``radius`` of its centre lies on the grid."""
+        n = int(math.ceil(radius / self.resolution)) + 1
+        return (reach[0].stop - reach[0].start == reach[1].stop - reach[1].start == 2 * n + 1)
 
     def _cells_around(self, x, y, radius):
         """(row slice, col slice) of the cells within ``radius`` of (x, y), clipped."""
