@@ -86,11 +86,16 @@ def make_local_cluster(n_workers, quiet=True):
     allowed-failures 0: a worker that dies mid-trial gives KilledWorker at once, and the
     experiment's own retry (counted, in a fresh directory) runs it again, instead of the
     scheduler silently rerunning it. worker-saturation 1: a worker holds only the trial it
-    runs, so one that dies takes no queued trial with it.
+    runs, so one that dies takes no queued trial with it. No profiler and no GIL or system
+    monitor: a worker only waits on its run_trial, and sampling its threads every 10 ms
+    (and the GIL every 1 ms) cost about a third of a core beside two trials on two cores.
     """
     import logging
     with dask.config.set({"distributed.scheduler.allowed-failures": 0,
-                          "distributed.scheduler.worker-saturation": 1.0}):
+                          "distributed.scheduler.worker-saturation": 1.0,
+                          "distributed.worker.profile.enabled": False,
+                          "distributed.admin.system-monitor.gil.enabled": False,
+                          "distributed.admin.system-monitor.interval": "5s"}):
         cluster = distributed.LocalCluster(
             n_workers=n_workers, threads_per_worker=1, processes=True,
             # Any free port: 8787 may be another user's cluster (the scheduler serves HTTP
