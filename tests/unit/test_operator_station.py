@@ -36,19 +36,19 @@ def test_returns_below_range_min_and_no_returns_are_not_obstacles():
 
 
 def test_what_the_model_sees_of_the_goal_list_and_the_scan():
-    from actionlib_msgs.msg import GoalID, GoalStatus, GoalStatusArray
-    from sensor_msgs.msg import LaserScan
-    import genpy
+    # The messages as duck types: actionlib_msgs/GoalStatusArray, sensor_msgs/LaserScan.
+    def goal(stamp, status):
+        return SimpleNamespace(goal_id=SimpleNamespace(stamp=SimpleNamespace(
+            to_sec=lambda: stamp)), status=status)
+    succeeded, active = 3, 1
     obs = Observation(t=0.0, started=True)
-    goals = GoalStatusArray(status_list=[
-        GoalStatus(status=GoalStatus.SUCCEEDED, goal_id=GoalID(stamp=genpy.Time(5))),
-        GoalStatus(status=GoalStatus.ACTIVE, goal_id=GoalID(stamp=genpy.Time(9)))])
-    observe_goal_status(obs, goals)
-    assert obs.goal_status == GoalStatus.ACTIVE
-    observe_goal_status(obs, GoalStatusArray())  # actionlib dropped it: still shown
-    assert obs.goal_status == GoalStatus.ACTIVE
-    observe_scan(obs, LaserScan(angle_min=-0.1, angle_increment=0.1, range_min=0.1,
-                                ranges=[3.0, 2.0, 9.0]), 0.5)
+    observe_goal_status(obs, SimpleNamespace(status_list=[goal(5.0, succeeded),
+                                                          goal(9.0, active)]))
+    assert obs.goal_status == active
+    observe_goal_status(obs, SimpleNamespace(status_list=[]))  # actionlib dropped it: shown
+    assert obs.goal_status == active
+    observe_scan(obs, SimpleNamespace(angle_min=-0.1, angle_increment=0.1, range_min=0.1,
+                                      ranges=[3.0, 2.0, 9.0]), 0.5)
     assert (obs.front_clearance, obs.left_clearance, obs.right_clearance) == (
         2.0, math.inf, math.inf)
 
