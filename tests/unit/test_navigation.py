@@ -296,7 +296,10 @@ def _cleared_by_sampling(costmap, origin, angles, ranges, range_min, range_max):
     world_to_cells, one at a time."""
     cleared = set()
     step = costmap.resolution / 2
-    for angle, value in zip(angles, ranges):
+    # numpy's sine of the array, as the costmap takes it (its SIMD loops may differ from
+    # libm's by an ulp, which moves a sample across a cell's edge).
+    sines, cosines = np.sin(angles), np.cos(angles)
+    for sine, cosine, value in zip(sines, cosines, ranges):
         if np.isnan(value) or value == -np.inf or value < range_min:
             continue
         end = costmap.p.raytrace_range if (value == np.inf or value > range_max) \
@@ -305,9 +308,8 @@ def _cleared_by_sampling(costmap, origin, angles, ranges, range_min, range_max):
             s = k * step
             if s >= costmap.p.raytrace_range or s >= end - costmap.resolution:
                 break
-            cell = world_to_cells(origin[0] + math.cos(angle) * s,
-                                  origin[1] + math.sin(angle) * s, costmap.origin,
-                                  costmap.resolution)
+            cell = world_to_cells(origin[0] + cosine * s, origin[1] + sine * s,
+                                  costmap.origin, costmap.resolution)
             if costmap.inside(*cell):
                 cleared.add(cell)
     return cleared
