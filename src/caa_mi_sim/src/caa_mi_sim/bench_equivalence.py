@@ -28,8 +28,8 @@ from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi_experiment.analysis.rows import read_trials_csv
 from caa_mi_experiment.trial import CAA_MI, MI
 from caa_mi_sim.bench_trial import run_measured
+from caa_mi_sim.run_trial import ENGINES
 
-ENGINES = ("ros", "lockstep")
 CONTROLLERS = (MI, CAA_MI)
 #: (trials.csv column, label): the metrics on which the engines must agree.
 METRICS = (("completion_time_s", "completion time (s)"), ("loa_switches", "LOA switches"),

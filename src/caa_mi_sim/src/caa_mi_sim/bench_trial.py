@@ -15,6 +15,7 @@ import sys
 import time
 
 from caa_mi.bench_figures import add_json_option, write_figures
+from caa_mi_sim.run_trial import ENGINES
 
 CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 
@@ -22,8 +23,6 @@ CLOCK_TICKS = os.sysconf("SC_CLK_TCK")
 #: The simulation's process, and the navigations measured against it.
 BRIDGE = "sim_bridge"
 NAVIGATIONS = ("move_base", "expert_move_base")
-#: run_trial's engines.
-ENGINES = ("ros", "lockstep")
 
 
 def _processes():

@@ -147,16 +147,20 @@ class Costmap:
             rows, cols = rows[ok], cols[ok]
         self.obstacles.reshape(-1)[rows * width + cols] = value
 
+    def _cells_within(self, radius):
+        """Cells either side of a point's own that hold every point within ``radius`` m."""
+        return int(math.ceil(radius / self.resolution)) + 1
+
     def _reaches_within(self, reach, radius):
         """Whether ``reach`` (:meth:`_cells_around` of ``radius`` m) was not clipped by the
         grid's edges: then every point within ``radius`` of its centre lies on the grid."""
-        n = int(math.ceil(radius / self.resolution)) + 1
+        n = self._cells_within(radius)
         return (reach[0].stop - reach[0].start == reach[1].stop - reach[1].start == 2 * n + 1)
 
     def _cells_around(self, x, y, radius):
         """(row slice, col slice) of the cells within ``radius`` of (x, y), clipped."""
         row, col = self.world_to_cell(x, y)
-        n = int(math.ceil(radius / self.resolution)) + 1
+        n = self._cells_within(radius)
         return (slice(max(0, row - n), min(self.shape[0], row + n + 1)),
                 slice(max(0, col - n), min(self.shape[1], col + n + 1)))
 

@@ -3,11 +3,11 @@
 It acts only through a person's interfaces and sees only what the display shows.
 Subscribes: trial/info (caa_mi_msgs/TrialInfo: the waypoints to visit), trial/status
 (caa_mi_msgs/TrialStatus: it starts when the trial runs and stops when it is done),
-waypoints (geometry_msgs/PoseArray), tf (map -> base_link, the robot on the map), odom (nav_msgs/Odometry: the robot's speed),
-loa_state (caa_mi_msgs/LoaState), move_base/plan (nav_msgs/Path), move_base/status
-(actionlib_msgs/GoalStatusArray), scan (sensor_msgs/LaserScan: obstacles close ahead),
-secondary_task/question (caa_mi_msgs/SecondaryTaskQuestion), secondary_task/active
-(std_msgs/Bool).
+waypoints (geometry_msgs/PoseArray), tf (map -> base_link, the robot on the map), odom
+(nav_msgs/Odometry: the robot's speed), loa_state (caa_mi_msgs/LoaState), move_base/plan
+(nav_msgs/Path), move_base/status (actionlib_msgs/GoalStatusArray), scan
+(sensor_msgs/LaserScan: obstacles close ahead), secondary_task/question
+(caa_mi_msgs/SecondaryTaskQuestion), secondary_task/active (std_msgs/Bool).
 Publishes: joy (sensor_msgs/Joy at ~joy_rate, with the teleop node's mapping: the same
 ~linear_axis, ~angular_axis, ~button_* parameters, loaded from caa_mi's teleop.yaml),
 move_base_simple/goal (geometry_msgs/PoseStamped: the goal a person clicks), head_pose
