@@ -387,6 +387,33 @@ def test_footprint_check_of_the_poses_near_obstacles_equals_checking_every_pose(
     assert outcomes == {True, False}  # rollouts that touch and rollouts that do not
 
 
+def test_the_command_is_the_best_scored_rollout_whose_footprint_is_clear():
+    """compute checks footprints lazily, best score first; the oracle checks every rollout's
+    footprint everywhere and takes the lowest score (argmin: the first of equal ones)."""
+    planner = LocalPlanner()
+    passed_over = 0
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        cells = np.zeros((100, 100))
+        cells[rng.integers(0, 100, 60), rng.integers(0, 100, 60)] = 100
+        costmap = Costmap(cells, 0.05, (0.0, 0.0))
+        pose = (*rng.uniform(0.5, 4.5, 2), rng.uniform(-math.pi, math.pi))
+        heading = rng.uniform(-math.pi, math.pi)
+        planner.set_path(costmap, [(pose[0] + 0.1 * k * math.cos(heading),
+                                    pose[1] + 0.1 * k * math.sin(heading)) for k in range(40)])
+        velocity = (rng.uniform(0.0, 0.5), rng.uniform(-0.9, 0.9))
+        r = planner.rollouts(costmap, pose, velocity, 0.2)
+        clear = ~footprint_hits_everywhere(planner, costmap, r.xs, r.ys, r.th)
+        score = np.where(clear, r.score, np.inf)
+        expected = None
+        if np.isfinite(score).any():
+            best = int(np.argmin(score))
+            expected = (float(r.v[best]), float(r.w[best]))
+            passed_over += bool(np.isfinite(r.score).any() and best != np.argmin(r.score))
+        assert planner.compute(costmap, pose, velocity, 0.2) == expected
+    assert passed_over > 0  # some best-scored centre lines were refused by the footprint
+
+
 def test_goal_yaw_normalises_a_nearly_unit_quaternion_and_refuses_the_rest():
     half = math.radians(60.0) / 2
     assert goal_yaw(0.0, 0.0, math.sin(half), math.cos(half)) == pytest.approx(math.radians(60))

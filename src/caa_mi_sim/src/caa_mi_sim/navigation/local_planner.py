@@ -9,6 +9,7 @@ highest cost along the way.
 """
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -52,6 +53,20 @@ class LocalPlannerParameters:
         if self.min_vel_x > self.max_vel_x:
             raise ValueError("parameter min_vel_x must be <= max_vel_x")
         return self
+
+
+class Rollouts(NamedTuple):
+    """The sampled trajectories of one cycle: velocities (n,), rollout points, headings and
+    their cells (n, steps), and each trajectory's score (inf: its centre line collides)."""
+
+    v: np.ndarray
+    w: np.ndarray
+    xs: np.ndarray
+    ys: np.ndarray
+    th: np.ndarray
+    rows: np.ndarray
+    cols: np.ndarray
+    score: np.ndarray
 
 
 class LocalPlanner:
@@ -131,8 +146,10 @@ class LocalPlanner:
         hits[trajectory[lethal.any(axis=1)]] = True
         return hits
 
-    def compute(self, costmap, pose, velocity, period):
-        """Return (v, w) for the next ``period`` s, or None when every trajectory collides."""
+    def rollouts(self, costmap, pose, velocity, period):
+        """Every sampled trajectory, scored: a :class:`Rollouts`, its score inf where the
+        centre line crosses a lethal or inscribed cell (footprints not yet checked); None
+        when no (v, w) sample is allowed."""
         p = self.p
         x0, y0, th0 = pose
         v0, w0 = velocity
@@ -163,12 +180,9 @@ class LocalPlanner:
         # A robot already in an inflated cell may drive out of it, never deeper into lethal.
         blocked = (costs >= INSCRIBED) & ~((costs == INSCRIBED) & (start_cost >= INSCRIBED))
         valid = ~blocked.any(axis=1)
-        # The footprint only of the trajectories whose centre line is clear: beside a wall
-        # most of the others are blocked already, and their outlines cost the most to check.
-        valid[valid] = ~self._footprint_hits(costmap, xs[valid], ys[valid], th[valid],
-                                             rows[valid], cols[valid])
+        score = np.full(v.shape, np.inf)
         if not valid.any():
-            return None
+            return Rollouts(v, w, xs, ys, th, rows, cols, score)
         goal, _ = self.local_goal((x0, y0))
         # Scoring a point ahead aligns the robot with the path; near the end of the path it
         # would stop the robot short of the goal, so the trajectory's end is scored there.
@@ -181,8 +195,28 @@ class LocalPlanner:
         f_cols = np.clip(f_cols, 0, costmap.shape[1] - 1)
         path_cost = self.path_distance(f_rows, f_cols)
         goal_cost = np.hypot(fx - goal[0], fy - goal[1]) / costmap.resolution
-        score = (p.path_distance_bias * path_cost + p.goal_distance_bias * goal_cost
-                 + p.occdist_scale * costs.max(axis=1))
-        score[~valid] = np.inf
-        best = int(np.argmin(score))
-        return float(v[best]), float(w[best])
+        score[valid] = (p.path_distance_bias * path_cost + p.goal_distance_bias * goal_cost
+                        + p.occdist_scale * costs.max(axis=1))[valid]
+        return Rollouts(v, w, xs, ys, th, rows, cols, score)
+
+    def compute(self, costmap, pose, velocity, period):
+        """Return (v, w) for the next ``period`` s: the best-scored trajectory whose
+        footprint touches no lethal cell, or None when every trajectory collides."""
+        r = self.rollouts(costmap, pose, velocity, period)
+        if r is None:
+            return None
+        # Footprints are checked in order of score, a batch at a time, so most cycles check
+        # a handful, not all. A stable sort keeps argmin's choice among equal scores: the
+        # lowest index.
+        order = np.flatnonzero(np.isfinite(r.score))
+        order = order[np.argsort(r.score[order], kind="stable")]
+        batch = 8
+        while order.size:
+            head, order = order[:batch], order[batch:]
+            hits = self._footprint_hits(costmap, r.xs[head], r.ys[head], r.th[head],
+                                        r.rows[head], r.cols[head])
+            if not hits.all():
+                best = int(head[np.argmax(~hits)])
+                return float(r.v[best]), float(r.w[best])
+            batch *= 4
+        return None
