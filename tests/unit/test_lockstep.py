@@ -216,6 +216,17 @@ def test_trial_launch_gives_each_node_the_launchs_parameters_and_remappings(laun
     assert launch.option("trial_recorder", "--camera") == "false"
 
 
+def test_the_expert_takes_no_scan_and_the_robots_navigation_takes_the_noisy_one(launch):
+    """navigation.launch gives the expert the ground-truth map alone (obstacle_layer false):
+    built from the trial's launch, it subscribes to no scan; the robot's move_base does."""
+    from caa_mi_sim.lockstep.robot import MoveBaseNode
+    assert launch.params("expert_move_base")["obstacle_layer"] is False
+    for name, scans in (("expert_move_base", set()), ("move_base", {"/scan_with_noise"})):
+        bus = Bus()
+        MoveBaseNode(name, launch, bus, lambda level, text: None)
+        assert {topic for topic in bus._subscribers if "scan" in topic} == scans
+
+
 def test_a_node_names_itself_and_the_parameter_it_refuses():
     launch = SimpleNamespace(params=lambda node: {"rate": -1.0}, remaps=lambda node: [])
     node = Node("mixer", launch, Bus(), lambda level, text: None)

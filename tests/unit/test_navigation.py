@@ -226,9 +226,9 @@ def test_corridor_search_falls_back_when_the_coarse_plan_misleads(monkeypatch):
     costmap.costs[:] = np.where(static == 100, LETHAL, 0).astype(np.uint8)
     searched, search = [], global_planner._search
 
-    def recorded(costs, start, goal, cost_factor, mask=None):
+    def recorded(costs, goal, cost_factor, mask=None, start=None):
         searched.append(mask is not None)  # False: the whole grid
-        return search(costs, start, goal, cost_factor, mask)
+        return search(costs, goal, cost_factor, mask, start)
     monkeypatch.setattr(global_planner, "_search", recorded)
     start, goal = (0.525, 0.525), (4.525, 0.525)
     result = plan(costmap, start, goal)
@@ -245,7 +245,7 @@ def test_a_robot_walled_in_has_no_path_without_a_search(monkeypatch):
     costmap = Costmap(np.zeros((100, 100)), 0.05, (0.0, 0.0))
     angles = np.linspace(-math.pi, math.pi, 541)
     costmap.update_from_scan((2.5, 2.5), angles, np.full(541, 0.3), 0.1, 30.0)
-    _, route = global_planner._search(costmap.costs, (50, 50), (50, 90), 3.0)
+    _, route = global_planner._search(costmap.costs, (50, 90), 3.0).route((50, 50))
     assert route is None
     monkeypatch.setattr(global_planner, "_search", lambda *args: pytest.fail("searched"))
     result = plan(costmap, (2.5, 2.5), (4.5, 2.5))
@@ -262,6 +262,62 @@ def test_corridor_plan_equals_the_full_search_on_the_arena():
         full = plan(costmap, start, goal, coarse_factor=1)
         assert fast.ok and full.ok
         assert fast.cost == pytest.approx(full.cost, rel=0.01)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_route_from_a_start_in_an_obstacle_costs_what_leaving_it_at_cost_1_does(seed):
+    """The goal-rooted field's route from an impassable start: the oracle is Dijkstra from
+    the start with the start's own cost set to 1."""
+    costmap = random_costmap(seed)
+    rng = np.random.default_rng(seed)
+    cells = traversal_costs(costmap.costs)
+    start = tuple(int(v) for v in rng.integers(1, 59, 2))
+    costmap.costs[start] = LETHAL
+    cells[start] = np.inf
+    total, route = global_planner._search(costmap.costs, (59, 59), 3.0).route(start)
+    cells[start] = 1.0
+    expected = dijkstra_cost(cells, start, (59, 59))
+    if math.isinf(expected):
+        assert route is None
+    else:
+        assert total == pytest.approx(expected, rel=1e-9)
+        assert tuple(route[0]) == start and tuple(route[-1]) == (59, 59)
+        assert np.abs(np.diff(route, axis=0)).max() == 1  # 8-connected steps
+
+
+def test_a_replan_to_the_same_goal_over_the_same_costs_is_a_traceback(monkeypatch):
+    """With a PlanCache, a plan over the costs of the last one searches whole windows; plans
+    after it from starts along the path search nothing while the costs stay the same, and
+    cost what a plan of the whole grid does. A new obstacle on the path makes the next one
+    search again, and go round it."""
+    from caa_mi_sim.world import default_world_path, load_world
+    grid = rasterize(load_world(default_world_path()), include_unmapped=True)
+    costmap = Costmap(grid.cells, grid.resolution, grid.origin)
+    cache = global_planner.PlanCache()
+    goal = (8.0, 1.5)
+    first = plan(costmap, (-8.0, -9.0), goal, cache=cache)  # stops at its start
+    assert first.ok and not cache.fine
+    steady = plan(costmap, (-8.0, -9.0), goal, cache=cache)  # the costs have not changed
+    assert steady.ok and cache.fine[3].complete
+    assert steady.cost == pytest.approx(first.cost, rel=1e-9)
+    search = global_planner._search
+    monkeypatch.setattr(global_planner, "_search", lambda *args: pytest.fail("searched"))
+    starts = first.points[40::60]
+    replans = [plan(costmap, start, goal, cache=cache) for start in starts]
+    monkeypatch.setattr(global_planner, "_search", search)
+    for start, again in zip(starts, replans):
+        full = plan(costmap, start, goal, coarse_factor=1)
+        assert again.ok and again.cost == pytest.approx(full.cost, rel=0.01)
+        assert again.points[0] == pytest.approx(start) and again.points[-1] == goal
+    start = first.points[100]
+    blocked = first.points[160]
+    row, col = costmap.world_to_cell(*blocked)
+    costmap.obstacles[row - 3:row + 4, col - 3:col + 4] = True
+    costmap.update_inflation()
+    around = plan(costmap, start, goal, cache=cache)
+    assert around.ok and around.cost == pytest.approx(
+        plan(costmap, start, goal, coarse_factor=1).cost, rel=0.01)
+    assert min(math.hypot(x - blocked[0], y - blocked[1]) for x, y in around.points) > 0.3
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -26,6 +26,7 @@ inscribed_radius: 0.4
 obstacle_range: 2.5
 raytrace_range: 3.0
 track_unknown_space: false
+obstacle_layer: true          # false: the costmap is the map alone (inflated), no scan subscribed
 # local planner (DWA): the original's Husky values
 max_vel_x: 0.5
 min_vel_x: 0.0

@@ -1,7 +1,7 @@
 <!--
   Simulation, maps, laser noise and both navigation instances, headless:
   move_base (the robot's own: static map, noisy laser) and expert_move_base (ground-truth
-  map, clean laser, follows every goal and cancel sent to move_base, never drives).
+  map and no laser, follows every goal and cancel sent to move_base, never drives).
     roslaunch launch/navigation.launch real_time_factor:=0
 -->
 <launch>
@@ -43,6 +43,9 @@
     <!-- The expert does not drive: the robot's progress is not its own to judge. -->
     <param name="oscillation_timeout" value="0.0"/>
     <param name="window_from_command" value="true"/>
+    <!-- The ground-truth map holds every obstacle a clean scan could see, so the expert's
+         costmap is that map alone: a scan would add only the cells at obstacles' edges. -->
+    <param name="obstacle_layer" value="false"/>
     <remap from="map" to="map_ground_truth"/>
     <remap from="cmd_vel" to="cmd_vel_expert"/>
   </node>

@@ -207,7 +207,8 @@ class MoveBaseNode(Node):
         self.server = SimpleActionServer(self.bus, name, self.core.flag_goal,
                                          self.core.flag_preempt)
         self.subscribe("map", OccupancyGrid, self._on_map)
-        self.subscribe("scan", LaserScan, self.core.set_scan)
+        if self.core.costmap_parameters.obstacle_layer:
+            self.subscribe("scan", LaserScan, self.core.set_scan)
         if not window_from_command:  # the expert has no use for odometry
             self.subscribe("odom", Odometry, lambda m: self.core.set_odometry(
                 m.twist.twist.linear.x, m.twist.twist.angular.z))

@@ -34,6 +34,7 @@ class CostmapParameters:
     obstacle_range: float = 2.5
     raytrace_range: float = 3.0
     track_unknown_space: bool = False    # unknown map cells are free for planning
+    obstacle_layer: bool = True          # false: the map alone, inflated; no scan taken
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""

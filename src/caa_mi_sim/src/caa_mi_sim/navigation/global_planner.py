@@ -11,6 +11,12 @@ coarse plan never misses a passage), then searches the fine grid only within
 corridor_width of that plan. When that corridor holds no path, it tries the corridor of a
 pessimistic coarse plan (each coarse cell as dear as its dearest fine cell), and only then
 the whole fine grid. The tests hold its costs against scipy's Dijkstra on the full graph.
+
+Each search runs from the goal, as NavFn's potential does, and covers its whole window, so
+that with a :class:`PlanCache` a replan towards the same goal over the same costs (move_base
+replans every second) is a traceback from the new start, not a search: always for the
+expert, whose map does not change, and for the coarse plan of the robot's navigation, whose
+pooled costs seldom do.
 """
 import math
 from dataclasses import dataclass
@@ -45,44 +51,141 @@ def traversal_costs(costs, cost_factor=3.0):
     return cell
 
 
-def _corridor(costs, start, goal, factor, corridor_cells, cost_factor, pool=np.minimum):
+class CostToGo:
+    """The cheapest cost from the cells of a window to one goal cell (Dijkstra from the goal,
+    as NavFn propagates its potential): a route is then a traceback. A complete field covers
+    every cell, so it serves any start; a partial one stops at its own start, which is
+    cheaper when the costs will have changed by the next plan."""
+
+    def __init__(self, cells, goal, offset=(0, 0), start=None):
+        """cells: crossing costs of the window (inf: impassable), changed in place; goal: its
+        cell in the window; offset: the window's first (row, col) on the grid; start: the
+        grid cell a partial field serves, or None for a complete one."""
+        self.cells = cells
+        self.offset = offset
+        self.complete = start is None
+        self._goal = tuple(goal)
+        ends = None
+        if start is not None:
+            self._start = (start[0] - offset[0], start[1] - offset[1])
+            cells[self._start] = 1.0  # leave the start even when it is inflated
+            ends = [self._start]
+        self._mcp = MCP_Geometric(cells, fully_connected=True)
+        self.cumulative, _ = self._mcp.find_costs([self._goal], ends)
+
+    def route(self, start):
+        """(total cost, route cells (grid (row, col), start to goal)) from a start cell of the
+        grid, or (inf, None). The start itself costs 1 to leave, whatever its own cost: the
+        robot may stand in an inflated cell."""
+        r, c = start[0] - self.offset[0], start[1] - self.offset[1]
+        rows, cols = self.cells.shape
+        if not (0 <= r < rows and 0 <= c < cols):
+            return math.inf, None
+        if (r, c) == self._goal:
+            return 0.0, np.array([start])
+        if not self.complete:
+            if (r, c) != self._start:
+                raise ValueError("a partial field serves its own start only")
+            total = float(self.cumulative[r, c])
+            if not math.isfinite(total):
+                return math.inf, None
+            return total, np.array(self._mcp.traceback((r, c)))[::-1] + self.offset
+        # The first step by hand (the mean of 1 and the neighbour's cost, times its length),
+        # then the traceback of the neighbour it reaches: exactly the search from the start
+        # with the start's cost set to 1.
+        best, via = math.inf, None
+        for dr, dc, length in _NEIGHBOURS:
+            n = (r + dr, c + dc)
+            if 0 <= n[0] < rows and 0 <= n[1] < cols and math.isfinite(self.cumulative[n]):
+                total = self.cumulative[n] + (1.0 + self.cells[n]) / 2 * length
+                if total < best:
+                    best, via = total, n
+        if via is None:
+            return math.inf, None
+        tail = np.array(self._mcp.traceback(via))[::-1] + self.offset
+        return float(best), np.vstack([[start], tail])
+
+
+_NEIGHBOURS = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
+               if dr or dc]
+
+
+class PlanCache:
+    """What a planner keeps between plans: the costs it last planned over and the fields it
+    last searched. Costs the same as at the last plan are taken to be steady: the search
+    then covers its whole window, and the next plan towards that goal over those costs (move_base
+    replans every second) is a traceback from its start, not a search. Costs that changed
+    get the cheaper search that stops at the start. One per planner and thread."""
+
+    def __init__(self):
+        self.costs = None   # the costs of the last plan
+        self.pooled = {}    # pool: the coarse costs of the last plan
+        self.coarse = {}    # pool: (key, pooled costs, complete coarse CostToGo)
+        self.fine = None    # (key, costs, cells searched, complete CostToGo)
+
+
+def _steady(last, now):
+    return last is not None and last.shape == now.shape and np.array_equal(last, now)
+
+
+def _coarse_field(costs, start, goal, factor, cost_factor, pool, cache):
+    """The goal-rooted field over the coarse grid whose cells cost what ``pool`` makes of
+    their fine cells' costs, for the coarse cell of ``start``; None when the grid is too
+    small to coarsen."""
+    rows, cols = costs.shape[0] // factor * factor, costs.shape[1] // factor * factor
+    if rows < factor * 4 or cols < factor * 4:
+        return None, None
+    # Crossing costs grow with the uint8 costs, so pooling those carries over. Reducing the
+    # factor x factor strided views is numpy's fast path (a reduction over two axes of one
+    # reshaped array is several times slower).
+    pooled = pool.reduce([costs[i:rows:factor, j:cols:factor]
+                          for i in range(factor) for j in range(factor)])
+    cs, cg = ((min(cell[0] // factor, pooled.shape[0] - 1),
+               min(cell[1] // factor, pooled.shape[1] - 1)) for cell in (start, goal))
+    key = (cg, factor, cost_factor)
+    steady = False
+    if cache is not None:
+        cached = cache.coarse.get(pool)
+        if cached is not None and cached[0] == key and np.array_equal(cached[1], pooled):
+            return cached[2], cs
+        steady = _steady(cache.pooled.get(pool), pooled)
+        cache.pooled[pool] = pooled
+    coarse = traversal_costs(pooled, cost_factor)
+    coarse[cg] = 1.0
+    field = CostToGo(coarse, cg, start=None if steady else cs)
+    if steady:
+        cache.coarse[pool] = (key, pooled, field)
+    return field, cs
+
+
+def _corridor(costs, start, goal, factor, corridor_cells, cost_factor, pool=np.minimum,
+              cache=None):
     """The fine cells within ``corridor_cells`` coarse cells of the coarse plan, or None.
 
     Each coarse cell costs what ``pool`` makes of its fine cells' costs: the minimum (as
     cheap as its cheapest cell, so the coarse plan misses no passage, but may lead through
     one the fine grid blocks) or the maximum (passable only where all its cells are, so the
     corridor holds a fine path wherever the coarse plan found one)."""
-    rows, cols = costs.shape[0] // factor * factor, costs.shape[1] // factor * factor
-    if rows < factor * 4 or cols < factor * 4:
+    field, cs = _coarse_field(costs, start, goal, factor, cost_factor, pool, cache)
+    if field is None:
         return None
-    # Crossing costs grow with the uint8 costs, so pooling those carries over. Reducing the
-    # factor x factor strided views is numpy's fast path (a reduction over two axes of one
-    # reshaped array is several times slower).
-    pooled = pool.reduce([costs[i:rows:factor, j:cols:factor]
-                          for i in range(factor) for j in range(factor)])
-    coarse = traversal_costs(pooled, cost_factor)
-    cs = (min(start[0] // factor, coarse.shape[0] - 1), min(start[1] // factor,
-                                                            coarse.shape[1] - 1))
-    cg = (min(goal[0] // factor, coarse.shape[0] - 1), min(goal[1] // factor,
-                                                           coarse.shape[1] - 1))
-    coarse[cs] = coarse[cg] = 1.0
-    mcp = MCP_Geometric(coarse, fully_connected=True)
-    cumulative, _ = mcp.find_costs([cs], [cg])
-    if not math.isfinite(cumulative[cg]):
+    _, route = field.route(cs)
+    if route is None:
         return None
-    route = np.array(mcp.traceback(cg))
-    band = np.zeros(coarse.shape, dtype=bool)
+    shape = field.cells.shape
+    band = np.zeros(shape, dtype=bool)
     band[route[:, 0], route[:, 1]] = True
     band = ndimage.maximum_filter(band, size=2 * corridor_cells + 1)
     mask = np.zeros(costs.shape, dtype=bool)
+    rows, cols = shape[0] * factor, shape[1] * factor
     mask[:rows, :cols] = np.repeat(np.repeat(band, factor, axis=0), factor, axis=1)
     mask[start] = mask[goal] = True
     return mask
 
 
-def _search(costs, start, goal, cost_factor, mask=None):
-    """The cheapest route from ``start`` to ``goal`` cells over ``costs`` (only the cells of
-    ``mask`` when given): (total cost, route cells or None)."""
+def _search(costs, goal, cost_factor, mask=None, start=None):
+    """The goal-rooted field over ``costs`` (only the cells of ``mask`` when given): partial,
+    for ``start`` alone, when a start is given."""
     r0, r1, c0, c1 = 0, costs.shape[0], 0, costs.shape[1]
     if mask is not None:  # MCP's set-up is linear in its array: give it the mask's box only
         rows, cols = np.flatnonzero(mask.any(axis=1)), np.flatnonzero(mask.any(axis=0))
@@ -90,17 +193,26 @@ def _search(costs, start, goal, cost_factor, mask=None):
     cells = traversal_costs(costs[r0:r1, c0:c1], cost_factor)
     if mask is not None:
         cells[~mask[r0:r1, c0:c1]] = np.inf
-    start, goal = (start[0] - r0, start[1] - c0), (goal[0] - r0, goal[1] - c0)
-    cells[start] = 1.0  # leave the start even when it is inflated
-    mcp = MCP_Geometric(cells, fully_connected=True)
-    cumulative, _ = mcp.find_costs([start], [goal])
-    total = float(cumulative[goal])
-    if not math.isfinite(total):
-        return total, None
-    return total, np.array(mcp.traceback(goal)) + (r0, c0)
+    return CostToGo(cells, (goal[0] - r0, goal[1] - c0), (r0, c0), start)
 
 
-def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_factor=3):
+def _masks(costmap, start, goal, cost_factor, corridor_width, coarse_factor, cache):
+    """The cells to search, in turn, until one holds a path: the optimistic corridor, where
+    the fine grid blocks it (phantom obstacles of laser noise, a gap the coarse cells
+    overstate) the pessimistic one, which avoids every coarse cell holding an obstacle, and
+    the whole grid (None) last."""
+    if coarse_factor > 1:
+        corridor_cells = max(1, int(round(corridor_width / (costmap.resolution * coarse_factor))))
+        for pool in (np.minimum, np.maximum):
+            mask = _corridor(costmap.costs, start, goal, coarse_factor, corridor_cells,
+                             cost_factor, pool, cache)
+            if mask is not None:
+                yield mask
+    yield None
+
+
+def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_factor=3,
+         cache=None):
     """Plan from ``start`` to ``goal`` (map-frame (x, y)) over ``costmap``.
 
     coarse_factor 1 searches the whole fine grid at once.
@@ -128,21 +240,27 @@ def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_facto
         # noise this is most plans that fail, and a search of the whole grid each).
         return PlanResult([], math.inf, no_path + ": every cell around the robot is in an "
                           "obstacle")
-    total, route = math.inf, None
-    if coarse_factor > 1:
-        corridor_cells = max(1, int(round(corridor_width / (costmap.resolution * coarse_factor))))
-        # The optimistic corridor first; where the fine grid blocks it (phantom obstacles
-        # of laser noise, a gap the coarse cells overstate), the pessimistic one, which
-        # avoids every coarse cell holding an obstacle; the whole grid last.
-        for pool in (np.minimum, np.maximum):
-            mask = _corridor(costmap.costs, start_cell, goal_cell, coarse_factor,
-                             corridor_cells, cost_factor, pool)
-            if mask is not None:
-                total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor, mask)
-            if route is not None:
-                break
+    key = (goal_cell, cost_factor, corridor_width, coarse_factor)
+    total, route, steady = math.inf, None, False
+    if cache is not None:
+        last = cache.fine
+        if last is not None and last[0] == key and last[2][start_cell] \
+                and np.array_equal(last[1], costmap.costs):
+            # The same goal over the same costs, from a start inside the cells searched last.
+            total, route = last[3].route(start_cell)
+        steady = _steady(cache.costs, costmap.costs)
+        cache.costs = costmap.costs.copy()
     if route is None:
-        total, route = _search(costmap.costs, start_cell, goal_cell, cost_factor)
+        for mask in _masks(costmap, start_cell, goal_cell, cost_factor, corridor_width,
+                           coarse_factor, cache):
+            field = _search(costmap.costs, goal_cell, cost_factor, mask,
+                            None if steady else start_cell)
+            total, route = field.route(start_cell)
+            if route is not None:
+                if steady:
+                    searched = np.ones(costmap.shape, bool) if mask is None else mask
+                    cache.fine = (key, cache.costs, searched, field)
+                break
     if route is None:
         return PlanResult([], math.inf, no_path)
     xs, ys = costmap.cell_to_world(route[:, 0], route[:, 1])

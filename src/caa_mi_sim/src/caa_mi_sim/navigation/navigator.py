@@ -20,7 +20,7 @@ import numpy as np
 from caa_mi.validation import require_at_least, require_positive
 from caa_mi_sim.grid import inside
 from caa_mi_sim.navigation.costmap import INSCRIBED
-from caa_mi_sim.navigation.global_planner import plan
+from caa_mi_sim.navigation.global_planner import PlanCache, plan
 
 
 
@@ -126,6 +126,7 @@ class Navigator:
         self.status = GoalState.IDLE
         self.reason = ""
         self.recovery = RecoveryStage.NONE
+        self._plans = PlanCache()  # the control loop's own: make_plan runs on other threads
 
     def set_goal(self, x, y, yaw, pose, now):
         """Start a new goal (replacing any); return the Step (ABORTED at once if unplannable
@@ -155,16 +156,16 @@ class Navigator:
         """A plan between two points without touching the goal (~make_plan), over
         ``costmap`` (a :meth:`Costmap.snapshot`, to plan outside the node's lock) or the
         navigator's own."""
-        return self._plan(start, goal, costmap)
+        return self._plan(costmap, start, goal)
 
-    def _plan(self, start, goal, costmap=None):
+    def _plan(self, costmap, start, goal, cache=None):
         return plan(self.costmap if costmap is None else costmap, start, goal,
                     self.p.neutral_cost_factor, self.p.planner_corridor_width,
-                    self.p.planner_coarse_factor)
+                    self.p.planner_coarse_factor, cache)
 
     def _replan(self, pose, now):
         self._last_plan = now
-        result = self._plan(pose[:2], self.goal[:2])
+        result = self._plan(self.costmap, pose[:2], self.goal[:2], self._plans)
         if result.ok:
             self.path = result.points
             self.local.set_path(self.costmap, result.points)

@@ -3,8 +3,8 @@
 Action: move_base_msgs/MoveBase on the node's namespace (~goal, ~cancel, ~status, ~result,
 ~feedback); the status text says why a goal was aborted. Subscribes: move_base_simple/goal
 (geometry_msgs/PoseStamped, turned into an action goal as move_base does), map
-(nav_msgs/OccupancyGrid), scan (sensor_msgs/LaserScan), odom (nav_msgs/Odometry; not
-with ~window_from_command), tf.
+(nav_msgs/OccupancyGrid), scan (sensor_msgs/LaserScan; not with ~obstacle_layer false),
+odom (nav_msgs/Odometry; not with ~window_from_command), tf.
 Publishes: cmd_vel (geometry_msgs/Twist), ~plan (nav_msgs/Path), ~current_goal
 (geometry_msgs/PoseStamped). Services: ~make_plan (nav_msgs/GetPlan), ~clear_costmaps
 (std_srvs/Empty).
@@ -64,7 +64,8 @@ class MoveBaseNode:
         self.server.register_goal_callback(self.core.flag_goal)
         self.server.register_preempt_callback(self.core.flag_preempt)
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
-        rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
+        if self.core.costmap_parameters.obstacle_layer:
+            rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
         if not self.window_from_command:  # the expert has no use for 50 Hz odometry
             rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
         if private_param("subscribe_simple_goal", True):
