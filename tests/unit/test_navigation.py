@@ -347,11 +347,10 @@ def test_local_inflation_after_a_scan_equals_inflating_the_whole_grid(seed):
 
 
 def _cleared_by_sampling(costmap, origin, angles, ranges, range_min, range_max):
-    """The oracle of a scan's clearing: each beam sampled every half cell up to one cell
-    short of its end (the raytrace range for no return), each sample's cell through
-    world_to_cells, one at a time."""
+    """The oracle of a scan's clearing: each beam sampled once a cell along its major axis
+    (the axis it crosses faster), from its origin up to one cell short of its end (the
+    raytrace range for no return), each sample's cell through world_to_cells, one at a time."""
     cleared = set()
-    step = costmap.resolution / 2
     # numpy's sine of the array, as the costmap takes it (its SIMD loops may differ from
     # libm's by an ulp, which moves a sample across a cell's edge).
     sines, cosines = np.sin(angles), np.cos(angles)
@@ -360,14 +359,15 @@ def _cleared_by_sampling(costmap, origin, angles, ranges, range_min, range_max):
             continue
         end = costmap.p.raytrace_range if (value == np.inf or value > range_max) \
             else min(value, costmap.p.raytrace_range)
-        for k in range(int(math.ceil(costmap.p.raytrace_range / step))):
-            s = k * step
-            if s >= costmap.p.raytrace_range or s >= end - costmap.resolution:
-                break
+        step = costmap.resolution / max(abs(cosine), abs(sine))
+        k = 0
+        while step * k < end - costmap.resolution:
+            s = step * k
             cell = world_to_cells(origin[0] + cosine * s, origin[1] + sine * s,
                                   costmap.origin, costmap.resolution)
             if costmap.inside(*cell):
                 cleared.add(cell)
+            k += 1
     return cleared
 
 

@@ -3,7 +3,8 @@
 Costs follow costmap_2d: 254 lethal, 253 inscribed (the robot's centre there means a
 collision), 252 * exp(-cost_scaling_factor * (d - inscribed_radius)) out to
 inflation_radius, 0 free, 255 unknown. Laser beams mark their end points within
-obstacle_range and clear the cells they pass through within raytrace_range; NaN, -inf
+obstacle_range and clear the cells they pass through within raytrace_range (one a cell
+along the beam's major axis, as Bresenham's line takes them); NaN, -inf
 and out-of-range beams mark nothing, +inf (no return) clears along the whole raytrace range.
 """
 import copy
@@ -104,14 +105,19 @@ class Costmap:
         hit = valid & ~no_return & (ranges >= range_min)
         clear_to = np.where(no_return, self.p.raytrace_range,
                             np.minimum(np.where(hit, ranges, 0.0), self.p.raytrace_range))
-        # Clear every cell a beam passes through before its end point. The cells are
-        # world_to_cells' own arithmetic, step for step, done in place on one array per
-        # axis: a third faster on these 65,000 points, and the same cells.
-        steps = np.arange(0.0, self.p.raytrace_range, self.resolution / 2)
-        along = steps[None, :] < (clear_to[:, None] - self.resolution)
+        # Clear the cells a beam passes through before its end point, one for each cell it
+        # crosses along its major axis (the one it crosses faster), as Bresenham's line
+        # visits them. The cells are world_to_cells' own arithmetic, step for step, done in
+        # place on one array per axis: a third faster, and the same cells.
+        sines, cosines = np.sin(angles), np.cos(angles)
+        major = np.maximum(np.abs(sines), np.abs(cosines))
+        steps = np.multiply.outer(self.resolution / major,
+                                  np.arange(float(math.ceil(self.p.raytrace_range
+                                                            / self.resolution))))
+        along = steps < (clear_to[:, None] - self.resolution)
         cells = []
-        for trig, start, origin in ((np.sin, oy, self.origin[1]), (np.cos, ox, self.origin[0])):
-            values = np.multiply.outer(trig(angles), steps)
+        for trig, start, origin in ((sines, oy, self.origin[1]), (cosines, ox, self.origin[0])):
+            values = trig[:, None] * steps
             values += start
             values -= origin
             values /= self.resolution
@@ -124,8 +130,7 @@ class Costmap:
         else:
             self._set_cells(cells[0][along].astype(int), cells[1][along].astype(int), False)
         mark = hit & (ranges <= self.p.obstacle_range)
-        self._set(ox + np.cos(angles[mark]) * ranges[mark],
-                  oy + np.sin(angles[mark]) * ranges[mark], True)
+        self._set(ox + cosines[mark] * ranges[mark], oy + sines[mark] * ranges[mark], True)
         # Inflate again only around the cells whose lethal state changed: most scans
         # re-mark what the last one marked, and a laser obstacle on a mapped one is no change.
         changed = (before != self.obstacles[reach]) & ~self.static_lethal[reach]
