@@ -15,8 +15,8 @@ the whole fine grid. The tests hold its costs against scipy's Dijkstra on the fu
 Each search runs from the goal, as NavFn's potential does, and covers its whole window, so
 that with a :class:`PlanCache` a replan towards the same goal over the same costs (move_base
 replans every second) is a traceback from the new start, not a search: always for the
-expert, whose map does not change, and for the coarse plan of the robot's navigation, whose
-pooled costs seldom do.
+expert, whose map does not change, and for the coarse plan of the robot's navigation while
+the same coarse cells stay passable.
 """
 import math
 from dataclasses import dataclass
@@ -113,14 +113,15 @@ _NEIGHBOURS = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 
 class PlanCache:
     """What a planner keeps between plans: the costs it last planned over and the fields it
     last searched. Costs the same as at the last plan are taken to be steady: the search
-    then covers its whole window, and the next plan towards that goal over those costs (move_base
-    replans every second) is a traceback from its start, not a search. Costs that changed
-    get the cheaper search that stops at the start. One per planner and thread."""
+    then covers its whole window, and the next plan towards that goal over those costs
+    (move_base replans every second) is a traceback from its start, not a search. Costs
+    that changed get the cheaper search that stops at the start. The coarse plan's field
+    is kept while the same coarse cells are passable. One per planner and thread."""
 
     def __init__(self):
         self.costs = None   # the costs of the last plan
-        self.pooled = {}    # pool: the coarse costs of the last plan
-        self.coarse = {}    # pool: (key, pooled costs, complete coarse CostToGo)
+        self.passable = {}  # pool: the passable coarse cells of the last plan
+        self.coarse = {}    # pool: (key, passable coarse cells, complete coarse CostToGo)
         self.fine = None    # (key, costs, cells searched, complete CostToGo)
 
 
@@ -145,16 +146,20 @@ def _coarse_field(costs, start, goal, factor, cost_factor, pool, cache):
     key = (cg, factor, cost_factor)
     steady = False
     if cache is not None:
+        # The coarse plan only places the corridor: a field is reused while the same coarse
+        # cells are passable, whatever their inflation costs (which a moving robot's scans
+        # change each cycle).
+        passable = pooled < INSCRIBED
         cached = cache.coarse.get(pool)
-        if cached is not None and cached[0] == key and np.array_equal(cached[1], pooled):
+        if cached is not None and cached[0] == key and np.array_equal(cached[1], passable):
             return cached[2], cs
-        steady = _steady(cache.pooled.get(pool), pooled)
-        cache.pooled[pool] = pooled
+        steady = _steady(cache.passable.get(pool), passable)
+        cache.passable[pool] = passable
     coarse = traversal_costs(pooled, cost_factor)
     coarse[cg] = 1.0
     field = CostToGo(coarse, cg, start=None if steady else cs)
     if steady:
-        cache.coarse[pool] = (key, pooled, field)
+        cache.coarse[pool] = (key, passable, field)
     return field, cs
 
 
