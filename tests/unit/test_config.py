@@ -39,10 +39,14 @@ def test_yaml_equals_code_defaults(name, classes):
     check_documented(documented, defaults)
 
 
-def _sim_config(name):
+def _sim_file(folder, name):
+    """The path of a file of caa_mi_sim's package (config/, launch/)."""
     from caa_mi_sim.world import default_world_path
-    path = os.path.join(os.path.dirname(os.path.dirname(default_world_path())), "config", name)
-    with open(path) as stream:
+    return os.path.join(os.path.dirname(os.path.dirname(default_world_path())), folder, name)
+
+
+def _sim_config(name):
+    with open(_sim_file("config", name)) as stream:
         return yaml.safe_load(stream)
 
 
@@ -55,6 +59,25 @@ def test_move_base_yaml_equals_code_defaults():
     for cls in (NavigatorParameters, LocalPlannerParameters, CostmapParameters):
         defaults.update({f.name: f.default for f in dataclasses.fields(cls)})
     check_documented(_sim_config("move_base.yaml"), defaults)
+
+
+#: The lab's husky_navigation/config/planner.yaml (uob-erl/husky): DWAPlannerROS's values
+#: and move_base's controller_frequency, under this project's names.
+LAB_PLANNER = {"acc_lim_x": 2.5, "acc_lim_theta": 3.2, "max_vel_x": 0.5, "min_vel_x": 0.0,
+               "min_trans_vel": 0.1, "max_rot_vel": 0.9, "min_rot_vel": 0.2, "sim_time": 2.0,
+               "sim_granularity": 0.025, "vx_samples": 6, "vth_samples": 20,
+               "xy_goal_tolerance": 0.2, "yaw_goal_tolerance": 0.1, "controller_frequency": 5.0,
+               "recovery_behavior_enabled": True}
+
+
+def test_both_navigations_run_on_the_labs_planner_values():
+    """move_base.yaml, which both the robot's navigation and the expert load, holds the lab's
+    values, and navigation.launch overrides none of them for the expert."""
+    config = _sim_config("move_base.yaml")
+    assert {name: config[name] for name in LAB_PLANNER} == LAB_PLANNER
+    with open(_sim_file("launch", "navigation.launch")) as stream:
+        text = stream.read()
+    assert not [name for name in LAB_PLANNER if 'name="%s"' % name in text]
 
 
 def test_laser_noise_yaml_equals_code_defaults():

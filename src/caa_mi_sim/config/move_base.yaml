@@ -11,8 +11,8 @@ planner_patience: 5.0         # s without a plan before the recoveries, then abo
 controller_patience: 15.0     # s without a valid command before recovering / aborting
 oscillation_timeout: 10.0     # s without oscillation_distance of progress: stuck (0: never; the expert, which does not drive)
 oscillation_distance: 0.5     # m
-xy_goal_tolerance: 0.25       # m
-yaw_goal_tolerance: 0.3       # rad
+xy_goal_tolerance: 0.2        # m, the lab's
+yaw_goal_tolerance: 0.1       # rad, the lab's
 goal_timeout: 600.0           # s, 0 disables
 recovery_rotation_speed: 0.6  # rad/s, rotate-in-place recovery
 neutral_cost_factor: 3.0      # global planner: weight of the inflation cost against length
@@ -27,18 +27,19 @@ obstacle_range: 2.5
 raytrace_range: 3.0
 track_unknown_space: false
 obstacle_layer: true          # false: the costmap is the map alone (inflated), no scan subscribed
-# local planner (DWA): the original's Husky values
+# local planner (DWA): the lab's DWAPlannerROS values (uob-erl/husky,
+# husky_navigation/config/planner.yaml); the scoring biases are DWA's defaults, which it keeps
 max_vel_x: 0.5
 min_vel_x: 0.0
 min_trans_vel: 0.1
-min_rot_vel: 0.4
+min_rot_vel: 0.2
 max_rot_vel: 0.9
-acc_lim_x: 1.0
-acc_lim_theta: 2.0
+acc_lim_x: 2.5
+acc_lim_theta: 3.2            # the lab's acc_lim_th
 sim_time: 2.0
-sim_granularity: 0.1
-vx_samples: 8
-vth_samples: 21
+sim_granularity: 0.025
+vx_samples: 6
+vth_samples: 20               # the lab's vtheta_samples
 path_distance_bias: 32.0
 goal_distance_bias: 24.0
 occdist_scale: 0.01

@@ -21,19 +21,20 @@ from caa_mi_sim.navigation.costmap import INSCRIBED, LETHAL, NO_INFORMATION
 
 @dataclass
 class LocalPlannerParameters:
-    """DWA parameters; velocities and sim_time from the original's Husky setup."""
+    """DWA parameters: the lab's DWAPlannerROS values (uob-erl/husky's planner.yaml), and
+    DWA's default scoring biases, which the lab keeps."""
 
     max_vel_x: float = 0.5
     min_vel_x: float = 0.0
     min_trans_vel: float = 0.1     # |v| below this is a rotation in place...
-    min_rot_vel: float = 0.4       # ...which must turn at least this fast
+    min_rot_vel: float = 0.2       # ...which must turn at least this fast
     max_rot_vel: float = 0.9
-    acc_lim_x: float = 1.0
-    acc_lim_theta: float = 2.0
+    acc_lim_x: float = 2.5
+    acc_lim_theta: float = 3.2     # DWA's acc_lim_th
     sim_time: float = 2.0
-    sim_granularity: float = 0.1   # s between rollout points
-    vx_samples: int = 8
-    vth_samples: int = 21
+    sim_granularity: float = 0.025  # s between rollout points
+    vx_samples: int = 6
+    vth_samples: int = 20          # DWA's vtheta_samples
     path_distance_bias: float = 32.0
     goal_distance_bias: float = 24.0
     occdist_scale: float = 0.01

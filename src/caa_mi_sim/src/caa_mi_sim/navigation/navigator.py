@@ -82,8 +82,8 @@ class NavigatorParameters:
     controller_patience: float = 15.0  # s without a valid command before aborting
     oscillation_timeout: float = 10.0  # s without oscillation_distance of progress: stuck (0: off)
     oscillation_distance: float = 0.5  # m
-    xy_goal_tolerance: float = 0.25    # m
-    yaw_goal_tolerance: float = 0.3    # rad
+    xy_goal_tolerance: float = 0.2     # m, the lab's
+    yaw_goal_tolerance: float = 0.1    # rad, the lab's
     goal_timeout: float = 600.0        # s; 0 disables
     recovery_rotation_speed: float = 0.6  # rad/s
     neutral_cost_factor: float = 3.0   # global planner: weight of the inflation cost
