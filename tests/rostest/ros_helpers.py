@@ -179,17 +179,20 @@ def _scan_topics(nodes, deadline):
 
 
 def wait_for_navigation(nodes=NAVIGATION_NODES, timeout=60.0):
-    """Wait until every navigation node serves its action, subscribes to its scan, and that
-    scan has carried :data:`READY_SCANS` messages since: its costmap has seen obstacles.
-    Returns {node: its connected action client}."""
+    """Wait until every navigation node serves its action, each whose costmap takes a scan
+    (~obstacle_layer, true unless set) subscribes to its scan, and that scan has carried
+    :data:`READY_SCANS` messages since: its costmap has seen obstacles. Returns {node: its
+    connected action client}."""
     deadline = time.monotonic() + timeout
     clients = {}
     for node in nodes:
         clients[node] = actionlib.SimpleActionClient(node, MoveBaseAction)
         assert clients[node].wait_for_server(
             rospy.Duration(max(0.1, deadline - time.monotonic()))), "no %s action server" % node
-    topics = _scan_topics(nodes, deadline)
-    assert topics, "not every one of %s subscribed to a LaserScan topic" % ", ".join(nodes)
+    scanning = [n for n in nodes if rospy.get_param(n + "/obstacle_layer", True)]
+    topics = _scan_topics(scanning, deadline) if scanning else {}
+    assert topics or not scanning, \
+        "not every one of %s subscribed to a LaserScan topic" % ", ".join(scanning)
     for topic in sorted(set().union(*topics.values())):
         scans = Recorder(topic, rospy.AnyMsg)
         got = scans.wait_for(lambda _: len(scans.messages) >= READY_SCANS,

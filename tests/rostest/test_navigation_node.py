@@ -72,6 +72,18 @@ class NavigationTest(unittest.TestCase):
         self.assertEqual(len(self.expert_results.since(start)), count)
         self.assertEqual(rospy.wait_for_message("collisions", UInt32, 5.0).data, 0)
 
+    def test_the_expert_takes_no_scan_the_robots_navigation_the_noisy_one(self):
+        """navigation.launch gives the expert the ground-truth map alone (obstacle_layer
+        false): the master shows it subscribed to no LaserScan; move_base to the noisy one."""
+        import rosgraph
+        master = rosgraph.Master(rospy.get_name())
+        scans = {t for t, kind in master.getTopicTypes() if kind == "sensor_msgs/LaserScan"}
+        subscribed = {node: {topic for topic, nodes in master.getSystemState()[1]
+                             if topic in scans and node in nodes}
+                      for node in ("/move_base", "/expert_move_base")}
+        self.assertEqual(subscribed, {"/move_base": {"/scan_with_noise"},
+                                      "/expert_move_base": set()})
+
     def test_bad_goals_abort_with_a_reason(self):
         for (x, y), reason in (((40.0, 0.0), "outside the map"),
                                ((0.0, 0.0), "in an obstacle")):

@@ -16,8 +16,9 @@ from caa_mi_experiment import analyze_cli
 from caa_mi_experiment import metrics as m
 from caa_mi_experiment.analysis.plots import box_plots
 from caa_mi_experiment.analysis.report import summary_json, summary_markdown, write_report
-from caa_mi_experiment.analysis.rows import (TRIAL_COLUMNS, order_by_start, read_tlx_csv,
-                                             read_trials_csv, trial_row, write_trials_csv)
+from caa_mi_experiment.analysis.rows import (AI_SWITCH_COLUMNS, TRIAL_COLUMNS, order_by_start,
+                                             read_tlx_csv, read_trials_csv, trial_row,
+                                             write_trials_csv)
 from caa_mi_experiment.analysis.stats import (METRICS, SCIPY_WILCOXON_CURRENT, TLX_METRICS,
                                               describe, paired_t_test, summarize, wilcoxon_fallback,
                                               wilcoxon_test)
@@ -322,6 +323,20 @@ def test_trials_csv_round_trip(tmp_path):
     assert all(type(x[k]) is type(y[k]) for x, y in zip(back, rows) for k in TRIAL_COLUMNS)
 
 
+def test_a_trials_csv_from_before_the_ai_switch_breakdown_reads_it_as_unknown(tmp_path):
+    rows = paired_rows()[:2]
+    path = str(tmp_path / "trials.csv")
+    write_trials_csv(rows, path)
+    with open(path) as stream:
+        lines = [line.rstrip("\n").split(",") for line in stream]
+    keep = [i for i, name in enumerate(lines[0]) if name not in AI_SWITCH_COLUMNS]
+    with open(path, "w") as stream:
+        stream.writelines(",".join(line[i] for i in keep) + "\n" for line in lines)
+    back = read_trials_csv(path)
+    assert [r["ai_switches"] for r in back] == [r["ai_switches"] for r in rows]
+    assert all(r[c] is None for r in back for c in AI_SWITCH_COLUMNS)
+
+
 @pytest.mark.parametrize("edit, line, column, what", [
     (lambda rows: rows.__setitem__(2, rows[2].replace(",false,", ",maybe,", 1)), 3,
      "timed_out", "'maybe' is not true or false"),
@@ -332,7 +347,7 @@ def test_trials_csv_round_trip(tmp_path):
     (lambda rows: rows.__setitem__(1, rows[1].replace("P00,mi,,", "P00,mi,0,", 1)), 2,
      "order", "0 is not a positive integer"),
     (lambda rows: rows.__setitem__(2, rows[2].rsplit(",", 1)[0]), 3, "bag", "missing"),
-    (lambda rows: rows.__setitem__(1, rows[1] + ",extra"), 2, "21", "extra field"),
+    (lambda rows: rows.__setitem__(1, rows[1] + ",extra"), 2, "27", "extra field"),
     (lambda rows: rows.__setitem__(0, rows[0].replace(",collisions", "")), 1, None,
      "lacks column 'collisions'"),
 ])
@@ -392,6 +407,25 @@ def test_markdown_table_beside_the_papers_figures():
 
 
 # --------------------------------------------------------------------------- the report
+
+def test_summary_breaks_the_ai_switches_down_by_direction_and_situation():
+    rows = [row("P%d" % k, controller, ai_switches=3, ai_switches_to_teleop=k,
+                ai_switches_to_autonomy=3 - k, ai_switches_in_noise=1,
+                ai_switches_operator_away=0 if controller == "caa_mi" else 1,
+                ai_switches_operator_driving=k % 2, ai_switches_hands_off=2 - k % 2)
+            for k in range(3) for controller in ("mi", "caa_mi")]
+    summary = summarize(rows)
+    by = {e["metric"]: e["by_controller"] for e in summary["ai_switches_by"]}
+    assert list(by) == list(AI_SWITCH_COLUMNS)
+    assert by["ai_switches_to_teleop"]["mi"]["mean"] == pytest.approx(1.0)
+    assert by["ai_switches_operator_away"]["caa_mi"]["mean"] == 0.0
+    text = summary_markdown(summary)
+    assert "## AI switches by direction and situation" in text
+    lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
+    assert lines["| AI switches, operator unavailable"] == \
+        "| AI switches, operator unavailable | 1.00 (0.00) | 0.00 (0.00) |"
+    assert lines["| AI switches, hands off"].startswith("| AI switches, hands off | 1.67 (0.58)")
+
 
 def test_write_report_writes_the_rows_the_markdown_the_json_and_the_plots(tmp_path):
     rows = paired_rows()

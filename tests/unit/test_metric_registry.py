@@ -7,7 +7,8 @@ from caa_mi_experiment.analysis import rows, stats
 from caa_mi_experiment.metric_registry import BY_NAME, TLX_METRICS, TRIAL_METRICS, Metric
 from caa_mi_experiment.metrics import compute_metrics
 from caa_mi_experiment.trial_bag import (AvailabilitySample, DiagnosticsSample, Event, LoaChange,
-                                         NoiseSample, Position, SecondaryEvent, TrialRecord)
+                                         NoiseSample, Position, SecondaryEvent, TeleopCommand,
+                                         TrialRecord)
 from caa_mi_sim import run_trial
 
 
@@ -24,7 +25,8 @@ def full_record():
         noise=[NoiseSample(2.0, True), NoiseSample(3.0, False)],
         secondary=[SecondaryEvent(5.0, m.EventType.START), SecondaryEvent(6.0, m.EventType.ANSWER,
                                                                           True, 1, 1)],
-        positions=[Position(t / 10, t / 10, 0.0) for t in range(20)])
+        positions=[Position(t / 10, t / 10, 0.0) for t in range(20)],
+        teleop=[TeleopCommand(t / 20, 0.2, 0.0) for t in range(200)])
 
 
 def test_the_registry_is_well_formed():
@@ -61,8 +63,10 @@ def test_trials_csv_column_types_come_from_the_registry():
     assert by_type == {
         "str": ["participant", "controller", "bag"], "bool": ["timed_out", "complete"],
         "int": ["seed", "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
-                "ai_switches_to_teleop_unavailable", "collisions", "secondary_answers",
-                "secondary_correct", "order"],
+                "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop",
+                "ai_switches_to_autonomy", "ai_switches_in_noise", "ai_switches_operator_away",
+                "ai_switches_operator_driving", "ai_switches_hands_off", "collisions",
+                "secondary_answers", "secondary_correct", "order"],
         "float": ["completion_time_s", "time_teleop_s", "time_autonomy_s", "path_length_m",
                   "secondary_accuracy"]}
 

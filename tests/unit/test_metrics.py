@@ -12,8 +12,8 @@ from caa_mi_experiment import metrics as m
 from caa_mi_experiment import metrics_cli
 from caa_mi_experiment.metrics import compute_metrics
 from caa_mi_experiment.trial_bag import (BAG_TOPICS, AvailabilitySample, CollisionCount, Event,
-                                         LoaChange, Position, TrialBagError, TrialRecord,
-                                         read_trial_bag)
+                                         LoaChange, NoiseSample, Position, TeleopCommand,
+                                         TrialBagError, TrialRecord, read_trial_bag)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -36,6 +36,8 @@ SECONDARY = [(45.0, m.EventType.START, False), (46.0, m.EventType.QUESTION, Fals
 NOISE = [(-1.0, False), (50.0, True), (65.0, False)]
 COLLISIONS = [(-1.0, 2), (30.0, 3), (50.0, 4), (90.0, 6), (101.0, 8)]
 VISITS = [(15.0, "A"), (35.0, "B"), (55.0, "C")]
+# (trial time, linear, angular) of the operator's stick, at 20 Hz from these times on.
+STICK = [(-1.0, 0.0, 0.0), (25.0, 0.4, 0.0), (32.0, 0.0, 0.0)]
 
 
 def position(t):
@@ -124,6 +126,12 @@ def write_trial_bag(path, ns="", cut=None, visit=3):
         write("/ground_truth", odom, t)
     for t, count in COLLISIONS:
         write("/collisions", UInt32(count), t, header=False)
+    from geometry_msgs.msg import Twist
+    for k in range(-20, 2020):  # 20 Hz, as the teleop node publishes
+        t = k * 0.05
+        command = Twist()
+        _, command.linear.x, command.angular.z = [c for c in STICK if c[0] <= t][-1]
+        write("/cmd_vel_teleop", command, t, header=False)
     # In time order, as the recorder writes: each lz4 chunk then holds one stretch of time,
     # so reading decompresses each chunk once.
     with rosbag.Bag(path, "w", compression="lz4") as bag:  # lz4, as record.yaml says
@@ -137,6 +145,8 @@ EXPECTED = {
     "waypoints_total": 3, "waypoints_visited": 3, "waypoints_visited_events": 3,
     "loa_switches": 6, "operator_switches": 3, "ai_switches": 2, "system_switches": 1,
     "ai_switches_to_teleop_unavailable": 1, "ai_switches_to_teleop": 2,
+    "ai_switches_to_autonomy": 0, "ai_switches_in_noise": 1, "ai_switches_operator_away": 0,
+    "ai_switches_operator_driving": 0, "ai_switches_hands_off": 1,
     "time_stop_s": 5.0, "time_teleop_s": 55.0, "time_autonomy_s": 40.0,
     "collisions": 4, "path_length_m": 6.0,
     "secondary_answers": 3, "secondary_correct": 2, "secondary_missed": 1,
@@ -241,6 +251,37 @@ def test_ai_switch_into_teleop_counts_as_unavailable_only_while_unavailable():
     # 0-3 s, then the 7 s sample holds for 1 s only: 4 s.
     assert metrics["time_unavailable_s"] == pytest.approx(4.0)
     assert metrics["time_autonomy_s"] + metrics["time_teleop_s"] == pytest.approx(10.0)
+
+
+def test_ai_switches_by_direction_and_by_the_first_situation_that_held():
+    """Each AI switch in one situation: noise first, then unavailability, then the operator's
+    stick asking for motion as the switch leaves teleop (a fresh command only), else
+    hands off. Without the teleop commands, driving and hands off are unknown."""
+    noise = [NoiseSample(-1.0, False), NoiseSample(1.5, True), NoiseSample(2.5, False)]
+    availability = [AvailabilitySample(t / 10, 2 if 15 <= t < 35 else 1, 0.0, 0.0)
+                    for t in range(0, 100)]          # unavailable from 1.5 s to 3.5 s
+    teleop = [TeleopCommand(t / 20, 0.3 if t / 20 < 1.0 or 2.8 <= t / 20 < 3.1 else 0.0,
+                            0.0) for t in range(0, 85)]  # stick on until 1 s, at 2.8-3.1 s
+    teleop[84] = TeleopCommand(4.2, 0.0, 0.5)            # the last command: a turn at 4.2 s
+    loa = [LoaChange(-1.0, TELEOP, TELEOP, SYS),
+           LoaChange(0.95, AUTO, TELEOP, AI),    # stick on: driving
+           LoaChange(2.0, TELEOP, AUTO, AI),     # noise and unavailable: in noise
+           LoaChange(3.0, AUTO, TELEOP, AI),     # unavailable, stick on: away
+           LoaChange(3.5, TELEOP, AUTO, OP),     # the operator's: not counted
+           LoaChange(4.0, AUTO, TELEOP, AI),     # available, stick off: hands off
+           LoaChange(4.5, TELEOP, AUTO, AI),     # from autonomy: hands off
+           LoaChange(5.0, AUTO, TELEOP, AI)]     # the turn is 0.8 s old: hands off
+    metrics = compute_metrics(record(noise=noise, availability=availability, teleop=teleop,
+                                     loa=loa))
+    assert metrics["ai_switches"] == 6
+    assert (metrics["ai_switches_to_teleop"], metrics["ai_switches_to_autonomy"]) == (2, 4)
+    assert (metrics["ai_switches_in_noise"], metrics["ai_switches_operator_away"],
+            metrics["ai_switches_operator_driving"], metrics["ai_switches_hands_off"]) == \
+        (1, 1, 1, 3)
+    unknown = compute_metrics(record(noise=noise, availability=availability, loa=loa))
+    assert (unknown["ai_switches_in_noise"], unknown["ai_switches_operator_away"]) == (1, 1)
+    assert unknown["ai_switches_operator_driving"] is None
+    assert unknown["ai_switches_hands_off"] is None
 
 
 def test_level_before_the_first_state_is_its_previous_level():

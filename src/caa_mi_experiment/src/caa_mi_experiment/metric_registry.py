@@ -86,6 +86,21 @@ TRIAL_METRICS = (
            "unknown, as the controller reads it)"),
     Metric("ai_switches_to_teleop", "AI switches to teleop", "", int, 2, "AI switches into "
            "teleop"),
+    Metric("ai_switches_to_autonomy", "AI switches to autonomy", "", int, 2, "AI switches "
+           "into autonomy"),
+    Metric("ai_switches_in_noise", "AI switches in laser noise", "", int, 2, "AI switches "
+           "made while the laser noise was active (each AI switch counts in the first of "
+           "this and the next three situations that held at it)"),
+    Metric("ai_switches_operator_away", "AI switches, operator unavailable", "", int, 2,
+           "AI switches made while the availability state was UNAVAILABLE, outside laser "
+           "noise"),
+    Metric("ai_switches_operator_driving", "AI switches, operator driving", "", int, 2,
+           "AI switches out of teleop while the operator's stick asked for motion "
+           "(cmd_vel_teleop other than zero, at most 0.5 s old), outside noise and "
+           "unavailability; unknown when the bag has no cmd_vel_teleop"),
+    Metric("ai_switches_hands_off", "AI switches, hands off", "", int, 2, "the other AI "
+           "switches: no noise, the operator not unavailable and not driving; unknown when "
+           "the bag has no cmd_vel_teleop"),
     Metric("time_stop_s", "Time stopped", "s", float, 1, "time in stop during the trial "
            "(before the first loa_state, the level is its previous level)"),
     Metric("time_teleop_s", "Time in teleop", "s", float, 1, "time in teleop during the "

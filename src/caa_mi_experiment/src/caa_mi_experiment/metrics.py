@@ -24,13 +24,20 @@ from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_EN
                                      WAYPOINT_VISITED, WaypointTracker)
 from caa_mi_experiment.trial_bag import (AvailabilitySample, CollisionCount, DiagnosticsSample,
                                          Event, LoaChange, NoiseSample, Position,
-                                         SecondaryEvent)
+                                         SecondaryEvent, TeleopCommand)
 
 #: A ground-truth step longer than this (m) in one sample is a pose reset, not motion.
 MAX_PATH_STEP_M = 1.0
 
 #: An availability sample older than this (s) reads as unknown, as the controller reads it.
 AVAILABILITY_TIMEOUT_S = SamplerTimeouts().availability_timeout
+
+#: A teleop command older than this (s) reads as none (the teleop node publishes at 20 Hz).
+TELEOP_TIMEOUT_S = 0.5
+
+#: The situations an AI switch is counted under, in the order they are tried: the first that
+#: holds at the switch is its own (see :func:`ai_switch_situation`).
+AI_SWITCH_SITUATIONS = ("in_noise", "operator_away", "operator_driving", "hands_off")
 
 OUTCOMES = (COMPLETED, TIMED_OUT, INTERRUPTED)
 
@@ -89,16 +96,43 @@ def _held_durations(changes, start, end, initial=None, max_hold=math.inf):
     return totals
 
 
-def _availability_at(samples, t, timeout):
-    """The latest availability state at t, or UNKNOWN when none is younger than timeout."""
+def _latest(samples, t):
+    """The latest of ``samples`` (sorted by t) at or before t, or None."""
     latest = None
     for s in samples:
         if s.t > t:
             break
         latest = s
+    return latest
+
+
+def _availability_at(samples, t, timeout):
+    """The latest availability state at t, or UNKNOWN when none is younger than timeout."""
+    latest = _latest(samples, t)
     if latest is None or t - latest.t > timeout:
         return AvailabilityState.UNKNOWN
     return latest.state
+
+
+def ai_switch_situation(change, noise, availability, teleop):
+    """The situation one AI switch (a LoaChange) was made in: the first of
+    :data:`AI_SWITCH_SITUATIONS` that holds at it. in_noise: the laser noise was active;
+    operator_away: the operator's availability was UNAVAILABLE (as :func:`_availability_at`
+    reads it); operator_driving: the switch left teleop while the operator's stick asked
+    for motion (a teleop command other than zero, at most :data:`TELEOP_TIMEOUT_S` old);
+    hands_off: none of these. The series are sorted by t."""
+    sample = _latest(noise, change.t)
+    if sample is not None and sample.active:
+        return "in_noise"
+    if (_availability_at(availability, change.t, AVAILABILITY_TIMEOUT_S)
+            == AvailabilityState.UNAVAILABLE):
+        return "operator_away"
+    command = _latest(teleop, change.t)
+    if (change.previous == Level.TELEOP and command is not None
+            and change.t - command.t <= TELEOP_TIMEOUT_S
+            and (command.linear != 0.0 or command.angular != 0.0)):
+        return "operator_driving"
+    return "hands_off"
 
 
 def _windows(edges, start, end):
@@ -179,11 +213,19 @@ def compute_metrics(record):
     secondary = ordered(record.secondary, SecondaryEvent)
     positions = ordered(record.positions, Position)
     collisions = ordered(record.collisions, CollisionCount)
+    teleop = ordered(record.teleop, TeleopCommand)
 
     switches = [c for c in _during(loa, start, end) if c.level != c.previous]
     by_initiator = {i: sum(c.initiator == i for c in switches) for i in Initiator}
     ai_to_teleop = [c for c in switches
                     if c.initiator == Initiator.AI and c.level == Level.TELEOP]
+    ai_switches = [c for c in switches if c.initiator == Initiator.AI]
+    situations = {s: 0 for s in AI_SWITCH_SITUATIONS}
+    for c in ai_switches:
+        situations[ai_switch_situation(c, noise, availability, teleop)] += 1
+    if not teleop:
+        # A bag without the teleop node's commands cannot tell driving from hands off.
+        situations["operator_driving"] = situations["hands_off"] = None
     ai_to_teleop_unavailable = [
         c for c in ai_to_teleop
         if _availability_at(availability, c.t, AVAILABILITY_TIMEOUT_S)
@@ -232,6 +274,11 @@ def compute_metrics(record):
         "system_switches": by_initiator[Initiator.SYSTEM],
         "ai_switches_to_teleop_unavailable": len(ai_to_teleop_unavailable),
         "ai_switches_to_teleop": len(ai_to_teleop),
+        "ai_switches_to_autonomy": sum(c.level == Level.AUTONOMY for c in ai_switches),
+        "ai_switches_in_noise": situations["in_noise"],
+        "ai_switches_operator_away": situations["operator_away"],
+        "ai_switches_operator_driving": situations["operator_driving"],
+        "ai_switches_hands_off": situations["hands_off"],
         "time_stop_s": levels.get(Level.STOP, 0.0),
         "time_teleop_s": levels.get(Level.TELEOP, 0.0),
         "time_autonomy_s": levels.get(Level.AUTONOMY, 0.0),

@@ -66,6 +66,14 @@ class Position(NamedTuple):
     y: float
 
 
+class TeleopCommand(NamedTuple):
+    """The teleop node's command (cmd_vel_teleop, geometry_msgs/Twist): what the operator's
+    stick asks for, whether or not the mixer passes it on."""
+    t: float
+    linear: float
+    angular: float
+
+
 class CollisionCount(NamedTuple):
     """The simulator's cumulative collision count (std_msgs/UInt32)."""
     t: float
@@ -105,6 +113,7 @@ class TrialRecord:
     secondary: List[SecondaryEvent] = field(default_factory=list)
     positions: List[Position] = field(default_factory=list)
     collisions: List[CollisionCount] = field(default_factory=list)
+    teleop: List[TeleopCommand] = field(default_factory=list)
 
 
 class TrialBagError(ValueError):
@@ -124,6 +133,7 @@ BAG_TOPICS = {
     "positions": ("ground_truth", "nav_msgs/Odometry"),
     "collisions": ("collisions", "std_msgs/UInt32"),
     "waypoints": ("waypoints", "geometry_msgs/PoseArray"),
+    "teleop": ("cmd_vel_teleop", "geometry_msgs/Twist"),
 }
 
 
@@ -198,6 +208,8 @@ def _convert(record, key, message, t):
         record.positions.append(Position(t, float(p.x), float(p.y)))
     elif key == "collisions":
         record.collisions.append(CollisionCount(t, int(m.data)))
+    elif key == "teleop":
+        record.teleop.append(TeleopCommand(t, float(m.linear.x), float(m.angular.z)))
     elif key == "waypoints":
         # Latched, so it may arrive again on a reconnect: the first one is the trial's.
         if not record.waypoints:

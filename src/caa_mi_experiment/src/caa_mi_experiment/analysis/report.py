@@ -114,6 +114,7 @@ def summary_markdown(summary, label="sim"):
         "%s %s" % (e["label"], "/".join(str(e["by_controller"][c]["n"])
                                         for c in e["by_controller"]))
         for e in summary["metrics"]) + " (MI/CAA-MI[/baseline]).", ""]
+    lines += _breakdown_markdown(summary.get("ai_switches_by", []), label)
     lines += ["## Tests (CAA-MI against MI, paired by participant)", ""]
     for entry in summary["metrics"]:
         w, t = entry["wilcoxon"], entry["ttest"]
@@ -138,6 +139,25 @@ def summary_markdown(summary, label="sim"):
               "d_z = mean difference / SD of the differences. SDs are sample SDs (ddof=1)."]
     return "\n".join(lines) + "\n"
 
+
+
+def _breakdown_markdown(entries, label):
+    """The AI switches by direction and by situation, as lines of Markdown (none without)."""
+    if not entries:
+        return []
+    lines = ["## AI switches by direction and situation", "",
+             "Mean (SD) per trial. Each AI switch counts once by its direction and once by "
+             "the first situation that held when it was made: the laser noise active, the "
+             "operator unavailable, the operator driving (the switch left teleop with the "
+             "stick asking for motion), else hands off.", "",
+             "| by direction, then situation | MI %s | CAA-MI %s |" % (label, label),
+             "|---|---|---|"]
+    for entry in entries:
+        by = entry["by_controller"]
+        lines.append("| %s | %s | %s |" % (entry["label"],
+                                           _mean_sd(by[MI], entry["decimals"], False),
+                                           _mean_sd(by[CAA_MI], entry["decimals"], False)))
+    return lines + [""]
 
 
 def write_report(directory, rows, markdown, record, tlx=None, plots=True):

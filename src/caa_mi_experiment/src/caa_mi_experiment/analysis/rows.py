@@ -29,10 +29,18 @@ from caa_mi_experiment.trial import BASELINE, CAA_MI, CONDITIONS, MI
 TRIAL_COLUMNS = (
     "participant", "controller", "order", "seed", "completion_time_s", "timed_out",
     "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
-    "ai_switches_to_teleop_unavailable", "time_teleop_s", "time_autonomy_s", "collisions",
+    "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop", "ai_switches_to_autonomy",
+    "ai_switches_in_noise", "ai_switches_operator_away", "ai_switches_operator_driving",
+    "ai_switches_hands_off", "time_teleop_s", "time_autonomy_s", "collisions",
     "path_length_m", "secondary_answers", "secondary_correct", "secondary_accuracy",
     "complete", "bag",
 )
+
+#: The columns of the AI switches' breakdown, by direction and by situation: a trials.csv
+#: written before they existed has none of them, and reads them as unknown.
+AI_SWITCH_COLUMNS = ("ai_switches_to_teleop", "ai_switches_to_autonomy",
+                     "ai_switches_in_noise", "ai_switches_operator_away",
+                     "ai_switches_operator_driving", "ai_switches_hands_off")
 
 #: Each column's type: a metric's from the registry; order and bag are trials.csv's own.
 COLUMN_TYPES = dict({c: BY_NAME[c].type for c in TRIAL_COLUMNS if c not in ("order", "bag")},
@@ -141,11 +149,12 @@ def read_trials_csv(path):
     missing column, or a line with the wrong number of fields.
     """
     rows = []
-    for line, cells in read_csv(path, TRIAL_COLUMNS, "trials CSV"):
+    required = [c for c in TRIAL_COLUMNS if c not in AI_SWITCH_COLUMNS]
+    for line, cells in read_csv(path, required, "trials CSV"):
         row = OrderedDict()
         for column in TRIAL_COLUMNS:
             try:
-                row[column] = _parse_trial_cell(column, cells[column])
+                row[column] = _parse_trial_cell(column, cells.get(column, ""))
             except ValueError as error:
                 raise ValueError("%s: line %d, column %r: %s"
                                  % (path, line, column, error)) from None

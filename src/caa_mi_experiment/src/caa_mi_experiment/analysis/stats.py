@@ -12,7 +12,7 @@ import numpy as np
 from scipy import stats
 
 from caa_mi_experiment import metric_registry
-from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONDITIONS, MI
+from caa_mi_experiment.analysis.rows import AI_SWITCH_COLUMNS, BASELINE, CAA_MI, CONDITIONS, MI
 
 #: The paper's table: metric -> its :class:`caa_mi_experiment.metric_registry.Metric` (label,
 #: unit, scale from the row's value, decimals), in the table's order.
@@ -22,6 +22,10 @@ METRICS = OrderedDict((name, metric_registry.BY_NAME[name]) for name in (
     "secondary_accuracy", "time_autonomy_s"))
 #: The NASA-TLX scores the table adds with a TLX file, as :data:`METRICS`.
 TLX_METRICS = OrderedDict((m.name, m) for m in metric_registry.TLX_METRICS)
+#: The AI switches by direction and by situation: described per controller beside the table
+#: (not tested: they split a metric the table tests).
+AI_SWITCH_BREAKDOWN = OrderedDict((name, metric_registry.BY_NAME[name])
+                                  for name in AI_SWITCH_COLUMNS)
 #: The metrics the baseline session has (with a TLX file that rates it: the TLX ones too).
 BASELINE_METRICS = ("secondary_correct", "secondary_accuracy")
 
@@ -330,5 +334,18 @@ def summarize(rows, tlx=None):
         ("tlx", tlx is not None),
         ("n_tlx", len(tlx) if tlx is not None else 0),
         ("metrics", metrics),
+        ("ai_switches_by", [_breakdown_summary(included, spec)
+                            for spec in AI_SWITCH_BREAKDOWN.values()]),
     ])
+
+
+def _breakdown_summary(rows, spec):
+    """n, mean and SD per controller (MI, CAA-MI) of one metric, untested."""
+    by_controller = OrderedDict()
+    for controller in (MI, CAA_MI):
+        by_controller[controller] = describe(
+            [v for v in (metric_value(r, spec.name, spec.scale) for r in rows
+                         if r.get("controller") == controller) if v is not None])
+    return OrderedDict([("metric", spec.name), ("label", spec.label), ("unit", spec.unit),
+                        ("decimals", spec.decimals), ("by_controller", by_controller)])
 
