@@ -16,9 +16,9 @@ from caa_mi_experiment import analyze_cli
 from caa_mi_experiment import metrics as m
 from caa_mi_experiment.analysis.plots import box_plots
 from caa_mi_experiment.analysis.report import summary_json, summary_markdown, write_report
-from caa_mi_experiment.analysis.rows import (AI_SWITCH_COLUMNS, TRIAL_COLUMNS, order_by_start,
-                                             read_tlx_csv, read_trials_csv, trial_row,
-                                             write_trials_csv)
+from caa_mi_experiment.analysis.rows import (AI_SWITCH_COLUMNS, LATER_COLUMNS, TRIAL_COLUMNS,
+                                             order_by_start, read_tlx_csv, read_trials_csv,
+                                             trial_row, write_trials_csv)
 from caa_mi_experiment.analysis.stats import (METRICS, SCIPY_WILCOXON_CURRENT, TLX_METRICS,
                                               describe, paired_t_test, summarize, wilcoxon_fallback,
                                               wilcoxon_test)
@@ -323,18 +323,18 @@ def test_trials_csv_round_trip(tmp_path):
     assert all(type(x[k]) is type(y[k]) for x, y in zip(back, rows) for k in TRIAL_COLUMNS)
 
 
-def test_a_trials_csv_from_before_the_ai_switch_breakdown_reads_it_as_unknown(tmp_path):
+def test_a_trials_csv_from_before_the_later_columns_reads_them_as_unknown(tmp_path):
     rows = paired_rows()[:2]
     path = str(tmp_path / "trials.csv")
     write_trials_csv(rows, path)
     with open(path) as stream:
         lines = [line.rstrip("\n").split(",") for line in stream]
-    keep = [i for i, name in enumerate(lines[0]) if name not in AI_SWITCH_COLUMNS]
+    keep = [i for i, name in enumerate(lines[0]) if name not in LATER_COLUMNS]
     with open(path, "w") as stream:
         stream.writelines(",".join(line[i] for i in keep) + "\n" for line in lines)
     back = read_trials_csv(path)
     assert [r["ai_switches"] for r in back] == [r["ai_switches"] for r in rows]
-    assert all(r[c] is None for r in back for c in AI_SWITCH_COLUMNS)
+    assert all(r[c] is None for r in back for c in LATER_COLUMNS)
 
 
 @pytest.mark.parametrize("edit, line, column, what", [
@@ -347,7 +347,7 @@ def test_a_trials_csv_from_before_the_ai_switch_breakdown_reads_it_as_unknown(tm
     (lambda rows: rows.__setitem__(1, rows[1].replace("P00,mi,,", "P00,mi,0,", 1)), 2,
      "order", "0 is not a positive integer"),
     (lambda rows: rows.__setitem__(2, rows[2].rsplit(",", 1)[0]), 3, "bag", "missing"),
-    (lambda rows: rows.__setitem__(1, rows[1] + ",extra"), 2, "27", "extra field"),
+    (lambda rows: rows.__setitem__(1, rows[1] + ",extra"), 2, "28", "extra field"),
     (lambda rows: rows.__setitem__(0, rows[0].replace(",collisions", "")), 1, None,
      "lacks column 'collisions'"),
 ])
@@ -407,6 +407,19 @@ def test_markdown_table_beside_the_papers_figures():
 
 
 # --------------------------------------------------------------------------- the report
+
+def test_a_starved_trial_is_excluded_with_its_reason():
+    rows = paired_rows()
+    rows[0] = dict(rows[0], starved=True)
+    summary = summarize(rows)
+    assert [(e["bag"], e["reason"].split(" (")[0]) for e in summary["excluded"]] == \
+        [(rows[0]["bag"], "starved")]
+    assert summary["n_trials"][rows[0]["controller"]] == \
+        sum(r["controller"] == rows[0]["controller"] for r in rows) - 1
+    assert "%s (participant %s, %s): starved (a node fell behind" % (
+        rows[0]["bag"], rows[0]["participant"], rows[0]["controller"]) in \
+        summary_markdown(summary)
+
 
 def test_summary_breaks_the_ai_switches_down_by_direction_and_situation():
     rows = [row("P%d" % k, controller, ai_switches=3, ai_switches_to_teleop=k,
@@ -597,7 +610,7 @@ def test_analyze_writes_the_table_csv_json_and_plots(bags, tmp_path, capsys):
     out = tmp_path / "out"
     status, stdout, err = run_cli(capsys, *bags.values(), "--out", out)
     assert status == 0, err
-    assert stdout.startswith("analyze: 6 trials (1 incomplete, excluded)")
+    assert stdout.startswith("analyze: 6 trials (1 excluded: incomplete or starved)")
     assert err.count("\n") == 1 and "p3_caa_cut.bag: the trial was interrupted" in err
     rows = {os.path.basename(r["bag"]): r for r in read_trials_csv(str(out / "trials.csv"))}
     assert rows["p1_mi.bag"]["order"] == 2 and rows["p1_caa.bag"]["order"] == 1
@@ -618,8 +631,8 @@ def test_analyze_writes_the_table_csv_json_and_plots(bags, tmp_path, capsys):
     assert entry["ttest"]["p"] == pytest.approx(oracle.pvalue)
     markdown = (out / "summary.md").read_text()
     assert "| paper MI |" in markdown and "243.5 (24.4)" in markdown
-    assert "Incomplete trials, excluded from every statistic (1):" in markdown
-    assert bags["p3_caa_cut"] in markdown
+    assert "Trials excluded from every statistic (1):" in markdown
+    assert "%s (participant P3, caa_mi): incomplete" % bags["p3_caa_cut"] in markdown
     for key in METRICS:
         assert (out / ("box_%s.png" % key)).stat().st_size > 1000
 

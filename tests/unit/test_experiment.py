@@ -215,6 +215,16 @@ def test_classify_run_trial_outcomes(returncode, metrics, stop, expected):
         assert "boom" in reason
 
 
+def test_a_starved_trial_is_a_failed_attempt_to_run_again_never_a_finished_one():
+    metrics = {"complete": True, "timed_out": False, "starved": True,
+               "controller_tick_rate_hz": 4.2, "availability_max_age_s": 0.05}
+    status, retry, reason = ex.classify(0, metrics)
+    assert (status, retry) == ("failed", True)
+    assert "starved" in reason and "4.2 Hz" in reason and "0.05 s" in reason
+    assert not ex.is_finished(metrics)  # a resumed experiment runs it again
+    assert ex.is_finished(dict(metrics, starved=False))
+
+
 # --------------------------------------------------------------------------- the engine
 
 def _args_value(args, option):

@@ -61,7 +61,7 @@ def test_trials_csv_column_types_come_from_the_registry():
     for column, kind in rows.COLUMN_TYPES.items():
         by_type.setdefault(kind.__name__, []).append(column)
     assert by_type == {
-        "str": ["participant", "controller", "bag"], "bool": ["timed_out", "complete"],
+        "str": ["participant", "controller", "bag"], "bool": ["timed_out", "complete", "starved"],
         "int": ["seed", "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
                 "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop",
                 "ai_switches_to_autonomy", "ai_switches_in_noise", "ai_switches_operator_away",
@@ -98,6 +98,16 @@ def test_one_value_is_shown_as_the_registry_says(name, value, text):
 def test_a_metric_of_a_table_scales_only_a_percentage():
     assert BY_NAME["secondary_accuracy"].scale == 100.0
     assert Metric("x", "X", "s", float, 1).scale == 1.0
+
+
+def test_run_trials_summary_warns_of_a_starved_trial(capsys):
+    metrics = dict(compute_metrics(full_record()), starved=True, controller_tick_rate_hz=3.9,
+                   run={"wall_time_s": 12.34, "real_time_factor_achieved": 2.5})
+    run_trial.print_summary(metrics, "/x/out")
+    assert "warning: this trial starved: the controller ticked at 3.9 Hz" in \
+        capsys.readouterr().out
+    run_trial.print_summary(dict(metrics, starved=False), "/x/out")
+    assert "starved" not in capsys.readouterr().out
 
 
 def test_run_trials_summary_shows_the_registrys_values(capsys):

@@ -11,9 +11,10 @@ from caa_mi.loa import Initiator, Level
 from caa_mi_experiment import metrics as m
 from caa_mi_experiment import metrics_cli
 from caa_mi_experiment.metrics import compute_metrics
-from caa_mi_experiment.trial_bag import (BAG_TOPICS, AvailabilitySample, CollisionCount, Event,
-                                         LoaChange, NoiseSample, Position, TeleopCommand,
-                                         TrialBagError, TrialRecord, read_trial_bag)
+from caa_mi_experiment.trial_bag import (BAG_TOPICS, AvailabilitySample, CollisionCount,
+                                         DiagnosticsSample, Event, LoaChange, NoiseSample,
+                                         Position, TeleopCommand, TrialBagError, TrialRecord,
+                                         read_trial_bag)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -152,7 +153,7 @@ EXPECTED = {
     "secondary_answers": 3, "secondary_correct": 2, "secondary_missed": 1,
     "secondary_accuracy": 2 / 3, "time_unavailable_s": 10.0,
     "noise_windows": [[50.0, 65.0]], "secondary_windows": [[45.0, None]],
-    "controller_tick_rate_hz": 5.0,
+    "controller_tick_rate_hz": 5.0, "availability_max_age_s": 0.1, "starved": False,
 }
 
 
@@ -282,6 +283,40 @@ def test_ai_switches_by_direction_and_by_the_first_situation_that_held():
     assert (unknown["ai_switches_in_noise"], unknown["ai_switches_operator_away"]) == (1, 1)
     assert unknown["ai_switches_operator_driving"] is None
     assert unknown["ai_switches_hands_off"] is None
+
+
+def test_a_trial_starves_when_the_controller_or_availability_falls_behind_in_sim_time():
+    """Below 4.9 ticks a second, or availability silent for over 1 s while its publisher
+    lives on: starved. The silence after availability's last message, a baseline's missing
+    controller and a bag without diagnostics are not."""
+    def diagnostics(rate):
+        return [DiagnosticsSample(k / rate, 0.0, 0.0, 0) for k in range(int(10 * rate))]
+
+    def availability(times):
+        return [AvailabilitySample(t, 1, 0.0, 0.0) for t in times]
+
+    every_tenth = [k / 10 for k in range(-5, 101)]
+    kept = compute_metrics(record(diagnostics=diagnostics(5.0), availability=availability(
+        every_tenth)))
+    assert (kept["starved"], kept["availability_max_age_s"]) == (False, pytest.approx(0.1))
+    slow = compute_metrics(record(diagnostics=diagnostics(4.5),
+                                  availability=availability(every_tenth)))
+    assert slow["controller_tick_rate_hz"] == pytest.approx(4.5) and slow["starved"] is True
+    gap = [t for t in every_tenth if not 4.0 < t < 5.5]  # 1.5 s silent, then alive again
+    stale = compute_metrics(record(diagnostics=diagnostics(5.0),
+                                   availability=availability(gap)))
+    assert stale["availability_max_age_s"] == pytest.approx(1.5) and stale["starved"] is True
+    ended = compute_metrics(record(diagnostics=diagnostics(5.0),
+                                   availability=availability([t for t in every_tenth if t < 6])))
+    assert ended["starved"] is False  # it stopped at 5.9 s: nothing after it to be late for
+    late = compute_metrics(record(diagnostics=diagnostics(5.0), availability=availability(
+        [t for t in every_tenth if t >= 1.5])))
+    assert late["availability_max_age_s"] == pytest.approx(1.5) and late["starved"] is True
+    baseline = compute_metrics(record(controller="baseline",
+                                      availability=availability(every_tenth)))
+    assert baseline["controller_tick_rate_hz"] == 0.0 and baseline["starved"] is False
+    # A bag without the controller's diagnostics cannot say its rate (an older recording).
+    assert compute_metrics(record(controller="mi"))["starved"] is False
 
 
 def test_level_before_the_first_state_is_its_previous_level():

@@ -142,7 +142,7 @@ def main(argv=None):
         plots = write_report(out, rows, summary_markdown(summary, label=label), summary, tlx=tlx)
     except OSError as error:
         return _fail("%s: cannot write: %s" % (error.filename or out, error.strerror))
-    incomplete = len(summary["excluded"])
-    print("%s: %d trials (%d incomplete, excluded) -> %s: trials.csv, summary.md, "
-          "summary.json, %d box plots" % (PROG, len(rows), incomplete, out, len(plots)))
+    excluded = len(summary["excluded"])
+    print("%s: %d trials (%d excluded: incomplete or starved) -> %s: trials.csv, summary.md, "
+          "summary.json, %d box plots" % (PROG, len(rows), excluded, out, len(plots)))
     return 0

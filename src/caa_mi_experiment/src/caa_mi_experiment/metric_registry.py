@@ -132,6 +132,16 @@ TRIAL_METRICS = (
     Metric("controller_tick_rate_hz", "Controller tick rate", "Hz", float, 1, "controller "
            "diagnostics per second of sim time during the trial: shows the controller kept "
            "its rate in sim time; unknown for a trial of zero length"),
+    Metric("availability_max_age_s", "Availability's longest silence", "s", float, 2,
+           "the longest time during the trial without an availability message while its "
+           "publisher was alive (from the trial's start or the message before it to each "
+           "message, and between them), in sim time: how old the controller's input got; "
+           "unknown without availability during the trial"),
+    Metric("starved", "Starved", "", bool, None, "a node fell behind: the controller ticked "
+           "below 4.9 Hz of sim time (a controller trial whose bag has its diagnostics), or "
+           "availability was silent longer than the controller's availability timeout (1 s) "
+           "while its publisher was alive. run_experiment runs a starved trial again and "
+           "never counts it; analyze excludes it"),
 )
 
 #: What a NASA-TLX file gives per participant and controller (raw ratings 0-100).

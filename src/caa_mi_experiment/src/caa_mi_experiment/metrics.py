@@ -20,8 +20,8 @@ from caa_mi.loa import Initiator, Level
 from caa_mi.signals import SamplerTimeouts
 from caa_mi_experiment.metric_registry import TRIAL_METRICS
 from caa_mi_experiment.secondary_task import EventType
-from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END, TRIAL_START,
-                                     WAYPOINT_VISITED, WaypointTracker)
+from caa_mi_experiment.trial import (BASELINE, COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END,
+                                     TRIAL_START, WAYPOINT_VISITED, WaypointTracker)
 from caa_mi_experiment.trial_bag import (AvailabilitySample, CollisionCount, DiagnosticsSample,
                                          Event, LoaChange, NoiseSample, Position,
                                          SecondaryEvent, TeleopCommand)
@@ -31,6 +31,10 @@ MAX_PATH_STEP_M = 1.0
 
 #: An availability sample older than this (s) reads as unknown, as the controller reads it.
 AVAILABILITY_TIMEOUT_S = SamplerTimeouts().availability_timeout
+
+#: A controller trial whose controller ticked slower than this (Hz of sim time; its rate is
+#: 5 Hz) starved: a node fell behind, and the trial does not show the controller.
+STARVED_TICK_RATE_HZ = 4.9
 
 #: A teleop command older than this (s) reads as none (the teleop node publishes at 20 Hz).
 TELEOP_TIMEOUT_S = 0.5
@@ -133,6 +137,23 @@ def ai_switch_situation(change, noise, availability, teleop):
             and (command.linear != 0.0 or command.angular != 0.0)):
         return "operator_driving"
     return "hands_off"
+
+
+def _longest_silence(times, start, end):
+    """The longest time (s) in [start, end] without a message, of a publisher alive at both
+    ends of it: from start (or the last message before it) to each message during the
+    trial, and between them; the silence after the last message is not counted (the
+    publisher may have ended). None without a message during the trial."""
+    inside = [t for t in times if start <= t <= end]
+    if not inside:
+        return None
+    before = [t for t in times if t < start]
+    previous = before[-1] if before else start
+    longest = 0.0
+    for t in inside:
+        longest = max(longest, t - max(previous, start))
+        previous = t
+    return longest
 
 
 def _windows(edges, start, end):
@@ -252,6 +273,13 @@ def compute_metrics(record):
     secondary_edges = [(s.t, s.type == EventType.START) for s in secondary
                        if s.type in (EventType.START, EventType.END)]
     ticks = sum(start <= d.t < end for d in diagnostics)
+    tick_rate = ticks / duration if duration > 0 else None
+    availability_age = _longest_silence([s.t for s in availability], start, end)
+    # A baseline session has no controller, and a bag without the controller's diagnostics
+    # cannot say its rate; any other trial must show the controller kept it.
+    starved = ((record.controller != BASELINE and bool(diagnostics)
+                and (tick_rate is None or tick_rate < STARVED_TICK_RATE_HZ))
+               or (availability_age is not None and availability_age > AVAILABILITY_TIMEOUT_S))
 
     metrics = {
         "participant": record.participant,
@@ -291,7 +319,9 @@ def compute_metrics(record):
         "time_unavailable_s": states.get(AvailabilityState.UNAVAILABLE, 0.0),
         "noise_windows": _windows([(s.t, bool(s.active)) for s in noise], start, end),
         "secondary_windows": _windows(secondary_edges, start, end),
-        "controller_tick_rate_hz": ticks / duration if duration > 0 else None,
+        "controller_tick_rate_hz": tick_rate,
+        "availability_max_age_s": availability_age,
+        "starved": starved,
     }
     for key in ("noise_windows", "secondary_windows"):
         metrics[key] = [[_round(a), _round(b)] for a, b in metrics[key]]

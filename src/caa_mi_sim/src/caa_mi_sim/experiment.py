@@ -212,8 +212,18 @@ def read_metrics(out):
 
 
 def is_finished(metrics):
-    """Whether a trial's metrics say it ran to its end (completed, or timed out)."""
-    return bool(metrics) and (metrics.get("complete") is True or metrics.get("timed_out") is True)
+    """Whether a trial's metrics say it ran to its end (completed, or timed out) with every
+    node keeping its rate (not starved): a trial to count, never to run again."""
+    return (bool(metrics) and (metrics.get("complete") is True or metrics.get("timed_out") is True)
+            and metrics.get("starved") is not True)
+
+
+def starved_reason(metrics):
+    """Why a starved trial's metrics say a node fell behind, in words."""
+    return ("the trial starved (the controller ticked at %s Hz of sim time, availability was "
+            "silent for up to %s s): a node fell behind on a loaded machine; it runs again "
+            "(fewer --jobs or a lower --real-time-factor avoid it)"
+            % (metrics.get("controller_tick_rate_hz"), metrics.get("availability_max_age_s")))
 
 
 def _check_same_trial(trial, metrics):
@@ -299,6 +309,8 @@ def classify(returncode, metrics, stop_requested=False, error=""):
     """
     if returncode == EXIT_OK and is_finished(metrics):
         return (TIMED_OUT if metrics.get("timed_out") else COMPLETED), False, ""
+    if returncode == EXIT_OK and metrics and metrics.get("starved") is True:
+        return FAILED, True, starved_reason(metrics)
     if stop_requested:
         # Whatever its exit status (a SIGTERM before run_trial set up its handler is -15),
         # a trial the experiment stopped is interrupted, to be rerun on resuming.

@@ -384,6 +384,12 @@ def print_summary(metrics, out, log="launch.log"):
     run = metrics["run"]
     print("  %-38s %.1f s (real-time factor %s)" % ("wall time", run["wall_time_s"],
                                                      run["real_time_factor_achieved"]))
+    if metrics.get("starved"):
+        print("  warning: this trial starved: the controller ticked at %s Hz of sim time and "
+              "availability was silent for up to %s s, so a node fell behind and the trial "
+              "does not show the controller; run_experiment and analyze leave it out (a lower "
+              "--real-time-factor avoids it)" % (metrics.get("controller_tick_rate_hz"),
+                                                  metrics.get("availability_max_age_s")))
     print("files: %s/{trial.bag, metrics.json, timeline.png, participant.yaml, %s}"
           % (out, log))
 

@@ -77,12 +77,11 @@ def summary_markdown(summary, label="sim"):
                      summary["n_timed_out"], summary["difference"]))
     if summary["excluded"]:
         lines.append("")
-        lines.append("Incomplete trials, excluded from every statistic (%d):"
-                     % len(summary["excluded"]))
+        lines.append("Trials excluded from every statistic (%d):" % len(summary["excluded"]))
         for e in summary["excluded"]:
-            lines.append("- %s (participant %s, %s)" % (e["bag"] or "(no bag)",
-                                                       e["participant"] or "?",
-                                                       e["controller"]))
+            lines.append("- %s (participant %s, %s): %s" % (e["bag"] or "(no bag)",
+                                                           e["participant"] or "?",
+                                                           e["controller"], e["reason"]))
     if summary["ignored"]:
         lines.append("")
         lines.append("Trials of other controllers, not in the table (%d): %s" % (

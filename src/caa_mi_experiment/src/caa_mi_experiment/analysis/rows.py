@@ -33,14 +33,15 @@ TRIAL_COLUMNS = (
     "ai_switches_in_noise", "ai_switches_operator_away", "ai_switches_operator_driving",
     "ai_switches_hands_off", "time_teleop_s", "time_autonomy_s", "collisions",
     "path_length_m", "secondary_answers", "secondary_correct", "secondary_accuracy",
-    "complete", "bag",
+    "complete", "starved", "bag",
 )
 
-#: The columns of the AI switches' breakdown, by direction and by situation: a trials.csv
-#: written before they existed has none of them, and reads them as unknown.
+#: The columns of the AI switches' breakdown, by direction and by situation.
 AI_SWITCH_COLUMNS = ("ai_switches_to_teleop", "ai_switches_to_autonomy",
                      "ai_switches_in_noise", "ai_switches_operator_away",
                      "ai_switches_operator_driving", "ai_switches_hands_off")
+#: The columns a trials.csv written before they existed lacks: read as unknown.
+LATER_COLUMNS = AI_SWITCH_COLUMNS + ("starved",)
 
 #: Each column's type: a metric's from the registry; order and bag are trials.csv's own.
 COLUMN_TYPES = dict({c: BY_NAME[c].type for c in TRIAL_COLUMNS if c not in ("order", "bag")},
@@ -50,7 +51,7 @@ CONTROLLER_LABELS = {MI: "MI", CAA_MI: "CAA-MI", BASELINE: "baseline"}
 
 #: The columns a baseline (secondary-task-only) row keeps; the others are empty.
 BASELINE_COLUMNS = ("participant", "controller", "order", "seed", "secondary_answers",
-                    "secondary_correct", "secondary_accuracy", "complete", "bag")
+                    "secondary_correct", "secondary_accuracy", "complete", "starved", "bag")
 
 TLX_SUBSCALES = tuple(tlx.SCALES)
 TLX_COLUMNS = ("participant", "controller") + TLX_SUBSCALES
@@ -149,7 +150,7 @@ def read_trials_csv(path):
     missing column, or a line with the wrong number of fields.
     """
     rows = []
-    required = [c for c in TRIAL_COLUMNS if c not in AI_SWITCH_COLUMNS]
+    required = [c for c in TRIAL_COLUMNS if c not in LATER_COLUMNS]
     for line, cells in read_csv(path, required, "trials CSV"):
         row = OrderedDict()
         for column in TRIAL_COLUMNS:

@@ -67,9 +67,17 @@ def number_text(value):
 
 
 def is_complete(row):
-    """Whether a trial row counts in the statistics (it ran to its end)."""
-    # Only an explicit false excludes: a hand-written baseline row may leave it empty.
-    return row.get("complete") is not False
+    """Whether a trial row counts in the statistics: it ran to its end, and no node fell
+    behind its rate (starved)."""
+    # Only an explicit false (true) excludes: a hand-written row may leave them empty.
+    return row.get("complete") is not False and row.get("starved") is not True
+
+
+def exclusion_reason(row):
+    """Why :func:`is_complete` leaves a row out, in words."""
+    if row.get("complete") is False:
+        return "incomplete (the trial was interrupted)"
+    return "starved (a node fell behind its rate, so the trial does not show the controller)"
 
 
 def metric_value(row, metric, scale):
@@ -308,7 +316,7 @@ def summarize(rows, tlx=None):
     ignored = [{"participant": r.get("participant"), "controller": r.get("controller"),
                 "bag": r.get("bag")} for r in rows if r.get("controller") not in CONDITIONS]
     excluded = [{"participant": r.get("participant"), "controller": r.get("controller"),
-                 "bag": r.get("bag"), "reason": "incomplete (the trial was interrupted)"}
+                 "bag": r.get("bag"), "reason": exclusion_reason(r)}
                 for r in known if not is_complete(r)]
     included = [r for r in known if is_complete(r)]
     counts = {}
