@@ -19,9 +19,9 @@ from caa_mi_experiment.analysis.report import summary_json, summary_markdown, wr
 from caa_mi_experiment.analysis.rows import (AI_SWITCH_COLUMNS, LATER_COLUMNS, TRIAL_COLUMNS,
                                              order_by_start, read_tlx_csv, read_trials_csv,
                                              trial_row, write_trials_csv)
-from caa_mi_experiment.analysis.stats import (METRICS, SCIPY_WILCOXON_CURRENT, TLX_METRICS,
-                                              describe, paired_t_test, summarize, wilcoxon_fallback,
-                                              wilcoxon_test)
+from caa_mi_experiment.analysis.stats import (METRICS, PRIMARY_METRIC, SCIPY_WILCOXON_CURRENT,
+                                              TLX_METRICS, describe, holm, paired_t_test,
+                                              summarize, wilcoxon_fallback, wilcoxon_test)
 from caa_mi_experiment.analysis.sweeps import sweep_markdown, sweep_plot, sweep_summary
 
 
@@ -388,7 +388,8 @@ def test_order_by_start_needs_distinct_wall_clock_stamps():
 def test_markdown_table_beside_the_papers_figures():
     text = summary_markdown(summarize(paired_rows()))
     header = ("| metric | MI sim mean (SD) | CAA-MI sim mean (SD) | baseline sim | paper MI | "
-              "paper CAA-MI | paper baseline | Wilcoxon p | t-test p |")
+              "paper CAA-MI | paper baseline | Wilcoxon p | Wilcoxon p, Holm | t-test p | "
+              "t-test p, Holm |")
     assert header in text
     lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
     assert "242 (21.8) | 243.5 (24.4) | — |" in lines["| Completion time (s)"]
@@ -407,6 +408,29 @@ def test_markdown_table_beside_the_papers_figures():
 
 
 # --------------------------------------------------------------------------- the report
+
+def test_holm_steps_down_and_leaves_undefined_p_out_of_the_family():
+    # By hand: m = 3 defined; 0.01 x 3, 0.03 x 2, then 0.04 x 1 raised to the 0.06 before it.
+    assert holm([0.01, 0.04, 0.03, None]) == pytest.approx([0.03, 0.06, 0.06, None])
+    assert holm([0.5, 0.9]) == [1.0, 1.0] and holm([]) == [] and holm([None]) == [None]
+
+
+def test_one_primary_endpoint_raw_and_the_secondary_family_holm_adjusted():
+    summary = summarize(paired_rows())
+    assert summary["primary"] == PRIMARY_METRIC
+    entries = {e["metric"]: e for e in summary["metrics"]}
+    assert [m for m, e in entries.items() if e["role"] == "primary"] == [PRIMARY_METRIC]
+    secondary = [e for e in summary["metrics"] if e["role"] == "secondary"]
+    for test in ("wilcoxon", "ttest"):
+        assert [e[test]["p_holm"] for e in secondary] == holm([e[test]["p"] for e in secondary])
+        primary = entries[PRIMARY_METRIC][test]
+        assert primary["p_holm"] == primary["p"]
+    time = entries["completion_time_s"]["ttest"]
+    assert time["p_holm"] > time["p"]  # several defined p in the family: adjusted upward
+    text = summary_markdown(summary)
+    assert "Primary endpoint: AI switches to teleop while unavailable." in text
+    assert "| AI switches to teleop while unavailable (primary) |" in text
+
 
 def test_a_starved_trial_is_excluded_with_its_reason():
     rows = paired_rows()

@@ -56,6 +56,11 @@ def _p(value):
     return "< 0.001" if value < 0.001 else "%.3f" % value
 
 
+def _primary_title(summary):
+    entry = next((e for e in summary["metrics"] if e["metric"] == summary.get("primary")), None)
+    return metric_title(entry) if entry else summary.get("primary")
+
+
 def metric_title(entry):
     """A summary entry's label with its unit, as the tables name the metric."""
     return entry["label"] + (" (%s)" % entry["unit"] if entry["unit"] else "")
@@ -97,17 +102,22 @@ def summary_markdown(summary, label="sim"):
         lines.append("")
         lines.append("%d trials without a participant id are described but not paired."
                      % summary["without_participant"])
+    lines += ["", "Primary endpoint: %s. The other metrics are secondary: beside each raw p, "
+              "its Holm-adjusted p within that test's family of secondary metrics."
+              % _primary_title(summary)]
     lines += ["", "| metric | MI %s mean (SD) | CAA-MI %s mean (SD) | baseline %s | paper MI "
-              "| paper CAA-MI | paper baseline | Wilcoxon p | t-test p |" % (label, label, label),
-              "|---|---|---|---|---|---|---|---|---|"]
+              "| paper CAA-MI | paper baseline | Wilcoxon p | Wilcoxon p, Holm | t-test p "
+              "| t-test p, Holm |" % (label, label, label),
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for entry in summary["metrics"]:
         decimals, percent = entry["decimals"], entry["unit"] == "%"
         by = entry["by_controller"]
         paper = entry["paper"]
-        cells = [metric_title(entry)]
+        cells = [metric_title(entry) + (" (primary)" if entry.get("role") == "primary" else "")]
         cells += [_mean_sd(by.get(c), decimals, percent) for c in CONDITIONS]
         cells += [_paper_cell(paper.get(c), percent) for c in CONDITIONS]
-        cells += [_p(entry["wilcoxon"]["p"]), _p(entry["ttest"]["p"])]
+        cells += [_p(entry[test][key]) for test in ("wilcoxon", "ttest")
+                  for key in ("p", "p_holm")]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "n per cell: " + "; ".join(
         "%s %s" % (e["label"], "/".join(str(e["by_controller"][c]["n"])

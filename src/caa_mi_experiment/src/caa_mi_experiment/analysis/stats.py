@@ -20,6 +20,11 @@ METRICS = OrderedDict((name, metric_registry.BY_NAME[name]) for name in (
     "completion_time_s", "loa_switches", "ai_switches", "ai_switches_to_teleop_unavailable",
     "operator_switches", "collisions", "path_length_m", "secondary_correct",
     "secondary_accuracy", "time_autonomy_s"))
+#: The primary endpoint: what CAA-MI is for, handing the robot to an operator who is looking
+#: away, which the rule base rules out but a webcam's availability estimate may not with
+#: people. Every other metric of the table is secondary: its p values are Holm-adjusted
+#: within each test's family (:func:`holm`), and reported beside the raw ones.
+PRIMARY_METRIC = "ai_switches_to_teleop_unavailable"
 #: The NASA-TLX scores the table adds with a TLX file, as :data:`METRICS`.
 TLX_METRICS = OrderedDict((m.name, m) for m in metric_registry.TLX_METRICS)
 #: The AI switches by direction and by situation: described per controller beside the table
@@ -254,6 +259,33 @@ def paired_t_test(caa_mi, mi):
     return result
 
 
+def holm(p_values):
+    """Holm's step-down adjustment of a family of p values (None: undefined, left out of the
+    family and returned as None): the i-th smallest of m is multiplied by m - i + 1, each
+    at least the one before it, at most 1."""
+    defined = sorted((p, i) for i, p in enumerate(p_values) if p is not None)
+    adjusted = [None] * len(p_values)
+    running = 0.0
+    for rank, (p, i) in enumerate(defined):
+        running = max(running, min(1.0, (len(defined) - rank) * p))
+        adjusted[i] = running
+    return adjusted
+
+
+def _adjust_secondary(metrics):
+    """Mark each metric summary primary or secondary, and add the secondary ones' Holm-
+    adjusted p ("p_holm") to each test; the primary's p_holm is its raw p."""
+    secondary = [e for e in metrics if e["metric"] != PRIMARY_METRIC]
+    for e in metrics:
+        e["role"] = "primary" if e["metric"] == PRIMARY_METRIC else "secondary"
+    for test in ("wilcoxon", "ttest"):
+        for e, adjusted in zip(secondary, holm([e[test]["p"] for e in secondary])):
+            e[test]["p_holm"] = adjusted
+        for e in metrics:
+            if e["role"] == "primary":
+                e[test]["p_holm"] = e[test]["p"]
+
+
 def _per_participant(rows, metric, scale, controller):
     """{participant: mean of the metric over their rows of controller} (values present)."""
     sums = {}
@@ -328,8 +360,10 @@ def summarize(rows, tlx=None):
         tlx = list(tlx)
         tlx_rows = [dict(r, tlx_frustration=r["frustration"]) for r in tlx]
         metrics += [_metric_summary(tlx_rows, spec) for spec in TLX_METRICS.values()]
+    _adjust_secondary(metrics)
     return OrderedDict([
         ("difference", "CAA-MI minus MI, per participant"),
+        ("primary", PRIMARY_METRIC),
         ("n_trials", OrderedDict((c, sum(r["controller"] == c for r in included))
                                  for c in CONDITIONS)),
         ("n_timed_out", sum(bool(r.get("timed_out")) for r in included)),
