@@ -21,7 +21,8 @@ from caa_mi_experiment.analysis.rows import (AI_SWITCH_COLUMNS, LATER_COLUMNS, T
                                              trial_row, write_trials_csv)
 from caa_mi_experiment.analysis.stats import (METRICS, PRIMARY_METRIC, SCIPY_WILCOXON_CURRENT,
                                               TLX_METRICS, describe, holm, paired_t_test,
-                                              summarize, wilcoxon_fallback, wilcoxon_test)
+                                              spread, summarize, wilcoxon_fallback,
+                                              wilcoxon_test)
 from caa_mi_experiment.analysis.sweeps import sweep_markdown, sweep_plot, sweep_summary
 
 
@@ -90,7 +91,9 @@ def test_means_and_sample_sds_per_controller_and_the_baseline():
     summary = summarize(rows)
     assert summary["n_trials"] == {"mi": 3, "caa_mi": 2, "baseline": 3}
     time = metric(summary, "completion_time_s")["by_controller"]
-    assert time["mi"] == {"n": 3, "mean": 250.0, "sd": pytest.approx(10.0), "undefined": None}
+    # One trial each: the SD between participants is the SD; none between replicates.
+    assert time["mi"] == {"n": 3, "mean": 250.0, "sd": pytest.approx(10.0), "undefined": None,
+                          "sd_participants": pytest.approx(10.0), "sd_replicates": None}
     assert time["caa_mi"]["mean"] == 240.0 and time["caa_mi"]["sd"] == pytest.approx(
         math.sqrt(200.0))
     # A baseline session has no completion time: trial_row blanked the 99 s.
@@ -408,6 +411,27 @@ def test_markdown_table_beside_the_papers_figures():
 
 
 # --------------------------------------------------------------------------- the report
+
+def test_spread_between_participants_and_between_replicates_by_hand():
+    # Two participants, MI twice each: means 11 and 20; within, 10/12 and 18/22.
+    rows = [row("P1", "mi", completion_time_s=10.0), row("P1", "mi", completion_time_s=12.0),
+            row("P2", "mi", completion_time_s=18.0), row("P2", "mi", completion_time_s=22.0),
+            row("P1", "caa_mi", completion_time_s=15.0),
+            row("P2", "caa_mi", completion_time_s=16.0)]
+    between, within = spread(rows, "completion_time_s", 1.0, "mi")
+    assert between == pytest.approx(np.std([11.0, 20.0], ddof=1))
+    assert within == pytest.approx(math.sqrt((1 + 1 + 4 + 4) / 2))  # squares / (1 + 1)
+    assert spread(rows, "completion_time_s", 1.0, "caa_mi") == (pytest.approx(0.5 ** 0.5),
+                                                                None)
+    summary = summarize(rows)
+    mi = metric(summary, "completion_time_s")["by_controller"]["mi"]
+    assert (mi["sd_participants"], mi["sd_replicates"]) == (pytest.approx(between),
+                                                            pytest.approx(within))
+    text = summary_markdown(summary)
+    assert "## Between participants and between replicates" in text
+    assert "| Completion time (s) | %.1f | %.1f | 0.7 | — |" % (between, within) in text
+    assert "## Between participants" not in summary_markdown(summarize(paired_rows()))
+
 
 def test_holm_steps_down_and_leaves_undefined_p_out_of_the_family():
     # By hand: m = 3 defined; 0.01 x 3, 0.03 x 2, then 0.04 x 1 raised to the 0.06 before it.

@@ -120,6 +120,28 @@ def test_command_line_rejects_bad_values(argv, capsys):
     assert exit_.value.code == 2
 
 
+def test_replicates_run_every_session_again_with_seeds_of_their_own():
+    plan = ex.design(3, base_seed=3, out="/data/e", replicates=2)
+    assert len(plan) == 2 * 3 * 3
+    first, second = [t for t in plan if t.replicate == 1], [t for t in plan if t.replicate == 2]
+    assert first == ex.design(3, base_seed=3, out="/data/e")  # replicate 1 as without any
+    for a, b in zip(first, second):
+        assert (a.participant, a.controller, a.order) == (b.participant, b.controller, b.order)
+        assert b.seed == a.seed + ex.REPLICATE_SEED_STRIDE
+        assert b.out == a.out + "_r2" and b.name == a.name + "_r2"
+    # Both controllers of a replicate share its seed; no two participants' seeds meet.
+    for participant in (1, 2, 3):
+        assert len({t.seed for t in second if t.participant == participant}) == 1
+    assert len({t.seed for t in plan}) == 2 * 3
+    assert len({t.seed for base in (0, 1, ex.MAX_BASE_SEED) for r in (1, 2)
+                for t in ex.design(999, base_seed=base, replicates=r)}) == 3 * 2 * 999
+    with pytest.raises(ex.ExperimentError, match="--replicates must be 1 to 100"):
+        ex.design(2, replicates=0)
+    with pytest.raises(ex.ExperimentError, match="--seed must be an integer 0 to 999"):
+        ex.design(2, base_seed=1000)
+    assert rx.parse_args(["--replicates", "3"]).replicates == 3
+
+
 def test_design_rejects_participants_the_seed_cannot_tell_apart():
     with pytest.raises(ex.ExperimentError, match="1 to 999"):
         ex.design(1000)

@@ -17,7 +17,13 @@ The design, as the paper's within-subjects experiment:
   trials, so both controllers face the same schedule (laser-noise periods, secondary-task
   questions) and the same operator's choices: a paired comparison, where the controller
   is the only difference. Participants are therefore at most 999 per base seed.
-* Output: OUT/trials/p{i:02d}_{controller} (the baseline: p{i:02d}_baseline). A sweep
+* Replicates (``--replicates K``): every session of a participant runs K times, replicate
+  r with seed base_seed * 1000 + i + REPLICATE_SEED_STRIDE * (r - 1), so each replicate
+  draws its own schedule and choices for the same person (replicate 1's seed is the one
+  above), and both controllers of a replicate still share one. The analysis pairs each
+  participant's means over the replicates.
+* Output: OUT/trials/p{i:02d}_{controller} (the baseline: p{i:02d}_baseline; replicate r
+  from 2 on: p{i:02d}_{controller}_r{r}). A sweep
   (``--vary NAME=V1,V2``) runs the whole design once per value, into
   OUT/vary_{NAME}_{VALUE}/trials/...
 
@@ -44,6 +50,12 @@ VARIABLES = OrderedDict([
 
 #: Participants per base seed: the seed is base_seed * 1000 + participant.
 MAX_PARTICIPANTS = 999
+#: How far apart the seeds of a participant's replicates are: above every seed of base
+#: seeds up to MAX_BASE_SEED, so no replicate shares a seed with another participant's.
+REPLICATE_SEED_STRIDE = 1000000
+MAX_BASE_SEED = REPLICATE_SEED_STRIDE // 1000 - 1
+#: Replicates of each session at most.
+MAX_REPLICATES = 100
 
 #: The file in OUT recording the settings that change a trial's result (see
 #: :func:`check_settings`).
@@ -54,9 +66,10 @@ class ExperimentError(ValueError):
     """A bad design, sweep or output directory; the message is one line for the user."""
 
 
-def participant_seed(base_seed, participant):
-    """The seed of every session of ``participant``: base_seed * 1000 + participant."""
-    return base_seed * 1000 + participant
+def participant_seed(base_seed, participant, replicate=1):
+    """The seed of every session of ``participant``'s ``replicate``: base_seed * 1000 +
+    participant, plus REPLICATE_SEED_STRIDE for each replicate after the first."""
+    return base_seed * 1000 + participant + REPLICATE_SEED_STRIDE * (replicate - 1)
 
 
 def controller_order(participant):
@@ -115,9 +128,11 @@ def parse_vary(text):
     return Sweep(name, tuple(parsed))
 
 
-def trial_name(participant, controller):
-    """A session's directory name: p01_mi, p01_caa_mi, p01_baseline."""
-    return "p%02d_%s" % (participant, controller)
+def trial_name(participant, controller, replicate=1):
+    """A session's directory name: p01_mi, p01_caa_mi, p01_baseline; p01_mi_r2 for the
+    second replicate."""
+    name = "p%02d_%s" % (participant, controller)
+    return name if replicate == 1 else "%s_r%d" % (name, replicate)
 
 
 @dataclass(frozen=True)
@@ -137,11 +152,12 @@ class PlannedTrial:
     options: Tuple[Tuple[str, str], ...] = field(default=())
     value: Optional[float] = None
     group: str = ""
+    replicate: int = 1
 
     @property
     def name(self):
-        """p01_mi, p01_caa_mi, p01_baseline."""
-        return trial_name(self.participant, self.controller)
+        """p01_mi, p01_caa_mi, p01_baseline (p01_mi_r2: the second replicate)."""
+        return trial_name(self.participant, self.controller, self.replicate)
 
     @property
     def key(self):
@@ -165,20 +181,25 @@ class PlannedTrial:
 _ROBOT_ONLY = ("--timeout", "--waypoints", "--noise-period")
 
 
-def design(participants, base_seed=1, out=".", baseline=True, trial_options=(), sweep=None):
+def design(participants, base_seed=1, out=".", baseline=True, trial_options=(), sweep=None,
+           replicates=1):
     """The planned sessions, in the order to start them (see the module docstring).
 
-    participants: N (1..999); base_seed >= 0; out: the experiment's directory;
+    participants: N (1..999); base_seed 0..MAX_BASE_SEED; out: the experiment's directory;
     trial_options: (option, value) pairs for every run_trial (e.g. ("--timeout", "120"));
-    sweep: a :class:`Sweep` or None. Per value of the sweep, participant by participant:
-    the baseline (unless baseline is false), then the two trials in the counterbalanced
-    order.
+    sweep: a :class:`Sweep` or None; replicates: K (1..MAX_REPLICATES). Per value of the
+    sweep, replicate by replicate, participant by participant: the baseline (unless
+    baseline is false), then the two trials in the counterbalanced order.
     """
     if not isinstance(participants, int) or not 1 <= participants <= MAX_PARTICIPANTS:
         raise ExperimentError("--participants must be 1 to %d (the seed is base_seed*1000 + "
                               "participant), not %r" % (MAX_PARTICIPANTS, participants))
-    if not isinstance(base_seed, int) or base_seed < 0:
-        raise ExperimentError("--seed must be an integer >= 0, not %r" % (base_seed,))
+    if not isinstance(base_seed, int) or not 0 <= base_seed <= MAX_BASE_SEED:
+        raise ExperimentError("--seed must be an integer 0 to %d (replicates' seeds lie above "
+                              "every base seed's), not %r" % (MAX_BASE_SEED, base_seed))
+    if not isinstance(replicates, int) or not 1 <= replicates <= MAX_REPLICATES:
+        raise ExperimentError("--replicates must be 1 to %d, not %r"
+                              % (MAX_REPLICATES, replicates))
     trial_options = tuple((str(o), str(v)) for o, v in trial_options)
     groups = [(None, "", ())] if sweep is None else [
         (value, sweep.directory(value), ((sweep.option, format_value(value)),))
@@ -186,18 +207,20 @@ def design(participants, base_seed=1, out=".", baseline=True, trial_options=(), 
     plan = []
     for value, group, varied in groups:
         root = os.path.join(out, group, "trials") if group else os.path.join(out, "trials")
-        for participant in range(1, participants + 1):
-            seed = participant_seed(base_seed, participant)
-            sessions = [(BASELINE, None)] if baseline else []
-            sessions += [(c, position) for position, c in
-                         enumerate(controller_order(participant), start=1)]
-            for controller, order in sessions:
-                options = trial_options + varied
-                if controller == BASELINE:
-                    options = tuple(o for o in options if o[0] not in _ROBOT_ONLY)
-                out_dir = os.path.join(root, trial_name(participant, controller))
-                plan.append(PlannedTrial(participant, controller, order, seed, out_dir,
-                                         options, value, group))
+        for replicate in range(1, replicates + 1):
+            for participant in range(1, participants + 1):
+                seed = participant_seed(base_seed, participant, replicate)
+                sessions = [(BASELINE, None)] if baseline else []
+                sessions += [(c, position) for position, c in
+                             enumerate(controller_order(participant), start=1)]
+                for controller, order in sessions:
+                    options = trial_options + varied
+                    if controller == BASELINE:
+                        options = tuple(o for o in options if o[0] not in _ROBOT_ONLY)
+                    out_dir = os.path.join(root, trial_name(participant, controller,
+                                                            replicate))
+                    plan.append(PlannedTrial(participant, controller, order, seed, out_dir,
+                                             options, value, group, replicate))
     return plan
 
 

@@ -157,6 +157,10 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
                         help="output directory (default experiments/latest)")
     parser.add_argument("--seed", type=int, default=1, metavar="SEED",
                         help="base seed: participant i gets SEED*1000 + i (default 1)")
+    parser.add_argument("--replicates", type=int, default=1, metavar="K",
+                        help="run each participant's sessions K times, each replicate with "
+                             "seeds of its own (default 1); the analysis pairs each "
+                             "participant's means and reports the SD between replicates")
     parser.add_argument("--engine", choices=ENGINES, default=ENGINES[0],
                         help="run_trial's engine for every session: ros, each on a master of "
                              "its own (default), or lockstep, each in one process, unpaced "
@@ -239,7 +243,7 @@ def main(argv=None, task=run_trial_task):
     try:
         writable_folder(out, "--out")
         plan = design(args.participants, args.seed, out, not args.no_baseline, options,
-                      args.sweep)
+                      args.sweep, args.replicates)
         check_settings(out, settings)
         todo, done = split_finished(plan)
     except (ExperimentError, ValueError) as error:

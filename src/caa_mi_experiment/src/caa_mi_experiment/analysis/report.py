@@ -123,6 +123,8 @@ def summary_markdown(summary, label="sim"):
         "%s %s" % (e["label"], "/".join(str(e["by_controller"][c]["n"])
                                         for c in e["by_controller"]))
         for e in summary["metrics"]) + " (MI/CAA-MI[/baseline]).", ""]
+    if summary["repeated"]:
+        lines += _spread_markdown(summary["metrics"])
     lines += _breakdown_markdown(summary.get("ai_switches_by", []), label)
     lines += ["## Tests (CAA-MI against MI, paired by participant)", ""]
     for entry in summary["metrics"]:
@@ -148,6 +150,26 @@ def summary_markdown(summary, label="sim"):
               "d_z = mean difference / SD of the differences. SDs are sample SDs (ddof=1)."]
     return "\n".join(lines) + "\n"
 
+
+
+def _spread_markdown(entries):
+    """Each metric's SD between participants (of their means) beside its SD between a
+    participant's replicates (the simulation's own noise), as lines of Markdown."""
+    lines = ["## Between participants and between replicates", "",
+             "SD of the participants' means, and the pooled SD of each participant's trials "
+             "about their own mean (where a participant ran a controller more than once).", "",
+             "| metric | MI between participants | MI between replicates | CAA-MI between "
+             "participants | CAA-MI between replicates |", "|---|---|---|---|---|"]
+    for entry in entries:
+        decimals, scale = entry["decimals"], "%" if entry["unit"] == "%" else ""
+        cells = [metric_title(entry)]
+        for controller in (MI, CAA_MI):
+            stat = entry["by_controller"][controller]
+            for key in ("sd_participants", "sd_replicates"):
+                value = stat.get(key)
+                cells.append("—" if value is None else decimal_text(value, decimals) + scale)
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
 
 
 def _breakdown_markdown(entries, label):

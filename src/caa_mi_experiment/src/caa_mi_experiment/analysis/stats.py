@@ -298,6 +298,27 @@ def _per_participant(rows, metric, scale, controller):
     return {p: float(np.mean(v)) for p, v in sums.items()}
 
 
+def spread(rows, metric, scale, controller):
+    """(SD between participants, SD between replicates) of one metric and controller: the
+    sample SD of the participants' means, and the pooled SD of each participant's trials
+    about their own mean (the simulation's own noise, where a participant ran the
+    controller more than once). Each is None where undefined (fewer than 2 participants;
+    no participant with 2 trials)."""
+    values = {}
+    for row in rows:
+        value = metric_value(row, metric, scale)
+        if row.get("controller") == controller and row.get("participant") and value is not None:
+            values.setdefault(row["participant"], []).append(value)
+    means = [float(np.mean(v)) for v in values.values()]
+    between = float(np.std(means, ddof=1)) if len(means) >= 2 else None
+    freedom = sum(len(v) - 1 for v in values.values())
+    within = None
+    if freedom > 0:
+        squares = sum(float(np.sum((np.asarray(v) - np.mean(v)) ** 2)) for v in values.values())
+        within = math.sqrt(squares / freedom)
+    return between, within
+
+
 def paired_values(rows, metric, scale):
     """(participants, caa_mi values, mi values, unpaired participants) of one metric: each
     participant's mean per controller, paired over the participants who have both."""
@@ -320,6 +341,8 @@ def _metric_summary(rows, spec):
         values = [v for v in (metric_value(r, metric, scale) for r in rows
                               if r.get("controller") == controller) if v is not None]
         by_controller[controller] = describe(values)
+        between, within = spread(rows, metric, scale, controller)
+        by_controller[controller].update(sd_participants=between, sd_replicates=within)
     participants, caa, mi, unpaired = paired_values(rows, metric, scale)
     return OrderedDict([
         ("metric", metric), ("label", spec.label), ("unit", spec.unit),
