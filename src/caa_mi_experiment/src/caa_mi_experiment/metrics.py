@@ -238,9 +238,8 @@ def compute_metrics(record):
 
     switches = [c for c in _during(loa, start, end) if c.level != c.previous]
     by_initiator = {i: sum(c.initiator == i for c in switches) for i in Initiator}
-    ai_to_teleop = [c for c in switches
-                    if c.initiator == Initiator.AI and c.level == Level.TELEOP]
     ai_switches = [c for c in switches if c.initiator == Initiator.AI]
+    ai_to_teleop = [c for c in ai_switches if c.level == Level.TELEOP]
     situations = {s: 0 for s in AI_SWITCH_SITUATIONS}
     for c in ai_switches:
         situations[ai_switch_situation(c, noise, availability, teleop)] += 1

@@ -241,12 +241,17 @@ def is_finished(metrics):
             and metrics.get("starved") is not True)
 
 
-def starved_reason(metrics):
-    """Why a starved trial's metrics say a node fell behind, in words."""
-    return ("the trial starved (the controller ticked at %s Hz of sim time, availability was "
-            "silent for up to %s s): a node fell behind on a loaded machine; it runs again "
-            "(fewer --jobs or a lower --real-time-factor avoid it)"
+def starvation(metrics):
+    """What a starved trial's metrics say fell behind, in words."""
+    return ("the controller ticked at %s Hz of sim time and availability was silent for up to "
+            "%s s, so a node fell behind"
             % (metrics.get("controller_tick_rate_hz"), metrics.get("availability_max_age_s")))
+
+
+def starved_reason(metrics):
+    """Why a starved trial is a failed attempt, in words."""
+    return ("the trial starved: %s on a loaded machine; it runs again (fewer --jobs or a "
+            "lower --real-time-factor avoid it)" % starvation(metrics))
 
 
 def _check_same_trial(trial, metrics):

@@ -42,6 +42,7 @@ from caa_mi_experiment.recorder import (DISK_FULL_EXIT, MIN_FREE_MB, STOP_FREE_M
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED,
                                      ScheduleParameters)
+from caa_mi_sim.experiment import starvation
 from caa_mi_sim.launch_log import launch_failure
 from caa_mi_sim.operator_profile import (PopulationError, draw_profile, load_population,
                                          profile_to_yaml)
@@ -385,11 +386,9 @@ def print_summary(metrics, out, log="launch.log"):
     print("  %-38s %.1f s (real-time factor %s)" % ("wall time", run["wall_time_s"],
                                                      run["real_time_factor_achieved"]))
     if metrics.get("starved"):
-        print("  warning: this trial starved: the controller ticked at %s Hz of sim time and "
-              "availability was silent for up to %s s, so a node fell behind and the trial "
-              "does not show the controller; run_experiment and analyze leave it out (a lower "
-              "--real-time-factor avoids it)" % (metrics.get("controller_tick_rate_hz"),
-                                                  metrics.get("availability_max_age_s")))
+        print("  warning: this trial starved: %s, and the trial does not show the "
+              "controller; run_experiment and analyze leave it out (a lower "
+              "--real-time-factor avoids it)" % starvation(metrics))
     print("files: %s/{trial.bag, metrics.json, timeline.png, participant.yaml, %s}"
           % (out, log))
 

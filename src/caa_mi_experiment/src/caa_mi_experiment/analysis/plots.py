@@ -5,7 +5,7 @@ import numpy as np
 
 from caa_mi_experiment.analysis.rows import BASELINE, CONDITIONS, CONTROLLER_LABELS
 from caa_mi_experiment.analysis.stats import (BASELINE_METRICS, METRICS, PAPER, TLX_METRICS,
-                                              is_complete, metric_value)
+                                              controller_values, is_complete)
 
 
 def agg_figure(width, height):
@@ -36,8 +36,7 @@ def box_plots(rows, out_dir, tlx=None):
         metric, label, unit, scale = spec.name, spec.label, spec.unit, spec.scale
         data = []
         for controller in CONDITIONS:
-            values = [v for v in (metric_value(r, metric, scale) for r in source
-                                  if r.get("controller") == controller) if v is not None]
+            values = controller_values(source, metric, scale, controller)
             if values or (controller != BASELINE) or metric in BASELINE_METRICS:
                 data.append((controller, values))
         fig = agg_figure(6, 4.5)

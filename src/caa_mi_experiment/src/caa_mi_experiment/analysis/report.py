@@ -161,13 +161,13 @@ def _spread_markdown(entries):
              "| metric | MI between participants | MI between replicates | CAA-MI between "
              "participants | CAA-MI between replicates |", "|---|---|---|---|---|"]
     for entry in entries:
-        decimals, scale = entry["decimals"], "%" if entry["unit"] == "%" else ""
+        decimals, unit = entry["decimals"], "%" if entry["unit"] == "%" else ""
         cells = [metric_title(entry)]
         for controller in (MI, CAA_MI):
             stat = entry["by_controller"][controller]
             for key in ("sd_participants", "sd_replicates"):
                 value = stat.get(key)
-                cells.append("—" if value is None else decimal_text(value, decimals) + scale)
+                cells.append("—" if value is None else decimal_text(value, decimals) + unit)
         lines.append("| " + " | ".join(cells) + " |")
     return lines + [""]
 

@@ -25,21 +25,19 @@ from caa_mi_experiment import tlx
 from caa_mi_experiment.metric_registry import BY_NAME
 from caa_mi_experiment.trial import BASELINE, CAA_MI, CONDITIONS, MI
 
-#: The columns of trials.csv, in order.
-TRIAL_COLUMNS = (
-    "participant", "controller", "order", "seed", "completion_time_s", "timed_out",
-    "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
-    "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop", "ai_switches_to_autonomy",
-    "ai_switches_in_noise", "ai_switches_operator_away", "ai_switches_operator_driving",
-    "ai_switches_hands_off", "time_teleop_s", "time_autonomy_s", "collisions",
-    "path_length_m", "secondary_answers", "secondary_correct", "secondary_accuracy",
-    "complete", "starved", "bag",
-)
-
 #: The columns of the AI switches' breakdown, by direction and by situation.
 AI_SWITCH_COLUMNS = ("ai_switches_to_teleop", "ai_switches_to_autonomy",
                      "ai_switches_in_noise", "ai_switches_operator_away",
                      "ai_switches_operator_driving", "ai_switches_hands_off")
+
+#: The columns of trials.csv, in order.
+TRIAL_COLUMNS = (
+    "participant", "controller", "order", "seed", "completion_time_s", "timed_out",
+    "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
+    "ai_switches_to_teleop_unavailable") + AI_SWITCH_COLUMNS + (
+    "time_teleop_s", "time_autonomy_s", "collisions", "path_length_m", "secondary_answers",
+    "secondary_correct", "secondary_accuracy", "complete", "starved", "bag")
+
 #: The columns a trials.csv written before they existed lacks: read as unknown.
 LATER_COLUMNS = AI_SWITCH_COLUMNS + ("starved",)
 

@@ -286,16 +286,28 @@ def _adjust_secondary(metrics):
                 e[test]["p_holm"] = e[test]["p"]
 
 
-def _per_participant(rows, metric, scale, controller):
-    """{participant: mean of the metric over their rows of controller} (values present)."""
-    sums = {}
+def controller_values(rows, metric, scale, controller):
+    """The metric's values (times ``scale``) over the rows of ``controller``, where present."""
+    return [v for v in (metric_value(r, metric, scale) for r in rows
+                        if r.get("controller") == controller) if v is not None]
+
+
+def _participant_values(rows, metric, scale, controller):
+    """{participant: the metric's values over their rows of controller} (values present)."""
+    values = {}
     for row in rows:
         if row.get("controller") != controller or not row.get("participant"):
             continue
         value = metric_value(row, metric, scale)
         if value is not None:
-            sums.setdefault(row["participant"], []).append(value)
-    return {p: float(np.mean(v)) for p, v in sums.items()}
+            values.setdefault(row["participant"], []).append(value)
+    return values
+
+
+def _per_participant(rows, metric, scale, controller):
+    """{participant: mean of the metric over their rows of controller} (values present)."""
+    return {p: float(np.mean(v))
+            for p, v in _participant_values(rows, metric, scale, controller).items()}
 
 
 def spread(rows, metric, scale, controller):
@@ -304,11 +316,7 @@ def spread(rows, metric, scale, controller):
     about their own mean (the simulation's own noise, where a participant ran the
     controller more than once). Each is None where undefined (fewer than 2 participants;
     no participant with 2 trials)."""
-    values = {}
-    for row in rows:
-        value = metric_value(row, metric, scale)
-        if row.get("controller") == controller and row.get("participant") and value is not None:
-            values.setdefault(row["participant"], []).append(value)
+    values = _participant_values(rows, metric, scale, controller)
     means = [float(np.mean(v)) for v in values.values()]
     between = float(np.std(means, ddof=1)) if len(means) >= 2 else None
     freedom = sum(len(v) - 1 for v in values.values())
@@ -332,15 +340,12 @@ def paired_values(rows, metric, scale):
 def _metric_summary(rows, spec):
     metric, scale = spec.name, spec.scale
     controllers = [MI, CAA_MI]
-    baseline_values = [v for v in (metric_value(r, metric, scale) for r in rows
-                                   if r.get("controller") == BASELINE) if v is not None]
-    if metric in BASELINE_METRICS or baseline_values:
+    if metric in BASELINE_METRICS or controller_values(rows, metric, scale, BASELINE):
         controllers.append(BASELINE)
     by_controller = OrderedDict()
     for controller in controllers:
-        values = [v for v in (metric_value(r, metric, scale) for r in rows
-                              if r.get("controller") == controller) if v is not None]
-        by_controller[controller] = describe(values)
+        by_controller[controller] = describe(controller_values(rows, metric, scale,
+                                                               controller))
         between, within = spread(rows, metric, scale, controller)
         by_controller[controller].update(sd_participants=between, sd_replicates=within)
     participants, caa, mi, unpaired = paired_values(rows, metric, scale)
@@ -408,9 +413,8 @@ def _breakdown_summary(rows, spec):
     """n, mean and SD per controller (MI, CAA-MI) of one metric, untested."""
     by_controller = OrderedDict()
     for controller in (MI, CAA_MI):
-        by_controller[controller] = describe(
-            [v for v in (metric_value(r, spec.name, spec.scale) for r in rows
-                         if r.get("controller") == controller) if v is not None])
+        by_controller[controller] = describe(controller_values(rows, spec.name, spec.scale,
+                                                               controller))
     return OrderedDict([("metric", spec.name), ("label", spec.label), ("unit", spec.unit),
                         ("decimals", spec.decimals), ("by_controller", by_controller)])
 

@@ -51,6 +51,11 @@ def traversal_costs(costs, cost_factor=3.0):
     return cell
 
 
+#: The 8 neighbours of a cell: (row step, column step, step length in cells).
+_NEIGHBOURS = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
+               if dr or dc]
+
+
 class CostToGo:
     """The cheapest cost from the cells of a window to one goal cell (Dijkstra from the goal,
     as NavFn propagates its potential): a route is then a traceback. A complete field covers
@@ -104,10 +109,6 @@ class CostToGo:
             return math.inf, None
         tail = np.array(self._mcp.traceback(via))[::-1] + self.offset
         return float(best), np.vstack([[start], tail])
-
-
-_NEIGHBOURS = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1)
-               if dr or dc]
 
 
 class PlanCache:
