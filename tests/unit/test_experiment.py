@@ -9,6 +9,7 @@ import os
 import signal
 import stat
 import sys
+import tempfile
 import threading
 import time
 
@@ -534,6 +535,8 @@ def test_run_trial_task_failures(fake_rosrun, tmp_path, monkeypatch, mode, retry
 def test_run_trial_task_stops_a_hung_trial_at_the_wall_limit(fake_rosrun, tmp_path,
                                                              monkeypatch):
     monkeypatch.setenv("FAKE_RUN_TRIAL", "hang")
+    # The attempt's directory, and the fake's marker beside it, go under tmp_path, not /tmp.
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
     started = time.monotonic()
     result = tt.run_trial_task(_spec(tmp_path, wall_limit_s=1.5))
     assert time.monotonic() - started < 10
