@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """rostest: move_base reaches every waypoint of the arena without a collision; bad goals
 abort with a reason; with laser noise the robot slows while the expert does not."""
+import math
 import time
 import unittest
 
@@ -35,6 +36,7 @@ class NavigationTest(unittest.TestCase):
         cls.expert_status = Recorder("expert_move_base/status", GoalStatusArray)
         cls.expert_results = Recorder("expert_move_base/result", MoveBaseActionResult)
         cls.noise = Recorder("laser_noise/active", Bool)
+        cls.ground_truth = Recorder("ground_truth", Odometry)
 
     def setUp(self):
         # The expert drops a goal when the robot's is cancelled, not when it aborts.
@@ -52,6 +54,25 @@ class NavigationTest(unittest.TestCase):
                                     since=self.noise.messages[-1][0])
         self.assertIsNotNone(quiet, "the laser noise stayed on")
 
+    def trace(self, since):
+        """The leg since ``since`` (wall) in a few words: the robot's pose every 2 s of
+        ground truth and its mean command then, to tell a wedged robot from a dithering one."""
+        poses = self.ground_truth.since(since)
+        commands = self.robot_cmd.since(since)
+        lines, next_at = [], 0.0
+        for t, odometry in poses:
+            if t < next_at:
+                continue
+            next_at = t + 2.0
+            window = [m for u, m in commands if t - 2.0 <= u < t]
+            mean = (sum(m.linear.x for m in window) / max(len(window), 1),
+                    sum(m.angular.z for m in window) / max(len(window), 1))
+            q, p = odometry.pose.pose.orientation, odometry.pose.pose.position
+            yaw = math.degrees(2 * math.atan2(q.z, q.w))
+            lines.append("t %.0f (%.2f, %.2f, %.0f deg) cmd %.2f, %.2f"
+                         % (odometry.header.stamp.to_sec(), p.x, p.y, yaw, *mean))
+        return "the leg: " + "; ".join(lines)
+
     def send(self, x, y, timeout):
         self.client.send_goal(goal_at(x, y))
         finished = self.client.wait_for_result(rospy.Duration(timeout))
@@ -60,9 +81,11 @@ class NavigationTest(unittest.TestCase):
     def test_every_waypoint_without_a_collision(self):
         start = time.monotonic()
         for i, pose in enumerate(self.waypoints.poses):
+            leg = time.monotonic()
             finished, state, text = self.send(pose.position.x, pose.position.y, 180.0)
             self.assertTrue(finished, "waypoint %d not reached in time" % i)
-            self.assertEqual(state, GoalStatus.SUCCEEDED, "waypoint %d: %s" % (i, text))
+            self.assertEqual(state, GoalStatus.SUCCEEDED, "waypoint %d: %s; %s"
+                             % (i, text, self.trace(leg)))
         # The expert followed every goal sent to move_base (it plans from the robot's pose).
         # Each of its goals ends succeeded, or preempted by the next goal; the last one may
         # end a moment after the robot's.

@@ -518,7 +518,8 @@ def test_no_progress_clears_then_rotates_then_aborts():
         if rotating <= t < rotating + 2 * math.pi:
             assert (s.linear, s.angular) == (0.0, 1.0)
     t_end, last = steps[-1]
-    assert last.status == GoalState.ABORTED and "stuck" in last.reason
+    assert last.status == GoalState.ABORTED
+    assert last.reason.startswith("stuck at (-3.00, 0.00, yaw 0 deg): no progress for 5 s")
     assert t_end == pytest.approx(rotating + 2 * math.pi + 5.2, abs=0.25)
 
 

@@ -11,8 +11,9 @@ from caa_mi.loa import Level
 from caa_mi.signals import GOAL_STATUS_ABORTED, GOAL_STATUS_ACTIVE
 from caa_mi.teleop import apply_deadzone
 from caa_mi_experiment.secondary_task import MIRRORED, SAME
-from caa_mi_sim.operator_model import (Action, ActionKind, Observation, Phase, Question,
-                                       SimulatedOperator, StickMapping)
+from caa_mi_sim.operator_model import (CHANCE, Action, ActionKind, Observation, Phase,
+                                       Question, SimulatedOperator, StickMapping,
+                                       answer_accuracy, median_response_time)
 from caa_mi_sim.operator_profile import (OperatorProfile, PopulationError, check_profile,
                                          draw_profile, load_population, parse_population,
                                          profile_from_yaml, profile_to_yaml)
@@ -25,7 +26,7 @@ RANGED = [f.name for f in dataclasses.fields(OperatorProfile)
 PROBABILITIES = ["autonomy_preference", "handover_probability", "takeover_probability",
                  "accuracy", "glance_probability", "attention_pull"]
 NON_NEGATIVE = ["stick_noise", "answer_time_spread", "yaw_wander", "measurement_noise",
-                "dropout_rate"]
+                "dropout_rate", "accuracy_loss"]
 POSITIVE = [n for n in RANGED if n not in PROBABILITIES + NON_NEGATIVE + ["yaw_offset"]]
 
 DT = 0.05  # s: the joystick's 20 Hz
@@ -629,8 +630,8 @@ def question_run(op, accuracy_questions, pose=(0.0, 0.0, 0.0), level=Level.AUTON
     h.run(1.0)
     h.shown["secondary_active"] = True
     shown, answered = [], []
-    for qid, correct in accuracy_questions:
-        h.shown["question"] = Question(qid, correct)
+    for qid, correct, *rotation in accuracy_questions:
+        h.shown["question"] = Question(qid, correct, *rotation)
         shown.append(h.t)
         for _ in range(int(30.0 / DT)):
             (t, action, _), = h.run(DT)
@@ -648,7 +649,7 @@ QUESTIONS = [(1, SAME), (2, MIRRORED), (3, MIRRORED), (4, SAME)]
 @pytest.mark.parametrize("accuracy", [1.0, 0.0])
 def test_it_answers_each_question_after_its_answer_time(accuracy):
     answer_time, reaction = 3.0, 0.5
-    op = operator(autonomy_preference=1.0, accuracy=accuracy, answer_time=answer_time,
+    op = operator(autonomy_preference=1.0, accuracy=accuracy, answer_base_time=answer_time,
                   reaction_time=reaction)
     _, shown, answered = question_run(op, QUESTIONS)
     assert [a[0] for _, a in answered] == [q for q, _ in QUESTIONS]
@@ -661,8 +662,54 @@ def test_it_answers_each_question_after_its_answer_time(accuracy):
         assert t - start == pytest.approx(answer_time, abs=2 * DT)
 
 
+def test_the_response_time_rises_linearly_with_the_rotation_angle():
+    """Shepard and Metzler's line: base time plus angle over the rotation rate, the angle
+    taken the shorter way round (270 deg is 90 deg)."""
+    base, rate = 1.5, 60.0
+    op = operator(autonomy_preference=1.0, answer_base_time=base, rotation_rate=rate)
+    angles = [0.0, 45.0, 90.0, 180.0, 270.0, 135.0]
+    questions = [(i + 1, SAME, angle) for i, angle in enumerate(angles)]
+    h = Harness(op, level=Level.AUTONOMY)
+    h.run(1.0)
+    h.shown["secondary_active"] = True
+    h.shown["question"] = Question(0, SAME)  # the turn to the secondary screen first
+    h.run(2.0)
+    delays = []
+    for qid, correct, angle in questions:
+        h.shown["question"] = Question(qid, correct, angle)
+        start = h.t
+        (t, _), = answers(h.run(base + 180.0 / rate + 1.0))
+        delays.append(t - start)
+        h.shown["question"] = Question(0, SAME)
+        h.run(1.0)
+    for angle, delay in zip(angles, delays):
+        shortest = min(angle, 360.0 - angle)
+        assert delay == pytest.approx(base + shortest / rate, abs=2 * DT)
+        assert median_response_time(op.profile, angle) == pytest.approx(base + shortest / rate)
+
+
+def test_accuracy_falls_with_the_rotation_angle_and_never_below_chance():
+    p = profile(accuracy=0.95, accuracy_loss=0.3)
+    assert [answer_accuracy(p, a) for a in (0.0, 90.0, 180.0, 270.0)] == pytest.approx(
+        [0.95, 0.80, 0.65, 0.80])
+    assert answer_accuracy(profile(accuracy=0.9, accuracy_loss=1.0), 180.0) == CHANCE
+    # A person below chance (a test's accuracy 0) stays there rather than being raised.
+    assert answer_accuracy(profile(accuracy=0.0, accuracy_loss=0.2), 90.0) == 0.0
+
+    def right_fraction(angle, n=300):
+        op = operator(autonomy_preference=1.0, accuracy=1.0, accuracy_loss=0.4,
+                      answer_base_time=0.5, rotation_rate=1000.0)
+        _, _, answered = question_run(
+            op, [(i + 1, SAME, angle) for i in range(n)], blank=0.1)
+        assert len(answered) == n
+        return sum(answer == SAME for _, (_, answer) in answered) / n
+
+    assert right_fraction(0.0) == 1.0
+    assert 0.5 < right_fraction(180.0) < 0.7  # 0.6 expected; 0.028 its binomial SD
+
+
 def test_each_question_is_answered_once():
-    op = operator(autonomy_preference=1.0, answer_time=2.0)
+    op = operator(autonomy_preference=1.0, answer_base_time=2.0)
     h = Harness(op, level=Level.AUTONOMY)
     h.run(1.0)
     h.shown.update(secondary_active=True, question=Question(5, SAME))
@@ -676,7 +723,7 @@ def test_only_time_looking_at_the_secondary_screen_counts():
     answer_time, reaction = 4.0, 0.5
 
     def answer_delay(pull):
-        op = operator(waypoints=[], autonomy_preference=1.0, answer_time=answer_time,
+        op = operator(waypoints=[], autonomy_preference=1.0, answer_base_time=answer_time,
                       reaction_time=reaction, attention_pull=pull, handover_probability=0.0)
         h = Harness(op, pose=None, level=Level.AUTONOMY)
         h.run(1.0)
@@ -726,7 +773,7 @@ def test_dropouts_happen_at_about_their_rate():
 
 def test_a_secondary_task_only_operator_answers_without_any_pose():
     answer_time = 2.5
-    op = operator(waypoints=[], answer_time=answer_time, accuracy=1.0)
+    op = operator(waypoints=[], answer_base_time=answer_time, accuracy=1.0)
     h, shown, answered = question_run(op, QUESTIONS, pose=None, level=None)
     assert [a for _, a in answered] == QUESTIONS
     for start, (t, _) in zip(shown[1:], answered[1:]):

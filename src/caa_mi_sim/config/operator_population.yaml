@@ -13,9 +13,11 @@ autonomy_preference: [0.3, 0.8]    # probability a leg is driven in autonomy
 handover_probability: [0.6, 1.0]   # hands over to autonomy for the secondary task
 takeover_probability: [0.3, 0.9]   # takes over in teleop when autonomy stalls
 stall_patience: [3.0, 8.0]         # s of a visible stall before deciding to take over
-answer_time: [3.5, 6.5]            # s, median response of the mental-rotation task
+answer_base_time: [2.0, 5.0]       # s, median response to a pair rotated by 0 deg
+rotation_rate: [45.0, 75.0]        # deg/s of mental rotation (Shepard and Metzler: ~60)
 answer_time_spread: [0.2, 0.4]     # log-normal sigma of the response time
-accuracy: [0.7, 0.98]              # probability an answer is right
+accuracy: [0.85, 0.99]             # probability an answer to a 0 deg pair is right
+accuracy_loss: [0.05, 0.3]         # ... less this per 180 deg of rotation
 secondary_yaw: [40.0, 60.0]        # deg of head yaw on the secondary screen
 secondary_left: 0.5                # probability the secondary screen is on the image's left
 yaw_offset: [-4.0, 4.0]            # deg, straight ahead at the main screen

@@ -22,8 +22,12 @@ Behaviour, as the paper instructed its participants:
 * Secondary task, which has priority: when it starts, the operator hands the robot over
   to autonomy first with probability ``handover_probability`` (if it is in teleop), then
   turns to the secondary screen; it answers each question after a drawn response time
-  (only time spent looking at the secondary screen counts), right with probability
-  ``accuracy``; after an answer it glances back at the main screen with probability
+  (only time spent looking at the secondary screen counts) whose median rises linearly with
+  the pair's rotation, as in Shepard and Metzler's data (``answer_base_time`` plus the angle
+  over ``rotation_rate``), right with a probability that falls linearly with the angle
+  (``accuracy`` at 0 degrees, less ``accuracy_loss`` per 180, never below chance: see
+  :func:`median_response_time` and :func:`answer_accuracy`); after an answer it glances
+  back at the main screen with probability
   ``glance_probability``. An LOA change pulls its attention back with probability
   ``attention_pull`` (the display changes colour); seeing teleop while the secondary task
   runs, it hands back to autonomy with probability ``handover_probability``. Its hands
@@ -34,7 +38,8 @@ Behaviour, as the paper instructed its participants:
   ``dropout_yaw`` and in occasional short dropouts.
 
 Every parameter (caa_mi_sim.operator_profile) is drawn per participant from population
-ranges (config/operator_population.yaml); reaction times delay every decision. Times are the simulation's.
+ranges (config/operator_population.yaml); reaction times delay every decision. Times are
+the simulation's.
 """
 import enum
 import math
@@ -74,6 +79,7 @@ class Question:
 
     id: int
     correct_answer: int
+    rotation: float = 0.0  # deg between the pair's two figures
 
 
 @dataclass
@@ -116,6 +122,29 @@ class StickMapping:
 
 def _angle(a):
     return math.atan2(math.sin(a), math.cos(a))
+
+
+#: A two-choice answer is right at least this often, guessing.
+CHANCE = 0.5
+
+
+def _rotation_angle(rotation):
+    # The angle a person rotates through: the shorter way round (270 deg is 90 deg).
+    turn = abs(rotation) % 360.0
+    return min(turn, 360.0 - turn)
+
+
+def median_response_time(profile, rotation):
+    """Median s to answer a pair rotated by ``rotation`` deg: Shepard and Metzler's line,
+    ``answer_base_time`` plus the angle (the shorter way round) over ``rotation_rate``."""
+    return profile.answer_base_time + _rotation_angle(rotation) / profile.rotation_rate
+
+
+def answer_accuracy(profile, rotation):
+    """Probability of a right answer to a pair rotated by ``rotation`` deg: ``accuracy``
+    less ``accuracy_loss`` per 180 deg, never below chance (:data:`CHANCE`)."""
+    falling = profile.accuracy - profile.accuracy_loss * _rotation_angle(rotation) / 180.0
+    return max(min(profile.accuracy, CHANCE), falling)
 
 
 def _clip(value, limit=1.0):
@@ -301,13 +330,13 @@ class SimulatedOperator:
         if question.id != self.question_id:
             self.question_id = question.id
             self.question_spent = 0.0
-            self.question_needed = p.answer_time * math.exp(
+            self.question_needed = median_response_time(p, question.rotation) * math.exp(
                 self.rng.gauss(0.0, p.answer_time_spread))
         if self.looking_at_main(t):
             return
         self.question_spent += dt
         if self.question_spent >= self.question_needed:
-            right = self.rng.random() < p.accuracy
+            right = self.rng.random() < answer_accuracy(p, question.rotation)
             answer = question.correct_answer if right else (
                 MIRRORED if question.correct_answer == SAME else SAME)
             action.answer = (question.id, answer)

@@ -30,9 +30,11 @@ class OperatorProfile:
     handover_probability: float = 0.8  # hands over to autonomy for the secondary task
     takeover_probability: float = 0.6  # takes over in teleop when autonomy stalls
     stall_patience: float = 5.0        # s of a visible stall before deciding to take over
-    answer_time: float = 4.5           # s, median response time of the secondary task
+    answer_base_time: float = 3.0      # s, median response to a pair rotated by 0 deg
+    rotation_rate: float = 60.0        # deg/s of mental rotation: each deg adds 1/rate s
     answer_time_spread: float = 0.3    # log-normal sigma of the response time
-    accuracy: float = 0.85             # probability an answer is right
+    accuracy: float = 0.95             # probability an answer to a 0 deg pair is right
+    accuracy_loss: float = 0.2         # ... less this per 180 deg of rotation (floor 0.5)
     secondary_yaw: float = 50.0        # deg of head yaw on the secondary screen
     secondary_side: float = 1.0        # +1: the secondary screen is on the image's left
     yaw_offset: float = 0.0            # deg, straight ahead at the main screen
@@ -49,7 +51,7 @@ class OperatorProfile:
 _PROBABILITIES = ("autonomy_preference", "handover_probability", "takeover_probability",
                   "accuracy", "glance_probability", "attention_pull")
 _NON_NEGATIVE = ("stick_noise", "answer_time_spread", "yaw_wander", "measurement_noise",
-                 "dropout_rate")
+                 "dropout_rate", "accuracy_loss")
 
 
 def check_profile(profile):
@@ -70,6 +72,15 @@ def check_profile(profile):
     if profile.secondary_side not in (-1.0, 1.0):
         raise ValueError("operator parameter secondary_side must be -1 or 1")
     return profile
+
+
+def describe_profile(profile):
+    """The participant in a few words, for the first line a trial logs."""
+    return ("participant %d (drive %.2f, autonomy preference %.2f, mental rotation %.1f s + "
+            "1 s per %.0f deg, accuracy %.2f less %.2f per 180 deg)"
+            % (profile.participant, profile.drive_speed, profile.autonomy_preference,
+               profile.answer_base_time, profile.rotation_rate, profile.accuracy,
+               profile.accuracy_loss))
 
 
 def load_population(path):

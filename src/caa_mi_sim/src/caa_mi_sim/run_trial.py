@@ -44,8 +44,8 @@ from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIM
                                      ScheduleParameters)
 from caa_mi_sim.experiment import starvation
 from caa_mi_sim.launch_log import launch_failure
-from caa_mi_sim.operator_profile import (PopulationError, draw_profile, load_population,
-                                         profile_to_yaml)
+from caa_mi_sim.operator_profile import (PopulationError, describe_profile, draw_profile,
+                                         load_population, profile_to_yaml)
 from caa_mi_sim.paths import config_path
 
 # Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.
@@ -419,11 +419,9 @@ def main(argv=None):
               file=sys.stderr)
         return 1
     if not args.quiet:
-        print("run_trial: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f), "
-              "controller %s, seed %d, real-time factor %s, master port %d"
-              % (profile.participant, profile.drive_speed, profile.autonomy_preference,
-                 profile.accuracy, BASELINE if args.baseline else args.controller, args.seed,
-                 args.real_time_factor or "unlimited", run.port), flush=True)
+        print("run_trial: %s, controller %s, seed %d, real-time factor %s, master port %d"
+              % (describe_profile(profile), BASELINE if args.baseline else args.controller,
+                 args.seed, args.real_time_factor or "unlimited", run.port), flush=True)
     outcome = "failed: the master did not start"
     interrupted = False
     previous = signal.signal(signal.SIGTERM, _interrupt)  # kill PID ends a trial like Ctrl-C

@@ -17,7 +17,7 @@ from caa_mi_experiment.trial import INTERRUPTED
 from caa_mi_sim.lockstep.bus import Bag
 from caa_mi_sim.lockstep.engine import LockstepTrial
 from caa_mi_sim.lockstep.launch import BASELINE_NODES, TRIAL_NODES, TrialLaunch
-from caa_mi_sim.operator_profile import PopulationError
+from caa_mi_sim.operator_profile import PopulationError, describe_profile
 from caa_mi_sim.run_trial import (BASELINE, Progress, launch_arguments, launch_file, prepare_out,
                                   print_summary, progress_line, write_results)
 
@@ -81,11 +81,9 @@ def run_lockstep(args):
         _error(error)
         return 2
     if not args.quiet:
-        print("run_trial: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f), "
-              "controller %s, seed %d, lockstep engine" % (
-                  profile.participant, profile.drive_speed, profile.autonomy_preference,
-                  profile.accuracy, BASELINE if args.baseline else args.controller, args.seed),
-              flush=True)
+        print("run_trial: %s, controller %s, seed %d, lockstep engine" % (
+            describe_profile(profile), BASELINE if args.baseline else args.controller,
+            args.seed), flush=True)
     started = time.monotonic()
     progress = Progress()
     printer = _Printer(progress, args.quiet, started)

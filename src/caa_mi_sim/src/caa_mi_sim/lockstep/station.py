@@ -58,7 +58,7 @@ class SimulatedOperatorNode(Node):
                        lambda m: observe_goal_status(self._obs, m))
         self.subscribe("scan", LaserScan, lambda m: observe_scan(self._obs, m, self.p.front_sector))
         self.subscribe("secondary_task/question", SecondaryTaskQuestion, lambda m: setattr(
-            self._obs, "question", Question(m.id, m.correct_answer) if m.id else None))
+            self._obs, "question", Question(m.id, m.correct_answer, m.rotation) if m.id else None))
         self.subscribe("secondary_task/active", Bool,
                        lambda m: setattr(self._obs, "secondary_active", bool(m.data)))
         self.timer(self.p.joy_rate, self._tick)

@@ -245,7 +245,9 @@ class Navigator:
         # Stuck: each recovery with a fresh allowance of time to make progress.
         self._progress = (pose[0], pose[1], now)
         self._valid_cmd_at = now
-        return self._recover(pose, now, "stuck: " + why)
+        # Where, so that a log says whether the robot was wedged or dithering in the open.
+        return self._recover(pose, now, "stuck at (%.2f, %.2f, yaw %.0f deg): %s" % (
+            pose[0], pose[1], math.degrees(pose[2]), why))
 
     def _recover(self, pose, now, why):
         """The next recovery for a goal that is stuck or has no plan (``why``), or the

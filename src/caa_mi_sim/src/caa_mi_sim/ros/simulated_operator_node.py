@@ -34,7 +34,7 @@ from caa_mi.ros.params import exit_on_help, fatal, read_parameters
 from caa_mi.ros.topics import direct_publisher, publish_from_timer
 from caa_mi.teleop import TeleopParameters
 from caa_mi_sim.operator_model import Observation, Question
-from caa_mi_sim.operator_profile import PopulationError
+from caa_mi_sim.operator_profile import PopulationError, describe_profile
 from caa_mi_sim.operator_station import (Joystick, SimulatedOperatorParameters, head_pose_fields,
                                          load_profile, make_operator, observe_goal_status,
                                          observe_scan)
@@ -77,10 +77,8 @@ class SimulatedOperatorNode:
         rospy.Subscriber("secondary_task/active", Bool, self._on_secondary_active)
         self._joy_timer = rospy.Timer(rospy.Duration(1.0 / self.p.joy_rate), self._tick)
         self._head_timer = rospy.Timer(rospy.Duration(1.0 / self.p.head_pose_rate), self._head)
-        rospy.loginfo("%s: participant %d (drive %.2f, autonomy preference %.2f, accuracy %.2f,"
-                      " secondary screen at %+.0f deg): waiting for the trial to start",
-                      rospy.get_name(), self.profile.participant, self.profile.drive_speed,
-                      self.profile.autonomy_preference, self.profile.accuracy,
+        rospy.loginfo("%s: %s, the secondary screen at %+.0f deg: waiting for the trial to "
+                      "start", rospy.get_name(), describe_profile(self.profile),
                       self.profile.secondary_side * self.profile.secondary_yaw)
 
     # --- what the display shows ------------------------------------------------------------
@@ -127,7 +125,8 @@ class SimulatedOperatorNode:
         observe_scan(self._obs, msg, self.p.front_sector)
 
     def _on_question(self, msg):
-        self._obs.question = Question(msg.id, msg.correct_answer) if msg.id else None
+        self._obs.question = (Question(msg.id, msg.correct_answer, msg.rotation) if msg.id
+                              else None)
 
     def _on_secondary_active(self, msg):
         self._obs.secondary_active = bool(msg.data)
