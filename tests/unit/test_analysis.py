@@ -19,10 +19,10 @@ from caa_mi_experiment.analysis.report import summary_json, summary_markdown, wr
 from caa_mi_experiment.analysis.rows import (AI_SWITCH_COLUMNS, LATER_COLUMNS, TRIAL_COLUMNS,
                                              order_by_start, read_tlx_csv, read_trials_csv,
                                              trial_row, write_trials_csv)
-from caa_mi_experiment.analysis.stats import (METRICS, PRIMARY_METRIC, SCIPY_WILCOXON_CURRENT,
-                                              TLX_METRICS, describe, holm, paired_t_test,
-                                              spread, summarize, wilcoxon_fallback,
-                                              wilcoxon_test)
+from caa_mi_experiment.analysis.stats import (METRICS, PAPER, PRIMARY_METRIC,
+                                              SCIPY_WILCOXON_CURRENT, TLX_METRICS, describe,
+                                              holm, paired_t_test, paper_interval, spread,
+                                              summarize, wilcoxon_fallback, wilcoxon_test)
 from caa_mi_experiment.analysis.sweeps import sweep_markdown, sweep_plot, sweep_summary
 
 
@@ -388,13 +388,59 @@ def test_order_by_start_needs_distinct_wall_clock_stamps():
 
 # --------------------------------------------------------------------------- markdown
 
+def test_the_papers_intervals_beside_this_runs_means_with_their_roles():
+    """The paper's 95% CI: mean +/- t(0.975, 7) SD / sqrt(8); MI and baseline rows are
+    "fitted" for a population fitted to them, CAA-MI "predicted"; else all "compared"."""
+    assert paper_interval(242.0, 21.8) == pytest.approx(
+        (242.0 - 2.3646 * 21.8 / math.sqrt(8), 242.0 + 2.3646 * 21.8 / math.sqrt(8)),
+        abs=1e-3)
+    rows = paired_rows()  # MI 240-ish s, CAA-MI 248.8 s on average; no baseline
+    fitted = summarize(rows, fitted_to=["mi", "baseline"])
+    beside = {(r["metric"], r["condition"]): r for r in fitted["beside_paper"]}
+    assert set(beside) == {(metric, c) for c in PAPER for metric in PAPER[c]}
+    time_mi = beside["completion_time_s", "mi"]
+    time_caa = beside["completion_time_s", "caa_mi"]
+    assert (time_mi["role"], time_caa["role"]) == ("fitted", "predicted")
+    assert beside["secondary_correct", "baseline"]["role"] == "fitted"
+    mean = fitted["metrics"][0]["by_controller"]["caa_mi"]["mean"]
+    assert time_caa["mean"] == mean
+    assert time_caa["inside"] is bool(time_caa["low"] <= mean <= time_caa["high"])
+    # 2 AI switches a trial in both: inside the paper's intervals; 80% accuracy in MI too.
+    assert beside["ai_switches", "mi"]["inside"] is True
+    assert beside["loa_switches", "caa_mi"]["inside"] is True  # 4.5 within [2.66, 8.34]
+    assert beside["secondary_correct", "baseline"]["mean"] is None  # no baseline trials
+    assert beside["secondary_correct", "baseline"]["inside"] is None
+    # Outside: 8 correct answers a trial against the paper's MI 7.6 (3.1)? Inside; shift it.
+    far = [dict(r, secondary_correct=20) if r["controller"] == "mi" else r for r in rows]
+    assert {(r["metric"], r["condition"]): r["inside"]
+            for r in summarize(far)["beside_paper"]}["secondary_correct", "mi"] is False
+    text = summary_markdown(fitted)
+    assert "## Beside the paper's 95% confidence intervals" in text
+    assert "fitted to the paper's MI and baseline columns only" in text
+    assert ("| Completion time (s) | CAA-MI | predicted | 243.5 [223.10, 263.90] | %.1f | yes |"
+            % mean) in text
+    assert all(r["role"] == "compared" for r in summarize(rows)["beside_paper"])
+    assert "fitted to none of the paper's columns" in summary_markdown(summarize(rows))
+    summary_json(fitted)  # strict JSON: no NaN from a missing condition
+
+
+def table_rows(text):
+    """A Markdown text's table rows by their first cell, the first row of each name (the
+    paper's table comes before the tables that repeat its metrics' names)."""
+    rows = {}
+    for line in text.splitlines():
+        if line.startswith("| "):
+            rows.setdefault(line.split(" | ")[0], line)
+    return rows
+
+
 def test_markdown_table_beside_the_papers_figures():
     text = summary_markdown(summarize(paired_rows()))
     header = ("| metric | MI sim mean (SD) | CAA-MI sim mean (SD) | baseline sim | paper MI | "
               "paper CAA-MI | paper baseline | Wilcoxon p | Wilcoxon p, Holm | t-test p | "
               "t-test p, Holm |")
     assert header in text
-    lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
+    lines = table_rows(text)
     assert "242 (21.8) | 243.5 (24.4) | — |" in lines["| Completion time (s)"]
     assert "6.4 (3.8) | 5.5 (3.4) | — |" in lines["| LOA switches"]
     assert "2 (1.6) | 1.75 (1.5) | — |" in lines["| AI switches"]
@@ -482,7 +528,7 @@ def test_summary_breaks_the_ai_switches_down_by_direction_and_situation():
     assert by["ai_switches_operator_away"]["caa_mi"]["mean"] == 0.0
     text = summary_markdown(summary)
     assert "## AI switches by direction and situation" in text
-    lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
+    lines = table_rows(text)
     assert lines["| AI switches, operator unavailable"] == \
         "| AI switches, operator unavailable | 1.00 (0.00) | 0.00 (0.00) |"
     assert lines["| AI switches, hands off"].startswith("| AI switches, hands off | 1.67 (0.58)")
@@ -705,6 +751,23 @@ def test_analyze_info_overrides_and_tlx(bags, tmp_path, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["tlx"] and metric(summary, "tlx_raw")["by_controller"]["mi"]["mean"] == 50
     assert (out / "box_tlx_raw.png").exists() and (out / "box_tlx_frustration.png").exists()
+
+
+def test_analyze_population_labels_the_papers_rows(bags, tmp_path, capsys):
+    population = tmp_path / "population.yaml"
+    population.write_text("drive_speed: [0.7, 1.0]\nprovenance:\n  fitted_to: [mi]\n")
+    out = tmp_path / "out"
+    status, _, err = run_cli(capsys, bags["p1_mi"], bags["p1_caa"], "--population",
+                             population, "--out", out)
+    assert status == 0, err
+    roles = {(r["metric"], r["condition"]): r["role"]
+             for r in json.loads((out / "summary.json").read_text())["beside_paper"]}
+    assert roles["ai_switches", "mi"] == "fitted"
+    assert roles["ai_switches", "caa_mi"] == roles["secondary_correct", "baseline"] == "predicted"
+    population.write_text("provenance:\n  fitted_to: [mi, people]\n")
+    status, _, err = run_cli(capsys, bags["p1_mi"], "--population", population, "--out", out)
+    assert status == 2 and err.count("\n") == 1
+    assert "fitted_to must list conditions of mi, caa_mi, baseline, not ['mi', 'people']" in err
 
 
 def test_analyze_bad_inputs_are_one_line_and_exit_2(bags, tmp_path, capsys):

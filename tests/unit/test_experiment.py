@@ -639,6 +639,62 @@ def test_the_engine_goes_to_every_session_and_an_experiment_resumes_on_its_own(t
     assert "engine = \"lockstep\", now \"ros\"" in capsys.readouterr().err
 
 
+def fake_task_needs_population(spec):
+    """A trial that runs only when given run_trial's --population, a readable file."""
+    population = _args_value(spec["args"], "--population")
+    if population is None or not os.path.isfile(population):
+        return tt.task_result("failed", retry=False, reason="no --population file")
+    return _done(spec)
+
+
+def _population_file(path, fitted_to=None):
+    from caa_mi_sim.paths import config_path
+    with open(config_path("operator_population.yaml"), encoding="utf-8") as stream:
+        text = stream.read()
+    if fitted_to:
+        text += "provenance:\n  fitted_to: [%s]\n  objective: test\n" % ", ".join(fitted_to)
+    path.write_text(text)
+    return str(path)
+
+
+def test_the_population_goes_to_every_session_and_labels_the_papers_rows(tmp_path, capsys):
+    out = tmp_path / "e"
+    fitted = _population_file(tmp_path / "fitted.yaml", ["mi", "baseline"])
+    assert rx.main(["--participants", "1", "--jobs", "1", "--retries", "0", "--population",
+                    fitted, "--out", str(out)], task=fake_task_needs_population) == 0, \
+        capsys.readouterr().err
+    assert (out / "population.yaml").read_text() == (tmp_path / "fitted.yaml").read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["fitted_to"] == ["mi", "baseline"]
+    assert {r["role"] for r in summary["beside_paper"]} == {"fitted", "predicted"}
+    assert "fitted to the paper's MI and baseline columns only" in \
+        (out / "summary.md").read_text()
+    # Another population's trials would be mixed with these: refused, the file named.
+    other = _population_file(tmp_path / "other.yaml")
+    assert rx.main(["--participants", "1", "--population", other, "--out", str(out)],
+                   task=fake_task_ok) == 2
+    assert "population_sha256" in capsys.readouterr().err
+    # The default population (fitted to none) labels every row a comparison.
+    plain = tmp_path / "plain"
+    assert rx.main(["--participants", "1", "--jobs", "1", "--out", str(plain)],
+                   task=fake_task_ok) == 0
+    assert {r["role"] for r in json.loads((plain / "summary.json").read_text())[
+        "beside_paper"]} == {"compared"}
+
+
+@pytest.mark.parametrize("text, expected", [
+    ("drive_speed: [0.7, 1.0]\n", "has no range"),
+    ("provenance: [1, 2]\n", "provenance must be a mapping"),
+])
+def test_a_bad_population_is_refused_before_any_trial(tmp_path, capsys, text, expected):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(text)
+    assert rx.main(["--participants", "1", "--population", str(bad), "--out",
+                    str(tmp_path / "e")], task=fake_task_always_fails) == 2
+    err = capsys.readouterr().err
+    assert "--population" in err and expected in err and not (tmp_path / "e").exists()
+
+
 def test_lockstep_is_unpaced(capsys):
     with pytest.raises(SystemExit) as exit_:
         rx.parse_args(["--engine", "lockstep", "--real-time-factor", "1"])

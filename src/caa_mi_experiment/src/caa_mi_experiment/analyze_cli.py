@@ -9,12 +9,13 @@ import argparse
 import os
 import sys
 
+from caa_mi.yaml_file import read_yaml_file
 from caa_mi_experiment.analysis.report import summary_markdown, write_report
 from caa_mi_experiment.analysis.rows import order_by_start, read_info_csv, read_tlx_csv, trial_row
 from caa_mi_experiment.analysis.stats import summarize
 from caa_mi_experiment.metrics import compute_metrics
 from caa_mi_experiment.trial_bag import TrialBagError, read_trial_bag
-from caa_mi_experiment.trial import OPERATOR_HUMAN, OPERATOR_SIMULATED
+from caa_mi_experiment.trial import OPERATOR_HUMAN, OPERATOR_SIMULATED, fitted_conditions
 
 EXIT_BAD_INPUT = 2
 PROG = "analyze"
@@ -51,6 +52,11 @@ def build_parser():
                         help="CSV with columns bag, participant, controller[, order]: "
                              "overrides what the named bags' trial/info says (bag paths "
                              "relative to the CSV's directory, else to the current one)")
+    parser.add_argument("--population", metavar="FILE",
+                        help="the simulated population the bags were drawn from (an "
+                             "experiment's population.yaml): its provenance's fitted_to "
+                             "labels the paper's rows fitted or predicted; without it every "
+                             "row is a comparison")
     parser.add_argument("--skip-bad", action="store_true",
                         help="skip a bag that cannot be analysed, with a warning, instead "
                              "of stopping")
@@ -78,6 +84,14 @@ def _info_index(info_path):
     return index
 
 
+def _fitted_to(path):
+    """The conditions the population file at ``path`` was fitted to (None: none)."""
+    data = read_yaml_file(path, ValueError)
+    if not isinstance(data, dict):
+        raise ValueError("%s: not a population file (a mapping of parameter ranges)" % path)
+    return fitted_conditions(data.get("provenance"), path)
+
+
 def _data_label(operators):
     if operators == {OPERATOR_SIMULATED}:
         return "sim"
@@ -92,6 +106,7 @@ def main(argv=None):
     try:
         info = _info_index(args.info) if args.info else {}
         tlx = read_tlx_csv(args.tlx) if args.tlx else None
+        fitted_to = _fitted_to(args.population) if args.population else None
     except ValueError as error:
         return _fail(error)
 
@@ -134,7 +149,7 @@ def main(argv=None):
         order = override["order"] if override and override["order"] else stamped[real]
         rows.append(trial_row(metrics, order=order, bag=bag))
 
-    summary = summarize(rows, tlx=tlx)
+    summary = summarize(rows, tlx=tlx, fitted_to=fitted_to)
     label = _data_label({m["operator"] for _, _, _, m, _ in trials})
     out = args.out
     try:

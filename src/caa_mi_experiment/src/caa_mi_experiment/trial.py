@@ -41,6 +41,22 @@ CONTROLLERS = (MI, CAA_MI)
 #: What a trial row's controller can be: a compared controller or the baseline session.
 CONDITIONS = CONTROLLERS + (BASELINE,)
 OPERATOR_SIMULATED = _INFO["OPERATOR_SIMULATED"]
+
+
+def fitted_conditions(provenance, source="population"):
+    """The conditions a simulated population's ``provenance`` mapping says it was fitted to
+    (its ``fitted_to`` list), or None for one fitted to none; ValueError names the file."""
+    if provenance is None:
+        return None
+    if not isinstance(provenance, dict):
+        raise ValueError("%s: provenance must be a mapping" % source)
+    fitted = provenance.get("fitted_to")
+    if fitted is None or fitted == []:
+        return None
+    if not isinstance(fitted, list) or not set(fitted) <= set(CONDITIONS):
+        raise ValueError("%s: provenance's fitted_to must list conditions of %s, not %r"
+                         % (source, ", ".join(CONDITIONS), fitted))
+    return list(fitted)
 OPERATOR_HUMAN = _INFO["OPERATOR_HUMAN"]
 #: Sessions (SecondaryTaskEvent's): a trial drives the robot; a baseline is the secondary
 #: task alone, no robot.

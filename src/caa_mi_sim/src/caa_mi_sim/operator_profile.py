@@ -9,6 +9,7 @@ from dataclasses import asdict, dataclass, fields
 import yaml
 
 from caa_mi.yaml_file import read_yaml_file
+from caa_mi_experiment.trial import fitted_conditions
 
 
 class PopulationError(ValueError):
@@ -83,16 +84,35 @@ def describe_profile(profile):
                profile.accuracy_loss))
 
 
+#: The key of a population file that records where it came from (calibrate_population's
+#: fit: its objective, data, seeds and commit), not a parameter.
+PROVENANCE = "provenance"
+
+
 def load_population(path):
     """Read population ranges: ``name: [low, high]`` (uniform) for every profile parameter
-    but participant and secondary_side (drawn as -1 or 1 with ``secondary_left``)."""
+    but participant and secondary_side (drawn as -1 or 1 with ``secondary_left``); an
+    optional ``provenance`` mapping is not a parameter (:func:`population_provenance`)."""
     return parse_population(read_yaml_file(path, PopulationError), path)
 
 
+def population_provenance(path):
+    """The ``provenance`` mapping of the population file at ``path``, {} without one
+    (caa_mi_experiment.trial.fitted_conditions reads which conditions it was fitted to)."""
+    data = read_yaml_file(path, PopulationError)
+    parse_population(data, path)
+    return dict(data.get(PROVENANCE) or {})
+
+
 def parse_population(data, source="population"):
-    """Check a population mapping (see :func:`load_population`) and return it."""
+    """Check a population mapping (see :func:`load_population`) and return its ranges."""
     if not isinstance(data, dict):
         raise PopulationError("%s: expected a mapping of parameter: [low, high]" % source)
+    try:
+        fitted_conditions(data.get(PROVENANCE), source)
+    except ValueError as error:
+        raise PopulationError(str(error)) from None
+    data = {k: v for k, v in data.items() if k != PROVENANCE}
     wanted = {f.name for f in fields(OperatorProfile)} - {"participant", "secondary_side"}
     wanted.add("secondary_left")
     unknown = sorted(set(data) - wanted)

@@ -4,15 +4,19 @@ Plans the within-subjects design (caa_mi_sim.experiment: per participant a
 secondary-task-only baseline, then MI and CAA-MI in counterbalanced order, one seed per
 participant), skips the trials a previous run finished, runs the rest as run_trial
 processes on Dask workers (caa_mi_sim.cluster and caa_mi_sim.trial_task: --jobs local
-worker processes, or the workers of --scheduler), retries a failed trial --retries times, and writes trials.csv, summary.md, summary.json and
-box plots (with --vary also sweep.md and sweep.png) into --out. When a trial finds its disk
-full, no further trial is started (the finished ones are kept; run again to resume).
+worker processes, or the workers of --scheduler), retries a failed trial --retries times,
+and writes trials.csv, summary.md, summary.json and box plots (with --vary also sweep.md
+and sweep.png) into --out, with a copy of the population the trials were drawn from
+(population.yaml: its provenance says which of the paper's columns it was fitted to).
+When a trial finds its disk full, no further trial is started (the finished ones are
+kept; run again to resume).
 
 Exit status: 0 every trial finished, 1 some trials failed (listed at the end), the disk is
 full, or the cluster could not be used, 2 bad arguments (an unwritable --out too),
 130 interrupted.
 """
 import argparse
+import hashlib
 import os
 import re
 import shutil
@@ -26,11 +30,14 @@ import distributed
 from caa_mi.folders import writable_folder
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.recorder import MIN_FREE_MB, DiskFull, check_free_space
+from caa_mi_experiment.trial import fitted_conditions
 from caa_mi_sim.cluster import (STAGING, Experiment, IgnoreTerminalInterrupt, clock,
                                 make_local_cluster, register_worker_plugin)
 from caa_mi_sim.experiment import (COMPLETED, FAILED, INTERRUPTED, NOT_RUN, TIMED_OUT, VARIABLES,
                                    ExperimentError, check_settings, design, format_value,
                                    parse_vary, read_metrics, split_finished, write_settings)
+from caa_mi_sim.operator_profile import PopulationError, population_provenance
+from caa_mi_sim.paths import config_path
 from caa_mi_sim.run_trial import ENGINES, REAL_TIME_FACTORS_HELP
 from caa_mi_sim.trial_task import run_trial_task
 
@@ -40,6 +47,8 @@ WALL_LIMIT_BASE_S = 900.0
 WALL_LIMIT_PER_SIM_S = 20.0
 #: How long to try to reach --scheduler before giving up.
 CONNECT_TIMEOUT = "20s"
+#: The population the trials were drawn from, copied into OUT (analyze --population).
+POPULATION_FILE = "population.yaml"
 
 
 # --------------------------------------------------------------------------- the outputs
@@ -61,16 +70,17 @@ def _failure_lines(failures):
     return ["- %s: %s" % (f["trial"], f["reason"]) for f in failures]
 
 
-def write_outputs(directory, plan, failures, extra=None):
+def write_outputs(directory, plan, failures, extra=None, fitted_to=None):
     """trials.csv, summary.md, summary.json and box plots of ``plan`` into ``directory``.
 
     failures: [{"trial", "reason"}] listed in summary.md and summary.json, since a trial
-    that never produced metrics has no row. Returns (rows, summary, markdown).
+    that never produced metrics has no row; fitted_to: the conditions the population was
+    fitted to (summarize's). Returns (rows, summary, markdown).
     """
     from caa_mi_experiment.analysis.report import summary_markdown, write_report
     from caa_mi_experiment.analysis.stats import summarize
     rows = trial_rows(plan, directory)
-    summary = summarize(rows)
+    summary = summarize(rows, fitted_to=fitted_to)
     markdown = summary_markdown(summary)
     if failures:
         markdown += "\n## Failed trials (no result)\n\n" + "\n".join(
@@ -82,7 +92,7 @@ def write_outputs(directory, plan, failures, extra=None):
     return rows, summary, markdown
 
 
-def write_sweep_outputs(out, sweep, plan, failures):
+def write_sweep_outputs(out, sweep, plan, failures, fitted_to=None):
     """Per value: the outputs of :func:`write_outputs` in its directory; in ``out``:
     sweep.md, sweep.png, and trials.csv, summary.md, summary.json over all values."""
     from caa_mi_experiment.analysis import sweeps
@@ -94,7 +104,7 @@ def write_sweep_outputs(out, sweep, plan, failures):
         group_failures = [f for f in failures if f["trial"].startswith(group + "/")]
         rows, summary, markdown = write_outputs(
             os.path.join(out, group), trials, group_failures,
-            {"vary": {sweep.name: value}})
+            {"vary": {sweep.name: value}}, fitted_to)
         # 30 rather than 30.0 in the sweep's tables, as in the directory names.
         results[int(value) if float(value).is_integer() else value] = rows
         summaries[format_value(value)] = summary
@@ -176,6 +186,10 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
     parser.add_argument("--vary", metavar="NAME=V1,V2,...",
                         help="run the design once per value of NAME, one of: %s (seconds)"
                              % ", ".join(VARIABLES))
+    parser.add_argument("--population", metavar="FILE",
+                        help="the simulated operators' population (default: the package's "
+                             "config/operator_population.yaml, on each worker); a "
+                             "--scheduler's workers need FILE at the same path")
     parser.add_argument("--no-baseline", action="store_true",
                         help="no secondary-task-only baseline sessions")
     parser.add_argument("--retries", type=int, default=1, metavar="N",
@@ -236,10 +250,22 @@ def main(argv=None, task=run_trial_task):
         options.append(("--real-time-factor", format_value(args.real_time_factor)))
     if args.engine != ENGINES[0]:
         options.append(("--engine", args.engine))
+    population = os.path.abspath(args.population or config_path("operator_population.yaml"))
+    if args.population:
+        options.append(("--population", population))
+    try:
+        provenance = population_provenance(population)
+        with open(population, "rb") as stream:
+            population_text = stream.read()
+    except (PopulationError, OSError) as error:
+        print("run_experiment: error: --population: %s" % error, file=sys.stderr)
+        return 2
+    fitted_to = fitted_conditions(provenance)
     # The engine changes a result (lockstep's delays are modelled, the ROS engine's real):
-    # an experiment is resumed on the engine it started on.
+    # an experiment is resumed on the engine it started on; and on the population.
     settings = OrderedDict([("seed", args.seed), ("timeout", args.timeout),
-                            ("waypoints", args.waypoints), ("engine", args.engine)])
+                            ("waypoints", args.waypoints), ("engine", args.engine),
+                            ("population_sha256", hashlib.sha256(population_text).hexdigest())])
     try:
         writable_folder(out, "--out")
         plan = design(args.participants, args.seed, out, not args.no_baseline, options,
@@ -255,7 +281,10 @@ def main(argv=None, task=run_trial_task):
         except DiskFull as error:
             print("run_experiment: error: %s" % error, file=sys.stderr)
             return 1
+    with open(os.path.join(out, POPULATION_FILE), "wb") as stream:
+        stream.write(population_text)
     write_settings(out, settings, OrderedDict([
+        ("population", population),
         ("participants", args.participants), ("baseline", not args.no_baseline),
         ("vary", args.vary), ("real_time_factor", args.real_time_factor),
         ("command", ["run_experiment"] + list(sys.argv[1:] if argv is None else argv))]))
@@ -317,14 +346,15 @@ def main(argv=None, task=run_trial_task):
               file=sys.stderr)
         return 1
     if args.sweep:
-        table = write_sweep_outputs(out, args.sweep, plan, failures)
+        table = write_sweep_outputs(out, args.sweep, plan, failures, fitted_to)
         print(table)
         print("files: %s/{summary.md, summary.json, trials.csv, sweep.md, sweep.png, "
               "vary_*/}" % out)
     else:
-        _, _, markdown = write_outputs(out, plan, failures)
+        _, _, markdown = write_outputs(out, plan, failures, fitted_to=fitted_to)
         print(markdown.split("## Tests")[0].rstrip() + "\n")
-        print("files: %s/{trials.csv, summary.md, summary.json, box_*.png, trials/}" % out)
+        print("files: %s/{trials.csv, summary.md, summary.json, box_*.png, population.yaml, "
+              "trials/}" % out)
     ran = len(outcomes)
     print("wall time %s for %d trials run (%d skipped as finished)" % (clock(wall), ran,
                                                                        len(done)))

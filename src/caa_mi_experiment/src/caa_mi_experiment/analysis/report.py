@@ -6,8 +6,9 @@ import math
 import os
 
 from caa_mi_experiment.analysis.plots import box_plots
-from caa_mi_experiment.analysis.rows import BASELINE, CAA_MI, CONDITIONS, MI, write_trials_csv
-from caa_mi_experiment.analysis.stats import number_text
+from caa_mi_experiment.analysis.rows import (BASELINE, CAA_MI, CONDITIONS, CONTROLLER_LABELS, MI,
+                                             write_trials_csv)
+from caa_mi_experiment.analysis.stats import PAPER_PARTICIPANTS, number_text
 
 
 def _check_finite(value, where="summary"):
@@ -125,6 +126,7 @@ def summary_markdown(summary, label="sim"):
         for e in summary["metrics"]) + " (MI/CAA-MI[/baseline]).", ""]
     if summary["repeated"]:
         lines += _spread_markdown(summary["metrics"])
+    lines += _beside_paper_markdown(summary, label)
     lines += _breakdown_markdown(summary.get("ai_switches_by", []), label)
     lines += ["## Tests (CAA-MI against MI, paired by participant)", ""]
     for entry in summary["metrics"]:
@@ -169,6 +171,40 @@ def _spread_markdown(entries):
                 value = stat.get(key)
                 cells.append("—" if value is None else decimal_text(value, decimals) + unit)
         lines.append("| " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def _beside_paper_markdown(summary, label):
+    """The paper's figures, their 95% intervals and this run's means, as lines of Markdown."""
+    rows = summary.get("beside_paper")
+    if not rows:
+        return []
+    fitted = summary.get("fitted_to")
+    if fitted:
+        intro = ("The simulated population was fitted to the paper's %s column%s only "
+                 "(fitted rows); the other rows are predicted with no refit: the "
+                 "out-of-sample test." % (" and ".join(CONTROLLER_LABELS[c] for c in fitted),
+                                          "" if len(fitted) == 1 else "s"))
+    else:
+        intro = ("The trials' population was fitted to none of the paper's columns: each row "
+                 "is a comparison, neither fitted nor predicted.")
+    by_metric = {e["metric"]: e for e in summary["metrics"]}
+    lines = ["## Beside the paper's 95% confidence intervals", "",
+             intro + " The interval is mean ± t(0.975, %d) SD / √%d over the paper's %d "
+             "participants." % (PAPER_PARTICIPANTS - 1, PAPER_PARTICIPANTS,
+                                PAPER_PARTICIPANTS), "",
+             "| metric | condition | row | paper mean [95%% CI] | %s mean | inside |" % label,
+             "|---|---|---|---|---|---|"]
+    for row in rows:
+        entry = by_metric[row["metric"]]
+        decimals, unit = entry["decimals"], "%" if entry["unit"] == "%" else ""
+        mean = ("—" if row["mean"] is None
+                else decimal_text(row["mean"], decimals) + unit)
+        inside = {None: "—", True: "yes", False: "**no**"}[row["inside"]]
+        lines.append("| %s | %s | %s | %g%s [%s, %s] | %s | %s |" % (
+            metric_title(entry), CONTROLLER_LABELS[row["condition"]], row["role"],
+            row["paper_mean"], unit, decimal_text(row["low"], decimals + 1),
+            decimal_text(row["high"], decimals + 1), mean, inside))
     return lines + [""]
 
 

@@ -46,6 +46,14 @@ PAPER = {
     BASELINE: {"secondary_correct": (8.6, 3.1), "secondary_accuracy": (82.9, 14.2)},
 }
 
+#: The paper's participants: its 95% confidence interval of a mean is mean +/- t(0.975,
+#: n - 1) SD / sqrt(n) over them (:func:`paper_interval`).
+PAPER_PARTICIPANTS = 8
+#: A paper figure's role beside a simulated population (:func:`beside_paper`): one the
+#: population was fitted to, one it predicts with no refit, or a comparison alone (a
+#: population fitted to nothing, or people's trials).
+FITTED, PREDICTED, COMPARED = "fitted", "predicted", "compared"
+
 #: Differences are rounded to this many decimals before testing, so that float noise in a
 #: subtraction (or a participant mean) is not mistaken for a difference; metrics are
 #: themselves rounded to microseconds.
@@ -360,12 +368,42 @@ def _metric_summary(rows, spec):
     ])
 
 
-def summarize(rows, tlx=None):
+def paper_interval(mean, sd, n=PAPER_PARTICIPANTS):
+    """The paper's 95% confidence interval (low, high) of a mean it reports with ``sd``."""
+    half = stats.t.ppf(0.975, n - 1) * sd / math.sqrt(n)
+    return mean - half, mean + half
+
+
+def beside_paper(metrics, fitted_to=None):
+    """Each of the paper's figures beside this run's mean, inside its 95% interval or not.
+
+    metrics: the entries of :func:`summarize`; fitted_to: the conditions the simulated
+    population was fitted to (their rows are "fitted", the others "predicted"), or None for
+    a population fitted to nothing, or people (every row "compared").
+    """
+    rows = []
+    for entry in metrics:
+        for condition, figure in entry["paper"].items():
+            low, high = paper_interval(figure["mean"], figure["sd"])
+            mean = entry["by_controller"].get(condition, {}).get("mean")
+            role = (COMPARED if fitted_to is None
+                    else FITTED if condition in fitted_to else PREDICTED)
+            rows.append(OrderedDict([
+                ("metric", entry["metric"]), ("condition", condition), ("role", role),
+                ("paper_mean", figure["mean"]), ("paper_sd", figure["sd"]),
+                ("low", low), ("high", high), ("mean", mean),
+                ("inside", None if mean is None else bool(low <= mean <= high))]))
+    return rows
+
+
+def summarize(rows, tlx=None, fitted_to=None):
     """The paper's table and tests for a set of trial rows (and NASA-TLX ratings).
 
     rows: trial rows (:func:`trial_row`, :func:`read_trials_csv`); tlx: rows of
-    :func:`read_tlx_csv` or None. Incomplete trials are left out and listed under
-    "excluded"; rows of other controllers (an FLL file) are listed under "ignored". For
+    :func:`read_tlx_csv` or None; fitted_to: the conditions the simulated population was
+    fitted to, for :func:`beside_paper` (None: fitted to none). Incomplete trials are
+    left out and listed under "excluded"; rows of other controllers (an FLL file) are
+    listed under "ignored". For
     each metric of :data:`METRICS` (and :data:`TLX_METRICS` with tlx): n, mean and SD per
     controller (baseline where it has the metric), the paper's figures, and the Wilcoxon
     and paired t-tests of CAA-MI against MI over the participants with both
@@ -406,6 +444,8 @@ def summarize(rows, tlx=None):
         ("metrics", metrics),
         ("ai_switches_by", [_breakdown_summary(included, spec)
                             for spec in AI_SWITCH_BREAKDOWN.values()]),
+        ("fitted_to", None if fitted_to is None else list(fitted_to)),
+        ("beside_paper", beside_paper(metrics, fitted_to)),
     ])
 
 
