@@ -69,3 +69,11 @@ def test_min_free_must_leave_room_above_the_stop(capsys):
         rt.parse_args(["--min-free", "5"])
     assert "--min-free must be > 10" in capsys.readouterr().err
     assert rt.parse_args([]).min_free == recorder.MIN_FREE_MB
+
+
+def test_a_baseline_runs_at_the_trials_real_time_factor():
+    """The operator answers the baseline's questions under the trials' conditions."""
+    trial, baseline = rt.parse_args([]), rt.parse_args(["--baseline"])
+    assert baseline.real_time_factor == trial.real_time_factor == rt.REAL_TIME_FACTOR
+    assert rt.parse_args(["--gui"]).real_time_factor == rt.GUI_REAL_TIME_FACTOR
+    assert rt.parse_args(["--baseline", "--real-time-factor", "12"]).real_time_factor == 12.0

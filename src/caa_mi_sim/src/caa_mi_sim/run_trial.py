@@ -54,11 +54,12 @@ START_TIMEOUT = 180.0
 # and then SIGTERM before SIGKILL.
 STOP_TIMEOUT = 30.0
 STOP_GRACE = Grace(STOP_TIMEOUT, terminate=10.0, kill=5.0)
-# Sim s per wall s by default: headless, in front of the display, and for a baseline (a
-# secondary task alone, no physics, so much faster).
-REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR = 3.0, 1.0, 12.0
-REAL_TIME_FACTORS_HELP = "%g headless, %g with --gui, %g for --baseline" % (
-    REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR, BASELINE_REAL_TIME_FACTOR)
+# Sim s per wall s by default: headless, and in front of the display. A baseline runs at
+# the headless trials' factor although it could go faster (no physics): its operator's
+# answers then come under the same conditions as theirs (issue 19).
+REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR = 3.0, 1.0
+REAL_TIME_FACTORS_HELP = "%g headless (a --baseline too, as the trials), %g with --gui" % (
+    REAL_TIME_FACTOR, GUI_REAL_TIME_FACTOR)
 BRIDGE_NICE = 5  # niceness of the simulation bridge in a trial (see launch_arguments)
 ENGINES = ("ros", "lockstep")
 
@@ -149,8 +150,7 @@ def parse_args(argv):
         parser.error("--engine lockstep runs a session headless and unpaced: no --gui or "
                      "--real-time-factor")
     if args.real_time_factor is None:
-        args.real_time_factor = (GUI_REAL_TIME_FACTOR if args.gui else BASELINE_REAL_TIME_FACTOR
-                                 if args.baseline else REAL_TIME_FACTOR)
+        args.real_time_factor = GUI_REAL_TIME_FACTOR if args.gui else REAL_TIME_FACTOR
     return args
 
 
