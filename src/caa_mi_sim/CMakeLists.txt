@@ -23,6 +23,7 @@ catkin_install_python(PROGRAMS
   scripts/bench_nav
   scripts/bench_sim
   scripts/bench_trial
+  scripts/calibrate_population
   scripts/run_experiment
   scripts/run_trial
   scripts/world_maps

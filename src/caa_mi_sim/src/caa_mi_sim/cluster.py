@@ -106,6 +106,32 @@ def make_local_cluster(n_workers, quiet=True):
     return cluster
 
 
+#: How long to try to reach a scheduler before giving up.
+CONNECT_TIMEOUT = "20s"
+
+
+def connect(scheduler, jobs):
+    """(client, local cluster or None): the Dask cluster at ``scheduler``, else ``jobs``
+    local worker processes that leave the terminal's Ctrl-C to the client."""
+    if scheduler:
+        return distributed.Client(scheduler, timeout=CONNECT_TIMEOUT), None
+    cluster = make_local_cluster(jobs)
+    client = distributed.Client(cluster)
+    register_worker_plugin(client, IgnoreTerminalInterrupt())
+    return client, cluster
+
+
+def close_quietly(*things):
+    """Close each client or cluster given (None: skipped), best effort: the process ends."""
+    for thing in things:
+        if thing is None:
+            continue
+        try:
+            thing.close()
+        except Exception:  # closing is best effort: the process is ending
+            pass
+
+
 class TrialOutcome:
     """A planned trial and its attempts; ``final`` is the last attempt's result."""
 
@@ -181,11 +207,13 @@ class Experiment:
     attempts); task: the task function (``spec -> task_result``), run_trial_task unless a
     test injects another; retries: further attempts of a failed trial; return_files: the
     workers send the files back (no shared filesystem) instead of writing under out;
-    wall_limit_s: the per-trial wall-clock limit given to the task.
+    wall_limit_s: the per-trial wall-clock limit given to the task; name: the command its
+    messages begin with.
     """
 
     def __init__(self, client, out, task=run_trial_task, retries=1, return_files=False,
-                 wall_limit_s=None, progress=True, log=None):
+                 wall_limit_s=None, progress=True, log=None, name="run_experiment"):
+        self.name = name
         self.client = client
         self.out = os.path.abspath(out)
         self.staging = os.path.join(self.out, STAGING)
@@ -195,7 +223,7 @@ class Experiment:
         self.wall_limit_s = wall_limit_s
         self.progress = progress
         self.log = log or (lambda text: print(text, file=sys.stderr, flush=True))
-        self._say = self.log
+        self._emit = self.log
         self.stop_name = "caa_mi_experiment_stop_%s" % uuid.uuid4().hex
         self.interrupted = False
         self.disk_full = None  # where and why, once a trial found its disk full
@@ -222,7 +250,7 @@ class Experiment:
         bar = tqdm(total=len(trials), unit="trial", file=sys.stderr, smoothing=0,
                    disable=None if self.progress else True, dynamic_ncols=True)
         if not bar.disable:
-            self._say = lambda text: tqdm.write(text, file=sys.stderr)
+            self._emit = lambda text: tqdm.write(text, file=sys.stderr)
 
         def submit(trial, attempt):
             future = self.client.submit(
@@ -252,7 +280,7 @@ class Experiment:
                     self._cancel_waiting(pending, outcomes)
                 if (result["status"] == FAILED and result["retry"] and self.disk_full is None
                         and attempt <= self.retries):
-                    self._say("run_experiment: %s failed (attempt %d: %s); retrying"
+                    self._say("%s failed (attempt %d: %s); retrying"
                               % (trial.key, attempt, result["reason"]))
                     submit(trial, attempt + 1)
                     continue
@@ -265,6 +293,10 @@ class Experiment:
         finally:
             bar.close()
         return outcomes
+
+    def _say(self, text):
+        """A message, prefixed with the command's name, above the progress bar if any."""
+        self._emit("%s: %s" % (self.name, text))
 
     def _collect(self, trial, future):
         try:
@@ -294,7 +326,7 @@ class Experiment:
             future.cancel()
             outcomes[trial.key].attempts.append(task_result(
                 NOT_RUN, reason="not started: the disk is full"))
-        self._say("run_experiment: the disk is full (%s): %d trials not started; waiting for "
+        self._say("the disk is full (%s): %d trials not started; waiting for "
                   "the %d running" % (self.disk_full, len(waiting), len(pending)))
 
     def _report(self, outcome, finished, total, elapsed):
@@ -311,7 +343,7 @@ class Experiment:
             detail = result["reason"]
         eta = elapsed / finished * (total - finished)
         attempts = " (attempt %d)" % len(outcome.attempts) if len(outcome.attempts) > 1 else ""
-        self._say("run_experiment: [%d/%d] %s %s%s in %.0f s on %s: %s; ETA %s"
+        self._say("[%d/%d] %s %s%s in %.0f s on %s: %s; ETA %s"
                   % (finished, total, trial.key, result["status"], attempts, result["wall_s"],
                      result["host"], detail, clock(eta)))
 
@@ -326,7 +358,7 @@ class Experiment:
         waiting = [f for f in pending if f not in running]
         for future in waiting:
             future.cancel()
-        self._say("run_experiment: interrupted: %d trials cancelled before they started; "
+        self._say("interrupted: %d trials cancelled before they started; "
                   "stopping the %d running (their bags are closed; up to %.0f s; Ctrl-C again "
                   "to stop waiting)" % (len(waiting), len(running), CLIENT_STOP_WAIT_S))
         try:
@@ -334,9 +366,9 @@ class Experiment:
                 trial, _ = running[future]
                 result = self._collect(trial, future)
                 outcomes[trial.key].attempts.append(result)
-                self._say("run_experiment: %s %s" % (trial.key, result["status"]))
+                self._say("%s %s" % (trial.key, result["status"]))
         except (KeyboardInterrupt, distributed.TimeoutError, TimeoutError):
-            self._say("run_experiment: no longer waiting; the workers' trials get SIGTERM "
+            self._say("no longer waiting; the workers' trials get SIGTERM "
                       "when the cluster closes")
 
 

@@ -25,14 +25,11 @@ import sys
 import time
 from collections import OrderedDict
 
-import distributed
-
 from caa_mi.folders import writable_folder
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.recorder import MIN_FREE_MB, DiskFull, check_free_space
 from caa_mi_experiment.trial import fitted_conditions
-from caa_mi_sim.cluster import (STAGING, Experiment, IgnoreTerminalInterrupt, clock,
-                                make_local_cluster, register_worker_plugin)
+from caa_mi_sim.cluster import STAGING, Experiment, clock, close_quietly, connect
 from caa_mi_sim.experiment import (COMPLETED, FAILED, INTERRUPTED, NOT_RUN, TIMED_OUT, VARIABLES,
                                    ExperimentError, check_settings, design, format_value,
                                    parse_vary, read_metrics, split_finished, write_settings)
@@ -45,8 +42,6 @@ from caa_mi_sim.trial_task import run_trial_task
 #: generous enough for a heavily loaded machine (real-time factor 0.05).
 WALL_LIMIT_BASE_S = 900.0
 WALL_LIMIT_PER_SIM_S = 20.0
-#: How long to try to reach --scheduler before giving up.
-CONNECT_TIMEOUT = "20s"
 #: The population the trials were drawn from, copied into OUT (analyze --population).
 POPULATION_FILE = "population.yaml"
 
@@ -219,27 +214,6 @@ def _interrupt(_signum, _frame):
     raise KeyboardInterrupt
 
 
-def _connect(args):
-    """(client, cluster or None) for --jobs or --scheduler."""
-    if args.scheduler:
-        client = distributed.Client(args.scheduler, timeout=CONNECT_TIMEOUT)
-        return client, None
-    cluster = make_local_cluster(args.jobs)
-    client = distributed.Client(cluster)
-    register_worker_plugin(client, IgnoreTerminalInterrupt())
-    return client, cluster
-
-
-def _close(client, cluster):
-    for thing in (client, cluster):
-        if thing is None:
-            continue
-        try:
-            thing.close()
-        except Exception:  # closing is best effort: the process is ending
-            pass
-
-
 def main(argv=None, task=run_trial_task):
     """Run the experiment; see --help. task: the task function (tests inject a fake)."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
@@ -302,7 +276,7 @@ def main(argv=None, task=run_trial_task):
     try:
         if todo:
             try:
-                client, cluster = _connect(args)
+                client, cluster = connect(args.scheduler, args.jobs)
             except Exception as error:  # any failure to connect or start: one line, exit 1
                 print("run_experiment: error: cannot use the cluster (%s): %s: %s"
                       % (where, type(error).__name__, error), file=sys.stderr)
@@ -318,7 +292,7 @@ def main(argv=None, task=run_trial_task):
     except KeyboardInterrupt:  # while the cluster was starting
         interrupted = True
     finally:
-        _close(client, cluster)
+        close_quietly(client, cluster)
         signal.signal(signal.SIGTERM, previous)
         shutil.rmtree(os.path.join(out, STAGING), ignore_errors=True)
 
