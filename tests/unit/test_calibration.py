@@ -12,10 +12,9 @@ from caa_mi_sim import calibrate_population as cp
 from caa_mi_sim import calibration as cal
 from caa_mi_sim import trial_task as tt
 from caa_mi_sim.operator_profile import (draw_profile, load_population, parse_population,
-                                         population_provenance)
-from caa_mi_sim.paths import config_path
+                                         population_path, population_provenance)
 
-BASE = config_path("operator_population.yaml")
+BASE = population_path("uncalibrated")
 
 
 def base_data():
@@ -150,6 +149,7 @@ def synthetic_task(spec):
                           files={"metrics.json": json.dumps(metrics).encode()})
 
 
+@pytest.mark.slow  # a Dask local cluster of two worker processes
 def test_calibrate_population_fits_writes_its_provenance_and_resumes(tmp_path, capsys):
     out = tmp_path / "fitted.yaml"
     argv = ["--out", str(out), "--participants", "3", "--generations", "4", "--popsize", "1",
@@ -163,7 +163,7 @@ def test_calibrate_population_fits_writes_its_provenance_and_resumes(tmp_path, c
     assert provenance["participants_per_evaluation"] == 3
     assert provenance["seeds"]["search_seed"] == 5
     assert provenance["engine"] == "lockstep"
-    assert provenance["commit"]
+    assert provenance["commit"] and provenance["base_population"] == "uncalibrated"
     assert set(provenance["data"]["targets"]) == {cal.target_name(t) for t in cal.TARGETS}
     assert provenance["data"]["targets"]["mi ai_switches mean"]["value"] == \
         PAPER["mi"]["ai_switches"][0]

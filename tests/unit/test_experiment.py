@@ -648,8 +648,8 @@ def fake_task_needs_population(spec):
 
 
 def _population_file(path, fitted_to=None):
-    from caa_mi_sim.paths import config_path
-    with open(config_path("operator_population.yaml"), encoding="utf-8") as stream:
+    from caa_mi_sim.operator_profile import population_path
+    with open(population_path("uncalibrated"), encoding="utf-8") as stream:
         text = stream.read()
     if fitted_to:
         text += "provenance:\n  fitted_to: [%s]\n  objective: test\n" % ", ".join(fitted_to)

@@ -14,12 +14,15 @@ from caa_mi_experiment.secondary_task import MIRRORED, SAME
 from caa_mi_sim.operator_model import (CHANCE, Action, ActionKind, Observation, Phase,
                                        Question, SimulatedOperator, StickMapping,
                                        answer_accuracy, median_response_time)
-from caa_mi_sim.operator_profile import (OperatorProfile, PopulationError, check_profile,
-                                         draw_profile, load_population, parse_population,
-                                         profile_from_yaml, profile_to_yaml)
+from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, OperatorProfile, PopulationError,
+                                         check_profile, draw_profile, load_population,
+                                         parse_population, population_path, profile_from_yaml,
+                                         profile_to_yaml)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 POPULATION = os.path.join(ROOT, "src", "caa_mi_sim", "config", "operator_population.yaml")
+#: Every population the package ships: the default (fitted) one and the named ones.
+SHIPPED = [POPULATION] + [population_path(name) for name in SHIPPED_POPULATIONS]
 
 RANGED = [f.name for f in dataclasses.fields(OperatorProfile)
           if f.name not in ("participant", "secondary_side")]
@@ -44,13 +47,29 @@ def raw_population():
 
 # --- the population ---------------------------------------------------------------------------
 
-def test_population_file_parses_with_a_range_for_every_parameter():
-    ranges = population()
+@pytest.mark.parametrize("path", SHIPPED, ids=os.path.basename)
+def test_population_file_parses_with_a_range_for_every_parameter(path):
+    ranges = load_population(path)
     assert set(ranges) == set(RANGED) | {"secondary_left"}
     for name in RANGED:
         low, high = ranges[name]
         assert low <= high, name
     assert 0 <= ranges["secondary_left"] <= 1
+
+
+def test_a_shipped_population_is_found_by_its_name_and_a_path_as_it_is(tmp_path):
+    assert population_path("") == POPULATION
+    assert population_path("uncalibrated").endswith("operator_population_uncalibrated.yaml")
+    assert os.path.isfile(population_path("uncalibrated"))
+    assert population_path("mine.yaml") == "mine.yaml"
+    # A file in the working directory named like a shipped population is that file.
+    here = os.getcwd()
+    try:
+        os.chdir(tmp_path)
+        (tmp_path / "uncalibrated").write_text("")
+        assert population_path("uncalibrated") == "uncalibrated"
+    finally:
+        os.chdir(here)
 
 
 def test_the_default_profile_is_a_member_of_the_population():
@@ -61,9 +80,10 @@ def test_the_default_profile_is_a_member_of_the_population():
         assert low <= getattr(default, name) <= high, name
 
 
+@pytest.mark.parametrize("path", SHIPPED, ids=os.path.basename)
 @pytest.mark.parametrize("end", [0, 1])
-def test_both_ends_of_every_range_are_valid_profiles(end):
-    ranges = population()
+def test_both_ends_of_every_range_are_valid_profiles(end, path):
+    ranges = load_population(path)
     values = {name: ranges[name][end] for name in RANGED}
     check_profile(OperatorProfile(**values))
 

@@ -1,7 +1,7 @@
 # simulated_operator: the model of a person at the OCU. The joystick mapping is caa_mi's
 # teleop.yaml, loaded into this node too, so the model presses what the teleop node reads.
 profile: ""              # participant.yaml from run_trial; "" draws participant from population
-population: ""           # population ranges; "": config/operator_population.yaml
+population: ""           # a file, or "uncalibrated"; "": config/operator_population.yaml
 participant: 1           # participant id (with population_seed: the same person every trial)
 population_seed: 0
 seed: 1                  # the trial's seed: the operator's moment-to-moment randomness

@@ -17,6 +17,7 @@ candidate failed, 2 bad arguments, 130 interrupted.
 import argparse
 import dataclasses
 import datetime
+import hashlib
 import os
 import signal
 import subprocess
@@ -31,12 +32,13 @@ from caa_mi_experiment.trial import BASELINE, CAA_MI, MI
 from caa_mi_sim import calibration as cal
 from caa_mi_sim.cluster import Experiment, clock, close_quietly, connect
 from caa_mi_sim.experiment import ExperimentError, design, is_finished, read_metrics, split_finished
-from caa_mi_sim.operator_profile import PopulationError, parse_population
-from caa_mi_sim.paths import config_path
+from caa_mi_sim.operator_profile import PopulationError, parse_population, population_path
 from caa_mi_sim.run_trial import ENGINES
 from caa_mi_sim.trial_task import run_trial_task
 
 PROG = "calibrate_population"
+#: The population a fit starts from by default: the hand-drawn ranges.
+BASE_POPULATION = "uncalibrated"
 #: Wall-clock limit of one session, as run_experiment's (a guard against a hung one).
 WALL_LIMIT_S = 900.0 + 20.0 * 600.0
 
@@ -63,9 +65,10 @@ def parse_args(argv):
     parser.add_argument("--work", metavar="DIR",
                         help="the fit's sessions and evaluation log (default: FILE's name "
                              "without .yaml, plus .work); the same DIR resumes")
-    parser.add_argument("--base", metavar="POPULATION",
-                        help="the population whose ranges are moved (default: the package's "
-                             "config/operator_population.yaml)")
+    parser.add_argument("--base", metavar="FILE|NAME",
+                        help="the population whose ranges are moved: a file or a shipped "
+                             "population's name (default %s: the hand-drawn ranges the "
+                             "package's fitted population was fitted from)" % BASE_POPULATION)
     parser.add_argument("--participants", type=int, default=PAPER_PARTICIPANTS, metavar="N",
                         help="simulated participants per evaluation (default %d, as the "
                              "paper)" % PAPER_PARTICIPANTS)
@@ -107,6 +110,11 @@ def parse_args(argv):
     if args.work is None:
         args.work = os.path.splitext(args.out)[0] + ".work"
     return args
+
+
+def _sha256(path):
+    with open(path, "rb") as stream:
+        return hashlib.sha256(stream.read()).hexdigest()
 
 
 def _commit():
@@ -216,7 +224,8 @@ class Fit:
                        "after the first, %d evaluations logged (%s)" % (
                            self.args.popsize, self.args.generations, len(self.log.entries),
                            result.message)),
-            ("base_population", os.path.abspath(self.args.base)),
+            ("base_population", self.args.base_name),
+            ("base_population_sha256", _sha256(self.args.base)),
             ("commit", _commit()),
             ("written", datetime.datetime.now(datetime.timezone.utc).isoformat(
                 timespec="seconds")),
@@ -230,7 +239,8 @@ def _interrupt(_signum, _frame):
 def main(argv=None, task=run_trial_task):
     """Run the fit; see --help. task: the session task (tests inject a fake)."""
     args = parse_args(sys.argv[1:] if argv is None else argv)
-    args.base = args.base or config_path("operator_population.yaml")
+    args.base_name = args.base or BASE_POPULATION
+    args.base = population_path(args.base_name)
     wall_start = time.monotonic()
     try:
         base_data = read_yaml_file(args.base, PopulationError)

@@ -3,6 +3,7 @@ caa_mi_sim.operator_model's SimulatedOperator acts by, the population ranges eac
 participant is drawn from (config/operator_population.yaml), and the profile's YAML form
 (participant.yaml, caa_mi_msgs/TrialInfo.participant_yaml)."""
 import math
+import os
 import random
 from dataclasses import asdict, dataclass, fields
 
@@ -87,6 +88,23 @@ def describe_profile(profile):
 #: The key of a population file that records where it came from (calibrate_population's
 #: fit: its objective, data, seeds and commit), not a parameter.
 PROVENANCE = "provenance"
+
+
+#: The populations the package ships, by name: config/operator_population_<name>.yaml,
+#: and the default (fitted by calibrate_population) config/operator_population.yaml.
+SHIPPED_POPULATIONS = ("uncalibrated",)
+DEFAULT_POPULATION = "operator_population.yaml"
+
+
+def population_path(name_or_path=""):
+    """The population file of a shipped population's name (:data:`SHIPPED_POPULATIONS`),
+    of a path (as it is), or of "" (the package's default, fitted one)."""
+    from caa_mi_sim.paths import config_path
+    if not name_or_path:
+        return config_path(DEFAULT_POPULATION)
+    if name_or_path in SHIPPED_POPULATIONS and not os.path.exists(name_or_path):
+        return config_path("operator_population_%s.yaml" % name_or_path)
+    return name_or_path
 
 
 def load_population(path):

@@ -13,8 +13,8 @@ import numpy as np
 from caa_mi.loa import Level
 from caa_mi.validation import require_positive
 from caa_mi_sim.operator_model import SimulatedOperator, StickMapping
-from caa_mi_sim.operator_profile import draw_profile, load_population, profile_from_yaml
-from caa_mi_sim.paths import config_path
+from caa_mi_sim.operator_profile import (draw_profile, load_population, population_path,
+                                         profile_from_yaml)
 
 #: s a button press is held: a few Joy messages, as a person's press lasts.
 PRESS_DURATION = 0.15
@@ -25,7 +25,7 @@ class SimulatedOperatorParameters:
     """The node's own parameters, defaults as in config/simulated_operator.yaml."""
 
     profile: str = ""
-    population: str = ""          # "": the package's config/operator_population.yaml
+    population: str = ""          # a file, or a shipped name; "": the package's fitted one
     participant: int = 1
     population_seed: int = 0
     seed: int = 1
@@ -51,8 +51,8 @@ def load_profile(p):
                 return profile_from_yaml(stream.read(), p.profile)
         except OSError as error:
             raise ValueError("%s: cannot read: %s" % (p.profile, error.strerror)) from None
-    population = p.population or config_path("operator_population.yaml")
-    return draw_profile(load_population(population), p.participant, p.population_seed)
+    return draw_profile(load_population(population_path(p.population)), p.participant,
+                        p.population_seed)
 
 
 def make_operator(profile, names, positions, waypoint_radius, mapping, seed, source="waypoints"):

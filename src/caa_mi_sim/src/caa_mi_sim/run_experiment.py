@@ -33,8 +33,8 @@ from caa_mi_sim.cluster import STAGING, Experiment, clock, close_quietly, connec
 from caa_mi_sim.experiment import (COMPLETED, FAILED, INTERRUPTED, NOT_RUN, TIMED_OUT, VARIABLES,
                                    ExperimentError, check_settings, design, format_value,
                                    parse_vary, read_metrics, split_finished, write_settings)
-from caa_mi_sim.operator_profile import PopulationError, population_provenance
-from caa_mi_sim.paths import config_path
+from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
+                                         population_path, population_provenance)
 from caa_mi_sim.run_trial import ENGINES, REAL_TIME_FACTORS_HELP
 from caa_mi_sim.trial_task import run_trial_task
 
@@ -181,10 +181,12 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
     parser.add_argument("--vary", metavar="NAME=V1,V2,...",
                         help="run the design once per value of NAME, one of: %s (seconds)"
                              % ", ".join(VARIABLES))
-    parser.add_argument("--population", metavar="FILE",
-                        help="the simulated operators' population (default: the package's "
-                             "config/operator_population.yaml, on each worker); a "
-                             "--scheduler's workers need FILE at the same path")
+    parser.add_argument("--population", metavar="FILE|NAME",
+                        help="the simulated operators' population: a file (a --scheduler's "
+                             "workers need it at the same path) or a shipped population's "
+                             "name (%s); default: the package's config/operator_population"
+                             ".yaml, fitted to the paper's MI column and baseline"
+                             % ", ".join(SHIPPED_POPULATIONS))
     parser.add_argument("--no-baseline", action="store_true",
                         help="no secondary-task-only baseline sessions")
     parser.add_argument("--retries", type=int, default=1, metavar="N",
@@ -224,9 +226,11 @@ def main(argv=None, task=run_trial_task):
         options.append(("--real-time-factor", format_value(args.real_time_factor)))
     if args.engine != ENGINES[0]:
         options.append(("--engine", args.engine))
-    population = os.path.abspath(args.population or config_path("operator_population.yaml"))
+    population = os.path.abspath(population_path(args.population))
     if args.population:
-        options.append(("--population", population))
+        # A shipped population by its name: each worker finds it in its own workspace.
+        options.append(("--population", args.population if args.population
+                        in SHIPPED_POPULATIONS else population))
     try:
         provenance = population_provenance(population)
         with open(population, "rb") as stream:

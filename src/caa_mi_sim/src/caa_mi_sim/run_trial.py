@@ -44,9 +44,9 @@ from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIM
                                      ScheduleParameters)
 from caa_mi_sim.experiment import starvation
 from caa_mi_sim.launch_log import launch_failure
-from caa_mi_sim.operator_profile import (PopulationError, describe_profile, draw_profile,
-                                         load_population, profile_to_yaml)
-from caa_mi_sim.paths import config_path
+from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
+                                         describe_profile, draw_profile, load_population,
+                                         population_path, profile_to_yaml)
 
 # Wall seconds the trial may take to start (master, nodes, maps) before it counts as failed.
 START_TIMEOUT = 180.0
@@ -119,8 +119,11 @@ def parse_args(argv):
                                                   schedule.secondary_latest))
     parser.add_argument("--noise-period", type=float, default=schedule.noise_period,
                         help="s of laser noise (default %g)" % schedule.noise_period)
-    parser.add_argument("--population", default=config_path("operator_population.yaml"),
-                        help="population ranges of the simulated operators")
+    parser.add_argument("--population", default="", metavar="FILE|NAME",
+                        help="population ranges of the simulated operators: a file, or a "
+                             "shipped population's name (%s; default: the package's "
+                             "config/operator_population.yaml, fitted to the paper by "
+                             "calibrate_population)" % ", ".join(SHIPPED_POPULATIONS))
     parser.add_argument("--population-seed", type=int, default=0,
                         help="which population participant N is drawn from (default 0)")
     parser.add_argument("--quiet", action="store_true",
@@ -198,8 +201,8 @@ def prepare_out(args, out):
         path = os.path.join(out, name)
         if os.path.exists(path):
             os.remove(path)
-    profile = draw_profile(load_population(args.population), args.participant,
-                           args.population_seed)
+    profile = draw_profile(load_population(population_path(args.population)),
+                           args.participant, args.population_seed)
     with open(os.path.join(out, "participant.yaml"), "w", encoding="utf-8") as stream:
         stream.write(profile_to_yaml(profile))
     return profile
