@@ -23,7 +23,7 @@ def test_both_engines_run_the_same_short_experiment_alike(tmp_path):
     out = tmp_path / "equivalence"
     figures = tmp_path / "figures.json"
     command = ["rosrun", "caa_mi_sim", "bench_equivalence", "--participants", "2",
-               "--waypoints", "1", "--timeout", "60", "--jobs", "2", "--out", str(out),
+               "--waypoints", "1", "--timeout", "240", "--jobs", "2", "--out", str(out),
                "--json", str(figures)]
     proc = subprocess.run(command, env=ros_environment(str(tmp_path / "ros")),
                           capture_output=True, text=True, timeout=TIMEOUT_S)

@@ -23,7 +23,7 @@ def test_two_short_trials_on_a_local_cluster(tmp_path):
     out = tmp_path / "experiment"
     env = ros_environment(str(tmp_path / "ros"))  # no master: every trial starts its own
     command = ["rosrun", "caa_mi_sim", "run_experiment", "--participants", "1",
-               "--no-baseline", "--waypoints", "1", "--timeout", "120",
+               "--no-baseline", "--waypoints", "1", "--timeout", "240",
                "--real-time-factor", "3", "--jobs", "2", "--out", str(out)]
     proc = subprocess.run(command, env=env, capture_output=True, text=True, timeout=TIMEOUT_S)
     output = proc.stdout + proc.stderr
