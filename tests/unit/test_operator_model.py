@@ -72,8 +72,10 @@ def test_a_shipped_population_is_found_by_its_name_and_a_path_as_it_is(tmp_path)
         os.chdir(here)
 
 
-def test_the_default_profile_is_a_member_of_the_population():
-    ranges = population()
+def test_the_default_profile_is_a_member_of_the_uncalibrated_population():
+    """OperatorProfile's defaults are a typical person of the hand-drawn ranges (the fitted
+    default population moved some of them)."""
+    ranges = load_population(population_path("uncalibrated"))
     default = OperatorProfile()
     for name in RANGED:
         low, high = ranges[name]
