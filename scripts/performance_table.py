@@ -54,6 +54,10 @@ BENCHMARKS = {
     "equivalence": ("rosrun caa_mi_sim bench_equivalence --participants 10 --jobs 2",
                     ["rosrun", "caa_mi_sim", "bench_equivalence", "--participants", "10",
                      "--jobs", "2", "--out", "{work}/equivalence"], True),
+    "real_time_factor": ("rosrun caa_mi_sim bench_real_time_factor --participants 10 "
+                         "--jobs 2", ["rosrun", "caa_mi_sim", "bench_real_time_factor",
+                                      "--participants", "10", "--jobs", "2", "--out",
+                                      "{work}/real_time_factor"], True),
     "experiment": ("time rosrun caa_mi_sim run_experiment --participants 8 --jobs 2",
                    ["rosrun", "caa_mi_sim", "run_experiment", "--participants", "8",
                     "--jobs", "2", "--out", "{work}/experiment"], False),
@@ -136,6 +140,15 @@ ROWS = [
      "wall {cost[ros][wall_s]:.0f} s on ros, {cost[lockstep][wall_s]:.0f} s on lockstep: "
      "{lockstep_against_ros[wall_s]:.2f} of the wall time, {lockstep_against_ros[cpu_s]:.2f} "
      "of the CPU", "<= 0.25 of the wall time"),
+    ("results independent of the machine's speed: one experiment at real-time factors 1, 3 "
+     "and 0 (10 participants x MI and CAA-MI, no baselines, 2 jobs), 3 and 0 against 1 per "
+     "controller on AI switches, LOA switches and completion time (paired by participant)",
+     "real_time_factor", "{agreeing} of {compared} agree ({agreement}); smallest p "
+     "{min_p:.2f}, largest difference {max_relative:.0%}; achieved factor {runs[rtf_3]"
+     "[achieved][median]:.2f} at 3, {runs[rtf_0][achieved][median]:.2f} flat out; starved "
+     "attempts redone {runs[rtf_1][redone_starved]}, {runs[rtf_3][redone_starved]}, "
+     "{runs[rtf_0][redone_starved]}",
+     "all: permutation p > 0.05, means within 15%"),
     ("the whole experiment: 8 participants, 16 trials + 8 baselines, 2 jobs", "experiment",
      "{command_wall_s_clock}", "<= 15 min"),
 ]

@@ -21,6 +21,7 @@ catkin_install_python(PROGRAMS
   scripts/bench_equivalence
   scripts/bench_make_plan
   scripts/bench_nav
+  scripts/bench_real_time_factor
   scripts/bench_sim
   scripts/bench_trial
   scripts/calibrate_population

@@ -701,6 +701,17 @@ def test_lockstep_is_unpaced(capsys):
     assert exit_.value.code == 2 and "no --real-time-factor" in capsys.readouterr().err
 
 
+def test_a_trial_run_again_is_listed_with_why_its_first_attempt_failed(tmp_path, capsys):
+    out = tmp_path / "e"
+    assert rx.main(["--participants", "1", "--jobs", "1", "--no-baseline", "--out", str(out)],
+                   task=fake_task_fails_once) == 0, capsys.readouterr().err
+    assert "2 needed more than one attempt" in capsys.readouterr().out
+    retried = json.loads((out / "summary.json").read_text())["retried"]
+    assert sorted((r["trial"], r["attempts"]) for r in retried) == [("p01_caa_mi", 2),
+                                                                    ("p01_mi", 2)]
+    assert all(r["reasons"] == ["run_trial exited 1: boom"] for r in retried)
+
+
 def test_main_lists_failed_trials_and_exits_1(tmp_path, capsys):
     out = tmp_path / "e"
     status = rx.main(["--participants", "1", "--jobs", "1", "--no-baseline", "--retries", "0",

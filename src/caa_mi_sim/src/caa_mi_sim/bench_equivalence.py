@@ -46,16 +46,18 @@ def _difference_in_means(x, y, axis=-1):
     return np.mean(x, axis=axis) - np.mean(y, axis=axis)
 
 
-def permutation_p(a, b, seed=0):
+def permutation_p(a, b, seed=0, paired=False):
     """Two-sided permutation test p of the difference in means of samples ``a`` and ``b``
-    (independent); 1.0 when every value is the same (no permutation can differ)."""
+    (independent; with ``paired``, a[i] and b[i] a pair, swapped within pairs); 1.0 when
+    every value is the same (no permutation can differ)."""
     from scipy.stats import permutation_test
     a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
     if np.all(np.concatenate([a, b]) == a[0]):
         return 1.0
     result = permutation_test((a, b), _difference_in_means, vectorized=True,
-                              permutation_type="independent", alternative="two-sided",
-                              n_resamples=RESAMPLES, random_state=seed)
+                              permutation_type="samples" if paired else "independent",
+                              alternative="two-sided", n_resamples=RESAMPLES,
+                              random_state=seed)
     return float(result.pvalue)
 
 

@@ -65,12 +65,14 @@ def _failure_lines(failures):
     return ["- %s: %s" % (f["trial"], f["reason"]) for f in failures]
 
 
-def write_outputs(directory, plan, failures, extra=None, fitted_to=None):
+def write_outputs(directory, plan, failures, extra=None, fitted_to=None, retried=()):
     """trials.csv, summary.md, summary.json and box plots of ``plan`` into ``directory``.
 
     failures: [{"trial", "reason"}] listed in summary.md and summary.json, since a trial
-    that never produced metrics has no row; fitted_to: the conditions the population was
-    fitted to (summarize's). Returns (rows, summary, markdown).
+    that never produced metrics has no row; retried: [{"trial", "attempts", "reasons"}],
+    the finished trials that needed more than one attempt (a starved one among them), in
+    summary.json; fitted_to: the conditions the population was fitted to (summarize's).
+    Returns (rows, summary, markdown).
     """
     from caa_mi_experiment.analysis.report import summary_markdown, write_report
     from caa_mi_experiment.analysis.stats import summarize
@@ -82,12 +84,13 @@ def write_outputs(directory, plan, failures, extra=None, fitted_to=None):
             _failure_lines(failures)) + "\n"
     record = OrderedDict(summary)
     record["failed"] = failures
+    record["retried"] = list(retried)
     record.update(extra or {})
     write_report(directory, rows, markdown, record)
     return rows, summary, markdown
 
 
-def write_sweep_outputs(out, sweep, plan, failures, fitted_to=None):
+def write_sweep_outputs(out, sweep, plan, failures, fitted_to=None, retried=()):
     """Per value: the outputs of :func:`write_outputs` in its directory; in ``out``:
     sweep.md, sweep.png, and trials.csv, summary.md, summary.json over all values."""
     from caa_mi_experiment.analysis import sweeps
@@ -99,7 +102,8 @@ def write_sweep_outputs(out, sweep, plan, failures, fitted_to=None):
         group_failures = [f for f in failures if f["trial"].startswith(group + "/")]
         rows, summary, markdown = write_outputs(
             os.path.join(out, group), trials, group_failures,
-            {"vary": {sweep.name: value}}, fitted_to)
+            {"vary": {sweep.name: value}}, fitted_to,
+            [r for r in retried if r["trial"].startswith(group + "/")])
         # 30 rather than 30.0 in the sweep's tables, as in the directory names.
         results[int(value) if float(value).is_integer() else value] = rows
         summaries[format_value(value)] = summary
@@ -113,7 +117,8 @@ def write_sweep_outputs(out, sweep, plan, failures, fitted_to=None):
         stream.write("# CAA-MI minus MI against %s\n\n%s" % (sweep.name, table))
     sweeps.sweep_plot(sweep_summary, os.path.join(out, "sweep.png"), varied=sweep.name)
     record = OrderedDict([("vary", sweep.name), ("sweep", sweep_summary),
-                          ("by_value", summaries), ("failed", failures)])
+                          ("by_value", summaries), ("failed", failures),
+                          ("retried", list(retried))])
     # No box plots over all values: each value's directory has its own.
     write_report(out, trial_rows(plan, out),
                  "# Sweep of %s\n\n%s\n%s" % (sweep.name, table, "\n".join(sections)), record,
@@ -305,6 +310,10 @@ def main(argv=None, task=run_trial_task):
     failures = [{"trial": key, "attempts": len(o.attempts),
                  "reason": (o.final["reason"] or o.status) if o.final else "no result"}
                 for key, o in outcomes.items() if o.status not in (COMPLETED, TIMED_OUT)]
+    retried = [{"trial": key, "attempts": len(o.attempts),
+                "reasons": [a["reason"] for a in o.attempts[:-1]]}
+               for key, o in outcomes.items()
+               if o.status in (COMPLETED, TIMED_OUT) and len(o.attempts) > 1]
     wall = time.monotonic() - wall_start
     if interrupted:
         stopped = sum(o.status in (INTERRUPTED, NOT_RUN) for o in outcomes.values())
@@ -324,18 +333,19 @@ def main(argv=None, task=run_trial_task):
               file=sys.stderr)
         return 1
     if args.sweep:
-        table = write_sweep_outputs(out, args.sweep, plan, failures, fitted_to)
+        table = write_sweep_outputs(out, args.sweep, plan, failures, fitted_to, retried)
         print(table)
         print("files: %s/{summary.md, summary.json, trials.csv, sweep.md, sweep.png, "
               "vary_*/}" % out)
     else:
-        _, _, markdown = write_outputs(out, plan, failures, fitted_to=fitted_to)
+        _, _, markdown = write_outputs(out, plan, failures, fitted_to=fitted_to,
+                                       retried=retried)
         print(markdown.split("## Tests")[0].rstrip() + "\n")
         print("files: %s/{trials.csv, summary.md, summary.json, box_*.png, population.yaml, "
               "trials/}" % out)
     ran = len(outcomes)
-    print("wall time %s for %d trials run (%d skipped as finished)" % (clock(wall), ran,
-                                                                       len(done)))
+    print("wall time %s for %d trials run (%d skipped as finished; %d needed more than one "
+          "attempt: summary.json's retried)" % (clock(wall), ran, len(done), len(retried)))
     if failures:
         print("run_experiment: %d trials failed:" % len(failures), file=sys.stderr)
         for line in _failure_lines(failures):

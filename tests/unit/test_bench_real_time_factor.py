@@ -1,0 +1,102 @@
+"""bench_real_time_factor's comparison (caa_mi_sim.bench_real_time_factor): trials paired by
+participant and seed across real-time factors, the paired permutation test, the verdict per
+factor, controller and metric, and what each run says about its speed and starved trials."""
+import json
+
+import pytest
+
+from caa_mi_experiment.analysis.rows import trial_row, write_trials_csv
+from caa_mi_sim import bench_real_time_factor as brtf
+
+
+def test_pairs_are_matched_by_participant_and_seed_and_incomplete_trials_drop_out():
+    reference = [{"participant": "1", "seed": 1001, "controller": "mi", "complete": True,
+                  "ai_switches": 2},
+                 {"participant": "2", "seed": 1002, "controller": "mi", "complete": True,
+                  "ai_switches": 5},
+                 {"participant": "3", "seed": 1003, "controller": "mi", "complete": True,
+                  "ai_switches": 7}]
+    other = [{"participant": "2", "seed": 1002, "controller": "mi", "complete": True,
+              "ai_switches": 6},
+             {"participant": "1", "seed": 1001, "controller": "mi", "complete": True,
+              "ai_switches": 3},
+             {"participant": "3", "seed": 1003, "controller": "mi", "complete": False,
+              "ai_switches": 0},
+             {"participant": "1", "seed": 1001, "controller": "caa_mi", "complete": True,
+              "ai_switches": 9}]
+    assert brtf.paired_values(reference, other, "mi", "ai_switches") == ([2, 5], [3, 6])
+
+
+def test_a_consistent_shift_within_pairs_is_found_where_independent_samples_miss_it():
+    # Wide between participants, +3% within every pair: the paired test sees the shift.
+    reference = [100.0, 150.0, 200.0, 250.0, 300.0, 120.0, 180.0, 220.0, 270.0, 330.0]
+    shifted = [v * 1.03 for v in reference]
+    paired = brtf.compare_pairs(reference, shifted)
+    assert paired["p"] < 0.05 and not paired["agree"]
+    assert paired["relative"] == pytest.approx(0.03)
+    from caa_mi_sim.bench_equivalence import permutation_p
+    assert permutation_p(shifted, reference) > 0.5  # the same samples taken as independent
+
+
+def test_noise_within_pairs_agrees_and_a_large_mean_difference_does_not():
+    reference = [4, 6, 3, 8, 5, 7, 2, 6, 5, 4]
+    jittered = [5, 5, 4, 7, 5, 8, 2, 5, 6, 4]
+    assert brtf.compare_pairs(reference, jittered)["agree"]
+    doubled = [2 * v for v in reference]
+    verdict = brtf.compare_pairs(reference, doubled)
+    assert not verdict["agree"] and verdict["relative"] == pytest.approx(1.0)
+
+
+def test_unequal_or_too_few_pairs_are_refused():
+    with pytest.raises(ValueError, match="same length"):
+        brtf.compare_pairs([1, 2, 3], [1, 2])
+    with pytest.raises(ValueError, match="at least 2 pairs"):
+        brtf.compare_pairs([1], [1])
+
+
+def _run(directory, ai_switches, achieved, retried=()):
+    rows = []
+    for participant, (mi, caa_mi) in enumerate(ai_switches, start=1):
+        for order, (controller, switches) in enumerate((("mi", mi), ("caa_mi", caa_mi)), 1):
+            bag = "trials/p%02d_%s/trial.bag" % (participant, controller)
+            metrics = {"participant": str(participant), "controller": controller,
+                       "seed": 1000 + participant, "complete": True,
+                       "completion_time_s": 220.0 + participant, "loa_switches": 6,
+                       "ai_switches": switches, "run": {"real_time_factor_achieved": achieved}}
+            (directory / bag).parent.mkdir(parents=True)
+            (directory / bag).with_name("metrics.json").write_text(json.dumps(metrics))
+            rows.append(trial_row(metrics, order=order, bag=bag))
+    write_trials_csv(rows, str(directory / "trials.csv"))
+    (directory / "summary.json").write_text(json.dumps({"failed": [], "retried": list(retried)}))
+
+
+def test_runs_compare_against_the_first_factor_and_report_their_speed(tmp_path):
+    directories = {}
+    base = [(2, 1), (3, 2), (4, 1), (2, 2)]
+    for factor, switches, achieved in ((1.0, base, 0.98), (3.0, base, 1.6),
+                                       (0.0, [(m + 4, c) for m, c in base], 5.2)):
+        directories[factor] = tmp_path / ("rtf_%g" % factor)
+        directories[factor].mkdir()
+        _run(directories[factor], switches, achieved,
+             [{"trial": "p01_mi", "attempts": 2,
+               "reasons": ["the trial starved: ..."]}] if factor == 0 else ())
+    comparison = brtf.compare_factors({f: str(d) for f, d in directories.items()})
+    assert list(comparison) == ["3", "flat out (0)"]
+    assert comparison["3"]["mi"]["ai_switches"]["agree"]
+    assert not comparison["flat out (0)"]["mi"]["ai_switches"]["agree"]
+    assert comparison["flat out (0)"]["caa_mi"]["ai_switches"]["agree"]
+    assert brtf.agreement(comparison) == "not on flat out (0) mi AI switches"
+    table = brtf.comparison_markdown(comparison, 1.0)
+    assert "| flat out (0) | mi | AI switches | 2.75 (0.96) | 6.75 (0.96) | 4 |" in table
+    summary = brtf._run_summary(str(directories[0.0]))
+    assert summary["trials"] == 8 and summary["redone_starved"] == 1
+    assert summary["achieved"]["median"] == pytest.approx(5.2)
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["--factors", "1"], "at least two"), (["--factors", "1", "-3"], ">= 0"),
+    (["--factors", "3", "3.0"], "given twice"), (["--participants", "1"], ">= 2")])
+def test_bad_arguments_are_refused(argv, message, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        brtf.parse_args(argv)
+    assert exit_info.value.code == 2 and message in capsys.readouterr().err
