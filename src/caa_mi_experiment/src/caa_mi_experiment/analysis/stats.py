@@ -312,7 +312,7 @@ def _participant_values(rows, metric, scale, controller):
     return values
 
 
-def _per_participant(rows, metric, scale, controller):
+def participant_means(rows, metric, scale, controller):
     """{participant: mean of the metric over their rows of controller} (values present)."""
     return {p: float(np.mean(v))
             for p, v in _participant_values(rows, metric, scale, controller).items()}
@@ -338,8 +338,8 @@ def spread(rows, metric, scale, controller):
 def paired_values(rows, metric, scale):
     """(participants, caa_mi values, mi values, unpaired participants) of one metric: each
     participant's mean per controller, paired over the participants who have both."""
-    caa = _per_participant(rows, metric, scale, CAA_MI)
-    mi = _per_participant(rows, metric, scale, MI)
+    caa = participant_means(rows, metric, scale, CAA_MI)
+    mi = participant_means(rows, metric, scale, MI)
     both = sorted(set(caa) & set(mi))
     unpaired = sorted(set(caa) ^ set(mi))
     return both, [caa[p] for p in both], [mi[p] for p in both], unpaired
