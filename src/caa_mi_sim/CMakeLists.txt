@@ -25,6 +25,7 @@ catkin_install_python(PROGRAMS
   scripts/bench_sim
   scripts/bench_trial
   scripts/calibrate_population
+  scripts/plan_study
   scripts/run_experiment
   scripts/run_trial
   scripts/world_maps

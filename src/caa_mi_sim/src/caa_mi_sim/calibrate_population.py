@@ -20,7 +20,6 @@ import datetime
 import hashlib
 import os
 import signal
-import subprocess
 import sys
 import time
 from collections import OrderedDict
@@ -33,6 +32,7 @@ from caa_mi_sim import calibration as cal
 from caa_mi_sim.cluster import Experiment, clock, close_quietly, connect
 from caa_mi_sim.experiment import ExperimentError, design, is_finished, read_metrics, split_finished
 from caa_mi_sim.operator_profile import PopulationError, parse_population, population_path
+from caa_mi_sim.provenance import workspace_commit
 from caa_mi_sim.run_trial import ENGINES
 from caa_mi_sim.trial_task import run_trial_task
 
@@ -115,20 +115,6 @@ def parse_args(argv):
 def _sha256(path):
     with open(path, "rb") as stream:
         return hashlib.sha256(stream.read()).hexdigest()
-
-
-def _commit():
-    """The workspace's git commit (with "+changes" when it has uncommitted ones)."""
-    here = os.path.dirname(os.path.abspath(__file__))
-    try:
-        commit = subprocess.run(["git", "rev-parse", "HEAD"], cwd=here, capture_output=True,
-                                text=True, check=True, timeout=10).stdout.strip()
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"],
-                               cwd=here, capture_output=True, text=True, check=True,
-                               timeout=10).stdout.strip()
-    except (OSError, subprocess.SubprocessError):
-        return "unknown (not a git checkout)"
-    return commit + ("+changes" if dirty else "")
 
 
 class Fit:
@@ -226,7 +212,7 @@ class Fit:
                            result.message)),
             ("base_population", self.args.base_name),
             ("base_population_sha256", _sha256(self.args.base)),
-            ("commit", _commit()),
+            ("commit", workspace_commit()),
             ("written", datetime.datetime.now(datetime.timezone.utc).isoformat(
                 timespec="seconds")),
         ])
