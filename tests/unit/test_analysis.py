@@ -350,7 +350,8 @@ def test_a_trials_csv_from_before_the_later_columns_reads_them_as_unknown(tmp_pa
     (lambda rows: rows.__setitem__(1, rows[1].replace("P00,mi,,", "P00,mi,0,", 1)), 2,
      "order", "0 is not a positive integer"),
     (lambda rows: rows.__setitem__(2, rows[2].rsplit(",", 1)[0]), 3, "bag", "missing"),
-    (lambda rows: rows.__setitem__(1, rows[1] + ",extra"), 2, "28", "extra field"),
+    (lambda rows: rows.__setitem__(1, rows[1] + ",extra"), 2, str(len(TRIAL_COLUMNS) + 1),
+     "extra field"),
     (lambda rows: rows.__setitem__(0, rows[0].replace(",collisions", "")), 1, None,
      "lacks column 'collisions'"),
 ])

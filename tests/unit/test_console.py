@@ -35,6 +35,28 @@ def test_keys_give_actions_and_stop_needs_a_confirmation():
     assert model.key("q")[0] == ["quit"]
 
 
+def test_every_noise_window_is_planned_and_an_area_window_by_its_region():
+    from caa_mi_experiment.trial import ScheduleParameters, draw_schedule
+    nested = draw_schedule(4, ScheduleParameters(noise_windows=3))
+    planned = read_schedule(nested.to_yaml())
+    assert [e.key for e in planned].count("n") == 3
+    assert [e.at for e in planned] == sorted(e.at for e in planned)
+    assert "window 3 of 3" in [e.what for e in planned if e.key == "n"][-1]
+    route = [("A", 0.0, 0.0), ("B", 20.0, 0.0), ("C", 20.0, 20.0)]
+    area = draw_schedule(4, ScheduleParameters(noise_windows=2, overlap="area"), route)
+    model = connected(ConsoleModel(read_schedule(area.to_yaml())))
+    model.trial_start = 0.0
+    model.key("t")
+    model.key("e")
+    # The timed events done, the regions wait for the robot.
+    x, y, radius = area.noise_areas[0]
+    assert model.next_prompt(500.0) == (
+        ">>> trigger the laser noise (15 s, window 1 of 2) when the robot enters (%.1f, %.1f), "
+        "within %.1f m: press n" % (x, y, radius))
+    model.key("n")
+    assert "window 2 of 2" in model.next_prompt(500.0)
+
+
 def test_the_schedule_is_prompted_before_each_event_and_marked_when_fired():
     model = connected(ConsoleModel(read_schedule(PLAN)))
     assert model.next_prompt(0.0).startswith("planned at 62 s: start the secondary task")

@@ -13,7 +13,7 @@ from caa_mi_experiment.trial import (COMPLETED, INTERRUPTED, LASER_NOISE_START,
 # Two waypoints 20 m apart: halfway between them the robot is on a leg.
 WAYPOINTS = [("A", 0.0, 0.0), ("B", 20.0, 0.0)]
 SCHEDULE = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
-                         noise_start=45.0, noise_period=15.0)
+                         noise_starts=[45.0], noise_period=15.0)
 
 
 def director(session="trial", **overrides):
@@ -88,7 +88,7 @@ def test_the_secondary_task_waits_for_a_leg_and_the_noise_keeps_its_offset():
     assert d.tick(52.0) == [DirectorEvent(SECONDARY_TASK_START, "60 s")]
     # Drawn 5 s after the task's due time: 5 s after its actual start.
     assert d.tick(56.9) == []
-    assert d.tick(57.0) == [DirectorEvent(LASER_NOISE_START, "15 s")]
+    assert d.tick(57.0) == [DirectorEvent(LASER_NOISE_START, "15 s, window 1 of 1")]
     assert d.tick(80.0) == []  # each fires once
 
 
@@ -179,3 +179,58 @@ def test_the_info_carries_the_schedule_and_the_participant_file(tmp_path):
     missing = DirectorParameters(participant_file=str(tmp_path / "absent.yaml"))
     with pytest.raises(ValueError, match="parameter ~participant_file: .*absent.yaml"):
         trial_info(missing, schedule, [], "~")
+
+
+def _run_on_the_leg(schedule, until=200.0, step=0.5, pose=(10.0, 0.0)):
+    """A started trial with ``schedule``, the robot on the leg at ``pose``: {event name:
+    [elapsed s]} of the degradations fired over [0, until]."""
+    d = Director(DirectorParameters(start_delay=0.0).validate(), schedule, WAYPOINTS)
+    started(d)
+    fired = {}
+    t = 0.0
+    while t <= until:
+        d.pose(pose[0], pose[1], t)
+        for event in d.tick(t):
+            fired.setdefault(event.name, []).append(t)
+        t = round(t + step, 6)
+    return fired
+
+
+def test_nested_windows_each_fire_at_their_offset_from_the_tasks_start():
+    schedule = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
+                             noise_starts=[45.0, 65.0, 85.0], noise_period=15.0)
+    fired = _run_on_the_leg(schedule)
+    assert fired[SECONDARY_TASK_START] == [40.0]
+    assert fired[LASER_NOISE_START] == [45.0, 65.0, 85.0]
+
+
+def test_a_partial_window_across_the_start_leads_the_task_by_its_drawn_lead():
+    schedule = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
+                             noise_starts=[92.5, 32.5], noise_period=15.0, overlap="partial")
+    fired = _run_on_the_leg(schedule)
+    # Due at 40 s less the 7.5 s lead: the noise first, the task 7.5 s later.
+    assert fired[LASER_NOISE_START] == [32.5, 92.5]
+    assert fired[SECONDARY_TASK_START] == [40.0]
+
+
+def test_independent_windows_fire_at_their_times_whatever_the_task_does():
+    schedule = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
+                             noise_starts=[12.0, 150.0], noise_period=15.0,
+                             overlap="independent")
+    # The robot stands at waypoint A: the task never starts, the noise still fires.
+    fired = _run_on_the_leg(schedule, pose=(0.0, 0.0))
+    assert SECONDARY_TASK_START not in fired
+    assert fired[LASER_NOISE_START] == [12.0, 150.0]
+
+
+def test_area_windows_fire_once_when_the_robot_enters_their_region():
+    schedule = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
+                             noise_period=15.0, overlap="area",
+                             noise_areas=[[10.0, 0.0, 1.5], [15.0, 0.0, 1.5]])
+    d = Director(DirectorParameters(start_delay=0.0).validate(), schedule, WAYPOINTS)
+    started(d)
+    fired = []
+    for t in range(0, 40):  # driving from A towards B at 0.5 m/s
+        d.pose(0.5 * t, 0.0, float(t))
+        fired += [(t, e.detail) for e in d.tick(float(t)) if e.name == LASER_NOISE_START]
+    assert fired == [(17, "15 s, window 1 of 2"), (27, "15 s, window 2 of 2")]

@@ -86,17 +86,39 @@ def test_sweep_runs_the_whole_design_per_value_in_its_own_directory():
     assert len({t.key for t in plan}) == len(plan)
 
 
+def test_protocol_variants_sweep_by_name_and_difficulty_reaches_the_baseline_too():
+    overlap = ex.design(1, out="/e", sweep=ex.parse_vary("overlap=nested,independent"))
+    assert {t.out.split("/")[2] for t in overlap} == {"vary_overlap_nested",
+                                                      "vary_overlap_independent"}
+    for t in overlap:
+        args = t.run_trial_args()
+        if t.controller == ex.BASELINE:
+            assert "--overlap" not in args  # no robot, no laser noise
+        else:
+            assert args[-2:] == ["--overlap", t.value]
+    windows = ex.parse_vary("noise_windows=1,3")
+    assert windows.values == (1, 3) and ex.format_value(3) == "3"
+    hard = ex.design(1, out="/e", sweep=ex.parse_vary("max_rotation=90,180"))
+    assert all(t.run_trial_args()[-2:] == ["--max-rotation", ex.format_value(t.value)]
+               for t in hard)  # the baseline's secondary task is as hard as the trials'
+
+
 @pytest.mark.parametrize("text, message", [
     ("noise_period", "expected NAME=V1,V2,... with NAME one of secondary_duration, "
-                     "noise_period"),
+                     "noise_period, noise_windows, overlap, max_rotation"),
     ("laser_noise=1,2", "unknown parameter 'laser_noise'; accepted: secondary_duration, "
                         "noise_period"),
-    ("secondary_duration=30,abc", "'abc' is not a number"),
-    ("secondary_duration=", "'' is not a number"),
-    ("noise_period=0", "0 is not > 0"),
-    ("noise_period=-5", "-5 is not > 0"),
-    ("noise_period=nan", "nan is not > 0"),
+    ("secondary_duration=30,abc", "'abc' is not one of its values (seconds > 0"),
+    ("secondary_duration=", "'' is not one of its values"),
+    ("noise_period=0", "'0' is not one of its values (seconds > 0"),
+    ("noise_period=-5", "'-5' is not one of its values"),
+    ("noise_period=nan", "'nan' is not one of its values"),
     ("noise_period=5,5.0", "5.0 is given twice"),
+    ("noise_windows=2,0", "'0' is not one of its values (whole numbers >= 1"),
+    ("noise_windows=1.5", "'1.5' is not one of its values"),
+    ("overlap=nested,sideways", "'sideways' is not one of its values (one of nested, "
+                                "partial, independent, area"),
+    ("max_rotation=90,400", "'400' is not one of its values (degrees in [0, 360]"),
 ])
 def test_vary_errors_say_why(text, message):
     with pytest.raises(ex.ExperimentError) as error:

@@ -16,7 +16,7 @@ from tf2_msgs.msg import TFMessage
 from caa_mi.mixer import MixerParameters
 from caa_mi_sim.lockstep.action_server import ACCEPTED, REPLACED, SimpleActionServer
 from caa_mi_sim.lockstep.bus import BagTime, Bus, Names, Timer
-from caa_mi_sim.lockstep.launch import TRIAL_NODES, Node, TrialLaunch
+from caa_mi_sim.lockstep.launch import BASELINE_NODES, TRIAL_NODES, Node, TrialLaunch
 from caa_mi_sim.lockstep.transforms import TransformListener
 from caa_mi_sim.ros.convert import transform_message
 from caa_mi_sim import run_trial
@@ -214,6 +214,25 @@ def test_trial_launch_gives_each_node_the_launchs_parameters_and_remappings(laun
     assert launch.params("trial_director")["waypoint_count"] == 2
     assert launch.params("sim_bridge")["clock_rate"] == 20.0  # trial_sim.yaml over sim.yaml
     assert launch.option("trial_recorder", "--camera") == "false"
+
+
+@pytest.mark.parametrize("baseline", [False, True])
+def test_the_protocol_variants_reach_the_director_and_the_secondary_task(tmp_path, baseline):
+    pytest.importorskip("roslaunch")
+    argv = ["--engine", "lockstep", "--noise-windows", "2", "--overlap", "independent",
+            "--max-rotation", "90", "--secondary-duration", "45", "--out", str(tmp_path)]
+    args = parse_args(argv + (["--baseline"] if baseline else []))
+    session = TrialLaunch(launch_file("sim_baseline.launch" if baseline else "trial.launch"),
+                          launch_arguments(args, str(tmp_path)),
+                          BASELINE_NODES if baseline else TRIAL_NODES)
+    director = session.params("trial_director")
+    secondary = session.params("secondary_task")
+    assert (director["max_rotation"], secondary["max_rotation"]) == (90.0, 90.0)
+    assert (director["secondary_duration"], secondary["duration"]) == (45.0, 45.0)
+    if baseline:  # no robot, no laser noise: the director's schedule keeps its defaults
+        assert "noise_windows" not in director or director["noise_windows"] == 1
+    else:
+        assert (director["noise_windows"], director["overlap"]) == (2, "independent")
 
 
 def test_the_expert_takes_no_scan_and_the_robots_navigation_takes_the_noisy_one(launch):

@@ -6,6 +6,7 @@ from caa_mi_experiment import metrics as m
 from caa_mi_experiment.analysis import rows, stats
 from caa_mi_experiment.metric_registry import BY_NAME, TLX_METRICS, TRIAL_METRICS, Metric
 from caa_mi_experiment.metrics import compute_metrics
+from caa_mi_experiment.trial import draw_schedule
 from caa_mi_experiment.trial_bag import (AvailabilitySample, DiagnosticsSample, Event, LoaChange,
                                          NoiseSample, Position, SecondaryEvent, TeleopCommand,
                                          TrialRecord)
@@ -16,7 +17,7 @@ def full_record():
     """A trial in which every metric has a value: waypoints, an answer, diagnostics..."""
     return TrialRecord(
         participant="P1", controller="mi", seed=3, operator="simulated",
-        waypoint_names=["A"], waypoint_radius=0.5, waypoints=[("A", 1.0, 0.0)],
+        schedule_yaml=draw_schedule(3).to_yaml(), waypoint_names=["A"], waypoint_radius=0.5, waypoints=[("A", 1.0, 0.0)],
         start_time=0.0, end_time=10.0,
         events=[Event(0.0, "trial_start"), Event(10.0, "trial_end", "completed")],
         loa=[LoaChange(0.0, 1, 1, 2), LoaChange(4.0, 2, 1, 1)],
@@ -56,19 +57,22 @@ def test_trials_csv_column_types_come_from_the_registry():
             assert rows.COLUMN_TYPES[column] is BY_NAME[column].type, column
             # trial_row types each value as the registry says ("1" -> 1, 1.0, True, "1").
             assert type(rows.trial_row({column: "1"})[column]) is BY_NAME[column].type, column
-    # The types trials.csv had before the registry: the file reads back as it did.
+    # The types trials.csv had before the registry (and the protocol's columns since): the
+    # file reads back as it did.
     by_type = {}
     for column, kind in rows.COLUMN_TYPES.items():
         by_type.setdefault(kind.__name__, []).append(column)
     assert by_type == {
-        "str": ["participant", "controller", "bag"], "bool": ["timed_out", "complete", "starved"],
-        "int": ["seed", "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
+        "str": ["participant", "controller", "protocol_overlap", "bag"],
+        "bool": ["timed_out", "complete", "starved"],
+        "int": ["seed", "protocol_noise_windows", "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
                 "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop",
                 "ai_switches_to_autonomy", "ai_switches_in_noise", "ai_switches_operator_away",
                 "ai_switches_operator_driving", "ai_switches_hands_off", "collisions",
                 "secondary_answers", "secondary_correct", "order"],
-        "float": ["completion_time_s", "time_teleop_s", "time_autonomy_s", "path_length_m",
-                  "secondary_accuracy"]}
+        "float": ["protocol_noise_period", "protocol_secondary_duration",
+                  "protocol_max_rotation", "completion_time_s", "time_teleop_s",
+                  "time_autonomy_s", "path_length_m", "secondary_accuracy"]}
 
 
 def test_the_papers_table_takes_labels_units_and_decimals_from_the_registry():

@@ -11,6 +11,7 @@ from caa_mi.loa import Initiator, Level
 from caa_mi_experiment import metrics as m
 from caa_mi_experiment import metrics_cli
 from caa_mi_experiment.metrics import compute_metrics
+from caa_mi_experiment.trial import ScheduleParameters, draw_schedule
 from caa_mi_experiment.trial_bag import (BAG_TOPICS, AvailabilitySample, CollisionCount,
                                          DiagnosticsSample, Event, LoaChange, NoiseSample,
                                          Position, TeleopCommand, TrialBagError, TrialRecord,
@@ -37,6 +38,10 @@ SECONDARY = [(45.0, m.EventType.START, False), (46.0, m.EventType.QUESTION, Fals
 NOISE = [(-1.0, False), (50.0, True), (65.0, False)]
 COLLISIONS = [(-1.0, 2), (30.0, 3), (50.0, 4), (90.0, 6), (101.0, 8)]
 VISITS = [(15.0, "A"), (35.0, "B"), (55.0, "C")]
+# The protocol in the trial's info: recorded in the metrics as it is.
+SCHEDULE_YAML = draw_schedule(42, ScheduleParameters(
+    secondary_duration=45.0, noise_windows=2, overlap="independent",
+    max_rotation=90.0)).to_yaml()
 # (trial time, linear, angular) of the operator's stick, at 20 Hz from these times on.
 STICK = [(-1.0, 0.0, 0.0), (25.0, 0.4, 0.0), (32.0, 0.0, 0.0)]
 
@@ -89,7 +94,7 @@ def write_trial_bag(path, ns="", cut=None, visit=3):
     write("/trial/info", msgs.TrialInfo(
         participant="P07", controller="caa_mi", seed=42, operator="simulated",
         world="arena.yaml", waypoints=[w[0] for w in WAYPOINTS[:visit]], waypoint_radius=0.5,
-        timeout=600.0, schedule_yaml="seed: 42\n", participant_yaml=""), -1.0)
+        timeout=600.0, schedule_yaml=SCHEDULE_YAML, participant_yaml=""), -1.0)
     poses = PoseArray()
     for _, x, y in WAYPOINTS:
         pose = Pose()
@@ -142,6 +147,9 @@ def write_trial_bag(path, ns="", cut=None, visit=3):
 
 EXPECTED = {
     "participant": "P07", "controller": "caa_mi", "seed": 42, "operator": "simulated",
+    "protocol_overlap": "independent", "protocol_noise_windows": 2,
+    "protocol_noise_period": 15.0, "protocol_secondary_duration": 45.0,
+    "protocol_max_rotation": 90.0,
     "outcome": "completed", "complete": True, "timed_out": False, "completion_time_s": 100.0,
     "waypoints_total": 3, "waypoints_visited": 3, "waypoints_visited_events": 3,
     "loa_switches": 6, "operator_switches": 3, "ai_switches": 2, "system_switches": 1,
@@ -162,7 +170,7 @@ def assert_metrics(actual, expected):
     for key, value in expected.items():
         if isinstance(value, float):
             assert actual[key] == pytest.approx(value, abs=1e-5), key
-        elif key.endswith("_windows"):
+        elif isinstance(value, list):  # the measured windows: [start, end] each
             assert len(actual[key]) == len(value), key
             for got, want in zip(actual[key], value):
                 assert got[0] == pytest.approx(want[0], abs=1e-5), key
@@ -181,11 +189,19 @@ def trial_bag(tmp_path_factory):
     return path
 
 
+def test_a_bag_without_a_readable_schedule_has_no_protocol():
+    unknown = dict.fromkeys(("protocol_overlap", "protocol_noise_windows",
+                             "protocol_noise_period", "protocol_secondary_duration",
+                             "protocol_max_rotation"))
+    assert m.protocol_metrics("") == unknown
+    assert m.protocol_metrics("seed: 42\n") == unknown  # no times: not a schedule
+
+
 def test_every_metric_of_a_known_trial(trial_bag):
     record = read_trial_bag(trial_bag)
     assert [w[0] for w in record.waypoints] == ["A", "B", "C"]
     assert (record.world, record.timeout, record.schedule_yaml) == \
-        ("arena.yaml", 600.0, "seed: 42\n")
+        ("arena.yaml", 600.0, SCHEDULE_YAML)
     metrics = compute_metrics(record)
     assert_metrics(metrics, EXPECTED)
     json.dumps(metrics, allow_nan=False)

@@ -26,6 +26,7 @@ def fake_trial(spec):
     duration = float(_value(args, "--secondary-duration") or 60)
     metrics = {"participant": _value(args, "--participant"), "controller": controller,
                "seed": seed, "operator": "simulated", "outcome": "completed",
+               "protocol_overlap": _value(args, "--overlap") or "nested",
                "complete": True, "timed_out": False,
                "completion_time_s": 200.0 + duration / 2 + rng.gauss(0, 10),
                "waypoints_visited": 6, "loa_switches": rng.randint(3, 8),
@@ -85,6 +86,20 @@ def test_a_secondary_endpoint_on_the_default_protocol_with_the_fitted_population
     assert "fitted to the paper's mi and baseline by calibrate_population" in markdown
     assert "Holm-adjusted among the secondary metrics" in markdown
     assert "| default | 4 |" in markdown and "not within 8" in markdown
+
+
+def test_protocols_by_name_pass_their_value_to_every_trial(tmp_path, capsys):
+    out = tmp_path / "study"
+    assert ps.main(["--participants", "2,4", "--vary", "overlap=nested,independent",
+                    "--pool", "3", "--jobs", "1", "--out", str(out)], task=fake_trial) == 0, \
+        capsys.readouterr().err
+    names = [p["name"] for p in json.loads((out / "power.json").read_text())["protocols"]]
+    assert names == ["overlap=nested", "overlap=independent"]
+    assert (out / "pool_overlap" / "sweep.md").is_file()
+    for value in ("nested", "independent"):
+        settings = json.loads((out / "pool_overlap" / ("vary_overlap_" + value) / "trials" /
+                               "p01_mi" / "metrics.json").read_text())
+        assert settings["protocol_overlap"] == value
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -36,7 +36,7 @@ def test_draw_schedule_is_repeatable_per_seed():
 def test_draw_schedule_differs_across_seeds():
     schedules = [draw_schedule(seed) for seed in range(1, 21)]
     assert len({s.secondary_start for s in schedules}) == 20
-    assert len({s.noise_start - s.secondary_start for s in schedules}) > 10
+    assert len({s.noise_starts[0] - s.secondary_start for s in schedules}) > 10
 
 
 def schedules(parameters=None, seeds=range(1, 201)):
@@ -48,16 +48,16 @@ def test_the_schedule_lies_inside_its_ranges():
     drawn = schedules()
     for s in drawn:
         assert p.secondary_earliest <= s.secondary_start <= p.secondary_latest, s
-        offset = s.noise_start - s.secondary_start
+        offset = s.noise_starts[0] - s.secondary_start
         assert p.noise_offset_min - ROUNDING <= offset <= p.noise_offset_max + ROUNDING, s
         # The noise period ends inside the secondary window.
-        assert s.noise_start + s.noise_period <= s.secondary_start + s.secondary_duration, s
+        assert s.noise_starts[0] + s.noise_period <= s.secondary_start + s.secondary_duration, s
         assert s.secondary_duration == p.secondary_duration
         assert s.noise_period == p.noise_period
     # Spread over the ranges, not bunched at one end.
     starts = [s.secondary_start for s in drawn]
     assert min(starts) < p.secondary_earliest + 10 and max(starts) > p.secondary_latest - 10
-    offsets = [s.noise_start - s.secondary_start for s in drawn]
+    offsets = [s.noise_starts[0] - s.secondary_start for s in drawn]
     assert min(offsets) < p.noise_offset_min + 1.5 and max(offsets) > p.noise_offset_max - 1.5
 
 
@@ -65,9 +65,9 @@ def test_the_noise_ends_inside_a_window_just_long_enough():
     p = ScheduleParameters(secondary_duration=20.0, noise_period=15.0, noise_offset_min=1.0,
                            noise_offset_max=12.0)
     for s in schedules(p):
-        offset = s.noise_start - s.secondary_start
+        offset = s.noise_starts[0] - s.secondary_start
         assert 1.0 - ROUNDING <= offset <= 5.0 + ROUNDING
-        assert s.noise_start + s.noise_period <= s.secondary_start + 20.0 + ROUNDING
+        assert s.noise_starts[0] + s.noise_period <= s.secondary_start + 20.0 + ROUNDING
 
 
 @pytest.mark.parametrize("duration,offset_min,offset_max", [(10.0, 3.0, 12.0),
@@ -78,9 +78,9 @@ def test_a_window_shorter_than_the_noise_still_has_the_noise_start_inside_it(
     p = ScheduleParameters(secondary_duration=duration, noise_period=15.0,
                            noise_offset_min=offset_min, noise_offset_max=offset_max)
     for s in schedules(p):
-        assert s.secondary_start <= s.noise_start < s.secondary_start + duration, s
+        assert s.secondary_start <= s.noise_starts[0] < s.secondary_start + duration, s
         # As early as it may: it cannot end inside the window, so it overlaps it the most.
-        assert s.noise_start - s.secondary_start == pytest.approx(offset_min, abs=ROUNDING)
+        assert s.noise_starts[0] - s.secondary_start == pytest.approx(offset_min, abs=ROUNDING)
 
 
 def test_the_schedule_yaml_round_trips():
@@ -119,6 +119,118 @@ def test_the_default_schedule_parameters_are_valid():
     assert p.validate() is p
     ScheduleParameters(secondary_earliest=0.0, secondary_latest=0.0, noise_offset_min=0.0,
                        noise_offset_max=0.0).validate()
+
+
+# --- the protocol variants: noise windows and their overlap with the secondary task ------------
+
+ROUTE = [("A", 0.0, 0.0), ("B", 20.0, 0.0), ("C", 20.0, 20.0), ("D", 0.0, 20.0)]
+
+
+def _inside(s, start):
+    """s of the window starting at ``start`` that lies inside the secondary task."""
+    task_end = s.secondary_start + s.secondary_duration
+    return max(0.0, min(start + s.noise_period, task_end) - max(start, s.secondary_start))
+
+
+def _apart(starts, period):
+    ordered = sorted(starts)
+    return all(b - a >= period - ROUNDING for a, b in zip(ordered, ordered[1:]))
+
+
+@pytest.mark.parametrize("windows", [1, 2, 3])
+def test_nested_windows_lie_inside_the_secondary_task_one_per_slot(windows):
+    p = ScheduleParameters(noise_windows=windows, overlap="nested")
+    for seed in range(200):
+        s = draw_schedule(seed, p)
+        assert s.noise_windows == windows == len(s.noise_starts) and s.overlap == "nested"
+        assert all(_inside(s, t) >= s.noise_period - ROUNDING for t in s.noise_starts), s
+        assert _apart(s.noise_starts, s.noise_period), s
+
+
+@pytest.mark.parametrize("windows", [1, 2])
+def test_partial_windows_lie_half_in_and_half_out_across_each_end(windows):
+    p = ScheduleParameters(noise_windows=windows, overlap="partial")
+    shares = []
+    for seed in range(200):
+        s = draw_schedule(seed, p)
+        assert s.noise_windows == windows
+        across_end, *across_start = s.noise_starts
+        assert across_end < s.secondary_start + s.secondary_duration < across_end + 15.0
+        for start in across_start:
+            assert start < s.secondary_start < start + 15.0
+        shares += [_inside(s, t) / s.noise_period for t in s.noise_starts]
+    assert 0.25 - ROUNDING <= min(shares) and max(shares) <= 0.75 + ROUNDING
+    assert max(shares) - min(shares) > 0.4  # drawn over the range, not fixed
+
+
+def test_independent_windows_fall_anywhere_in_the_span_whatever_the_secondary_task():
+    p = ScheduleParameters(noise_windows=3, overlap="independent")
+    inside_shares = []
+    for seed in range(300):
+        s = draw_schedule(seed, p)
+        assert s.noise_windows == 3 and _apart(s.noise_starts, s.noise_period), s
+        assert p.secondary_earliest - ROUNDING <= min(s.noise_starts)
+        assert max(s.noise_starts) + s.noise_period <= (
+            p.secondary_latest + p.secondary_duration + ROUNDING)
+        inside_shares += [_inside(s, t) / s.noise_period for t in s.noise_starts]
+    # At random: some windows wholly inside the task, some wholly outside, some across.
+    assert min(inside_shares) == 0.0 and max(inside_shares) == pytest.approx(1.0)
+    assert any(0.1 < share < 0.9 for share in inside_shares)
+
+
+def test_area_windows_are_regions_on_distinct_legs_of_the_route():
+    p = ScheduleParameters(noise_windows=2, overlap="area", noise_area_radius=2.0)
+    legs_used = set()
+    for seed in range(100):
+        s = draw_schedule(seed, p, ROUTE)
+        assert s.noise_starts == [] and s.noise_windows == 2
+        legs = []
+        for x, y, radius in s.noise_areas:
+            assert radius == 2.0
+            # On a leg (the route's legs are axis-aligned), 30-70% along it.
+            leg = [i for i, ((_, x0, y0), (_, x1, y1)) in enumerate(zip(ROUTE, ROUTE[1:]))
+                   if min(x0, x1) <= x <= max(x0, x1) and min(y0, y1) <= y <= max(y0, y1)
+                   and (x0 == x1 == x or y0 == y1 == y)]
+            assert len(leg) == 1, (x, y)
+            (_, x0, y0), (_, x1, y1) = ROUTE[leg[0]], ROUTE[leg[0] + 1]
+            along = math.hypot(x - x0, y - y0) / math.hypot(x1 - x0, y1 - y0)
+            assert 0.3 - ROUNDING <= along <= 0.7 + ROUNDING
+            legs.append(leg[0])
+        assert len(set(legs)) == 2 and legs == sorted(legs)
+        legs_used.update(legs)
+    assert legs_used == {0, 1, 2}
+
+
+def test_one_nested_window_draws_the_schedule_it_always_drew():
+    # Seed 1001 as drawn before windows were counted: the fitted population's trials keep it.
+    s = draw_schedule(1001)
+    assert (s.secondary_start, s.noise_starts) == (90.408, [97.994])
+
+
+@pytest.mark.parametrize("overrides, message", [
+    ({"noise_windows": 0}, "noise_windows = 0"), ({"noise_windows": 1.5}, "noise_windows"),
+    ({"overlap": "sideways"}, "overlap = 'sideways' is not one of"),
+    ({"noise_windows": 4, "overlap": "nested"}, "do not fit in the secondary task"),
+    ({"noise_windows": 3, "overlap": "partial"}, "must be 1 or 2"),
+    ({"noise_period": 90.0, "overlap": "partial"}, "would fill it"),
+    ({"noise_windows": 12, "overlap": "independent"}, "do not fit in the 135 s"),
+    ({"noise_area_radius": 0.0, "overlap": "area"}, "noise_area_radius")])
+def test_protocol_variants_that_cannot_be_laid_out_are_refused_by_name(overrides, message):
+    with pytest.raises(ValueError, match=message):
+        draw_schedule(1, ScheduleParameters(**overrides), ROUTE)
+
+
+def test_an_area_trial_needs_a_leg_per_window():
+    with pytest.raises(ValueError, match="4 noise windows need as many legs"):
+        draw_schedule(1, ScheduleParameters(noise_windows=4, overlap="area"), ROUTE)
+
+
+def test_an_older_schedule_with_one_noise_start_reads_as_one_nested_window():
+    s = TrialSchedule.from_yaml("secondary_start: 40\nsecondary_duration: 60\n"
+                                "noise_start: 45\nnoise_period: 15\nseed: 3\n")
+    assert (s.noise_starts, s.overlap, s.noise_windows) == ([45.0], "nested", 1)
+    area = draw_schedule(5, ScheduleParameters(noise_windows=2, overlap="area"), ROUTE)
+    assert TrialSchedule.from_yaml(area.to_yaml()) == area
 
 
 # --- the waypoints -----------------------------------------------------------------------------
@@ -484,6 +596,12 @@ def test_a_schedule_round_trips_through_its_yaml():
     ("secondary_start: 40\nsecondary_duration: 60\nnoise_start: 50\n", "noise_period = None"),
     ("[40, 60]\n", "must be a mapping"),
     ("secondary_start: [\n", "not YAML"),
+    ("secondary_start: 40\nsecondary_duration: 60\nnoise_starts: 50\nnoise_period: 15\n",
+     "noise_starts = 50 must be a list"),
+    ("secondary_start: 40\nsecondary_duration: 60\nnoise_starts: [50]\nnoise_period: 15\n"
+     "overlap: diagonal\n", "overlap = 'diagonal'"),
+    ("secondary_start: 40\nsecondary_duration: 60\nnoise_period: 15\noverlap: area\n"
+     "noise_areas: [[1, 2]]\n", "list of \\[x, y, radius\\]"),
 ])
 def test_a_bad_schedule_yaml_names_what_is_wrong(text, message):
     with pytest.raises(ValueError, match=message):

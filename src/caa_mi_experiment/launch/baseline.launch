@@ -13,6 +13,7 @@
   <arg name="seed" default="1"/>
   <arg name="participant_file" default="" doc="simulated operator: its participant.yaml, recorded in trial/info"/>
   <arg name="secondary_duration" default="60"/>
+  <arg name="max_rotation" default="180" doc="deg: the secondary task's largest rotation, its difficulty"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_baseline.bag"/>
   <arg name="record_min_free" default="100" doc="MB the bag's disk needs free to start recording (trial_recorder --min-free)"/>
@@ -32,6 +33,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="participant_file" value="$(arg participant_file)"/>
     <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="max_rotation" value="$(arg max_rotation)"/>
     <arg name="start_on_request" value="$(arg presenter)"/>
     <arg name="stimuli" value="$(arg stimuli)"/>
     <arg name="presenter" value="$(arg presenter)"/>

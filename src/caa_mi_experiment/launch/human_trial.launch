@@ -30,6 +30,9 @@
   <arg name="record_camera" default="false" doc="also record the robot's camera"/>
   <arg name="record_min_free" default="100" doc="MB the bag's disk needs free to start recording (trial_recorder --min-free)"/>
   <arg name="secondary_duration" default="60"/>
+  <arg name="noise_windows" default="1" doc="laser-noise windows in a trial"/>
+  <arg name="overlap" default="nested" doc="how the noise windows lie against the secondary task: nested, partial, independent or area"/>
+  <arg name="max_rotation" default="180" doc="deg: the secondary task's largest rotation, its difficulty"/>
   <arg name="timeout" default="600"/>
 
   <include file="$(find caa_mi_experiment)/launch/protocol.launch">
@@ -42,6 +45,9 @@
     <arg name="ground_truth" value="$(arg ground_truth)"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="noise_windows" value="$(arg noise_windows)"/>
+    <arg name="overlap" value="$(arg overlap)"/>
+    <arg name="max_rotation" value="$(arg max_rotation)"/>
     <arg name="start_on_request" value="true"/>
     <arg name="experimenter_degradations" value="true"/>
     <arg name="stimuli" value="$(arg stimuli)"/>

@@ -18,6 +18,9 @@
   <arg name="waypoints" default="0" doc="visit the first N waypoints; 0: all"/>
   <arg name="timeout" default="600" doc="s (of sim time, where there is one) before the trial ends as timed out"/>
   <arg name="secondary_duration" default="60" doc="s of the secondary task"/>
+  <arg name="noise_windows" default="1" doc="laser-noise windows in a trial"/>
+  <arg name="overlap" default="nested" doc="how the noise windows lie against the secondary task: nested, partial, independent or area"/>
+  <arg name="max_rotation" default="180" doc="deg: the secondary task's largest rotation, its difficulty"/>
   <arg name="secondary_earliest" default="35" doc="s after the start: earliest start of the secondary task"/>
   <arg name="secondary_latest" default="110" doc="s after the start: latest start of the secondary task"/>
   <arg name="noise_period" default="15" doc="s of laser noise"/>
@@ -42,6 +45,7 @@
     <param name="session" value="$(arg session)"/>
     <param name="seed" value="$(arg seed)"/>
     <param name="duration" value="$(arg secondary_duration)"/>
+    <param name="max_rotation" value="$(arg max_rotation)"/>
     <param name="stimuli" value="$(arg stimuli)"/>
   </node>
 
@@ -74,6 +78,9 @@
     <param name="secondary_earliest" value="$(arg secondary_earliest)"/>
     <param name="secondary_latest" value="$(arg secondary_latest)"/>
     <param name="noise_period" value="$(arg noise_period)"/>
+    <param name="noise_windows" value="$(arg noise_windows)"/>
+    <param name="overlap" value="$(arg overlap)"/>
+    <param name="max_rotation" value="$(arg max_rotation)"/>
     <param name="start_on_request" value="$(arg start_on_request)"/>
     <param name="experimenter_degradations" value="$(arg experimenter_degradations)"/>
   </node>

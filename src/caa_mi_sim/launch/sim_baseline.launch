@@ -13,6 +13,7 @@
   <arg name="participant_file" default=""/>
   <arg name="population_seed" default="0"/>
   <arg name="secondary_duration" default="60"/>
+  <arg name="max_rotation" default="180" doc="deg: the secondary task's largest rotation, its difficulty"/>
   <arg name="real_time_factor" default="1.0" doc="sim s per wall s; 0: as fast as possible"/>
   <arg name="record" default="false"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_baseline.bag"/>
@@ -52,6 +53,7 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="participant_file" value="$(arg participant_file)"/>
     <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="max_rotation" value="$(arg max_rotation)"/>
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="record_min_free" value="$(arg record_min_free)"/>

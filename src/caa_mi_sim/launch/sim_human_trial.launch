@@ -30,6 +30,9 @@
   <arg name="record" default="true"/>
   <arg name="bag" default="$(optenv HOME /tmp)/caa_mi_trials/participant_$(arg participant)_$(arg controller).bag"/>
   <arg name="secondary_duration" default="60"/>
+  <arg name="noise_windows" default="1" doc="laser-noise windows in a trial"/>
+  <arg name="overlap" default="nested" doc="how the noise windows lie against the secondary task: nested, partial, independent or area"/>
+  <arg name="max_rotation" default="180" doc="deg: the secondary task's largest rotation, its difficulty"/>
   <arg name="timeout" default="600"/>
 
   <include file="$(find caa_mi_sim)/launch/trial.launch">
@@ -50,6 +53,9 @@
     <arg name="record" value="$(arg record)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="noise_windows" value="$(arg noise_windows)"/>
+    <arg name="overlap" value="$(arg overlap)"/>
+    <arg name="max_rotation" value="$(arg max_rotation)"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="presenter" value="true"/>
     <arg name="tlx_file" value="$(arg tlx_file)"/>

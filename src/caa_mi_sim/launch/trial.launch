@@ -20,6 +20,9 @@
   <arg name="waypoints" default="0" doc="visit the first N waypoints; 0: all"/>
   <arg name="timeout" default="600" doc="s of sim time before the trial ends as timed out"/>
   <arg name="secondary_duration" default="60" doc="s of the secondary task"/>
+  <arg name="noise_windows" default="1" doc="laser-noise windows in a trial"/>
+  <arg name="overlap" default="nested" doc="how the noise windows lie against the secondary task: nested, partial, independent or area"/>
+  <arg name="max_rotation" default="180" doc="deg: the secondary task's largest rotation, its difficulty"/>
   <arg name="secondary_earliest" default="35" doc="s after the start: earliest start of the secondary task"/>
   <arg name="secondary_latest" default="110" doc="s after the start: latest start of the secondary task"/>
   <arg name="noise_period" default="15" doc="s of laser noise"/>
@@ -100,6 +103,9 @@
     <arg name="waypoints" value="$(arg waypoints)"/>
     <arg name="timeout" value="$(arg timeout)"/>
     <arg name="secondary_duration" value="$(arg secondary_duration)"/>
+    <arg name="noise_windows" value="$(arg noise_windows)"/>
+    <arg name="overlap" value="$(arg overlap)"/>
+    <arg name="max_rotation" value="$(arg max_rotation)"/>
     <arg name="secondary_earliest" value="$(arg secondary_earliest)"/>
     <arg name="secondary_latest" value="$(arg secondary_latest)"/>
     <arg name="noise_period" value="$(arg noise_period)"/>

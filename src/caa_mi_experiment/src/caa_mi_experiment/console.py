@@ -3,9 +3,11 @@
 Keys: s start the trial, n trigger the laser noise, t start the secondary task, e end it,
 k mark an event with a note, x stop the trial (after a y), q quit the console. Every key
 press becomes an event in the bag. With a planned schedule (the trial's, as trial/info
-carries it, or a YAML file with secondary_start, secondary_duration, noise_start and
+carries it, or a YAML file with secondary_start, secondary_duration, noise_starts and
 noise_period in s after the trial's start) the console prompts before each planned event
 and says which key fires it; the experimenter fires it (e.g. once the robot is on a leg).
+An area trial's noise windows are planned by place, not time: the console names the region
+the robot must enter, after the timed events.
 """
 from dataclasses import dataclass
 from typing import List, Optional
@@ -30,9 +32,10 @@ PROMPT_AHEAD = 10.0
 
 @dataclass
 class PlannedEvent:
-    """One event of the schedule: its time after the trial's start and its key."""
+    """One event of the schedule: its time after the trial's start (None: when the robot
+    enters a region, which ``what`` names) and its key."""
 
-    at: float
+    at: Optional[float]
     key: str
     what: str
     duration: float = 0.0   # s of the secondary task it starts (key t)
@@ -43,13 +46,18 @@ def read_schedule(text):
     """The planned events of a schedule (YAML text as TrialInfo.schedule_yaml carries it);
     ValueError naming what is missing or wrong."""
     s = TrialSchedule.from_yaml(text)
+    noise = "trigger the laser noise (%.0f s, window %%d of %d)" % (s.noise_period,
+                                                                 s.noise_windows)
     events = [PlannedEvent(s.secondary_start, "t", "start the secondary task (%.0f s)"
                            % s.secondary_duration, s.secondary_duration),
-              PlannedEvent(s.noise_start, "n", "trigger the laser noise (%.0f s)"
-                           % s.noise_period),
               PlannedEvent(s.secondary_start + s.secondary_duration, "e",
                            "end the secondary task, if it still runs")]
-    return sorted(events, key=lambda e: e.at)
+    events += [PlannedEvent(start, "n", noise % (k + 1))
+               for k, start in enumerate(s.noise_starts)]
+    timed = sorted(events, key=lambda e: e.at)
+    return timed + [PlannedEvent(None, "n", (noise % (k + 1)) + " when the robot enters "
+                                 "(%.1f, %.1f), within %.1f m" % tuple(area))
+                    for k, area in enumerate(s.noise_areas)]
 
 
 def _availability_name(state):
@@ -129,9 +137,11 @@ class ConsoleModel:
     def next_prompt(self, now):
         """The next planned event not yet fired, as a line, or ""."""
         elapsed = self.elapsed(now)
-        for planned in self.schedule:
-            if planned.done:
-                continue
+        pending = [e for e in self.schedule if not e.done]
+        # Timed events first: a region's window waits for the robot, not the clock.
+        for planned in [e for e in pending if e.at is not None] or pending[:1]:
+            if planned.at is None:
+                return ">>> %s: press %s" % (planned.what, planned.key)
             if elapsed is None:
                 return "planned at %.0f s: %s [%s]" % (planned.at, planned.what, planned.key)
             due = planned.at - elapsed

@@ -6,8 +6,11 @@ A trial goes through four named states (DirectorState): it waits for the robot's
 be up (every component seen at least once), then for the start (the start delay, and the
 experimenter's trial/start where asked), runs, and ends once with one outcome. While it
 runs, the secondary task starts when it is due and the robot is on a leg (away from every
-waypoint with ~secondary_min_leg of the leg ahead), and the laser noise keeps its drawn
-offset from the secondary task's actual start, so the two overlap.
+waypoint with ~secondary_min_leg of the leg ahead). Nested and partial laser-noise windows
+keep their drawn offsets from the secondary task's actual start, so they overlap it as
+drawn (a window drawn to lead the task across its start fires first, and the task follows
+it by the drawn lead); independent windows fire at their drawn times, area windows when the
+robot first enters their region.
 """
 import enum
 import math
@@ -16,8 +19,9 @@ from typing import List, Optional
 
 from caa_mi.csv_io import check_participant_id
 from caa_mi.validation import require_at_least, require_positive
-from caa_mi_experiment.trial import (CAA_MI, COMPLETED, INTERRUPTED, LASER_NOISE_START,
-                                     OPERATOR_HUMAN, OPERATOR_SIMULATED, SECONDARY_TASK_START,
+from caa_mi_experiment.trial import (AREA, CAA_MI, COMPLETED, INDEPENDENT, INTERRUPTED,
+                                     LASER_NOISE_START, OPERATOR_HUMAN, OPERATOR_SIMULATED,
+                                     SECONDARY_TASK_START,
                                      SESSION_BASELINE, SESSION_TRIAL, TIMED_OUT, TRIAL_END,
                                      TRIAL_START, WAYPOINT_VISITED, WaypointsError,
                                      WaypointTracker, read_waypoints)
@@ -159,7 +163,10 @@ class Director:
         self._ready_at: Optional[float] = None
         self._pose = None
         self._secondary_started_at: Optional[float] = None  # elapsed s; None: not yet
-        self._noise_started = False
+        # Elapsed s at which the secondary task starts, once decided (it may follow a
+        # leading noise window); the noise windows fired so far, by index.
+        self._secondary_due_at: Optional[float] = None
+        self._noise_fired = set()
         self._secondary_active = False
 
     # What the node observes.
@@ -269,13 +276,29 @@ class Director:
     def _degrade(self, elapsed):
         s = self.schedule
         events = []
-        if self._secondary_started_at is None and elapsed >= s.secondary_start \
+        tied = s.overlap not in (INDEPENDENT, AREA)
+        offsets = s.noise_offsets() if tied else []
+        lead = max([0.0] + [-offset for offset in offsets])
+        if self._secondary_due_at is None and elapsed >= s.secondary_start - lead \
                 and self._on_a_leg():
+            self._secondary_due_at = elapsed + lead
+        due = self._secondary_due_at
+        if self._secondary_started_at is None and due is not None and elapsed >= due:
             events.append(self._start_secondary(elapsed))
-        if (not self._noise_started and self._secondary_started_at is not None
-                and elapsed >= self._secondary_started_at + s.noise_start - s.secondary_start):
-            self._noise_started = True
-            events.append(DirectorEvent(LASER_NOISE_START, "%.0f s" % s.noise_period))
+        for k in range(s.noise_windows):
+            if k in self._noise_fired:
+                continue
+            if tied:
+                fire = due is not None and elapsed >= due + offsets[k]
+            elif s.overlap == INDEPENDENT:
+                fire = elapsed >= s.noise_starts[k]
+            else:
+                x, y, radius = s.noise_areas[k]
+                fire = math.hypot(self._pose[0] - x, self._pose[1] - y) <= radius
+            if fire:
+                self._noise_fired.add(k)
+                events.append(DirectorEvent(LASER_NOISE_START, "%.0f s, window %d of %d" % (
+                    s.noise_period, k + 1, s.noise_windows)))
         return events
 
     def _start_secondary(self, elapsed):

@@ -57,6 +57,17 @@ TRIAL_METRICS = (
     Metric("seed", "Seed", "", int, None, "the seed that drew the trial's schedule, from the "
            "info"),
     Metric("operator", "Operator", "", str, None, "human or simulated, from the info"),
+    Metric("protocol_overlap", "Noise against the secondary task", "", str, None, "how the "
+           "trial's laser-noise windows lie against its secondary task (nested, partial, "
+           "independent or area), from the schedule in the info"),
+    Metric("protocol_noise_windows", "Noise windows planned", "", int, 0, "the laser-noise "
+           "windows the trial's schedule has, from the info"),
+    Metric("protocol_noise_period", "Noise window length", "s", float, 1, "s of each "
+           "laser-noise window, from the info"),
+    Metric("protocol_secondary_duration", "Secondary-task length", "s", float, 1, "s of the "
+           "secondary task, from the info"),
+    Metric("protocol_max_rotation", "Secondary-task difficulty", "deg", float, 0, "the largest "
+           "rotation of the secondary task's pairs, from the info"),
     Metric("outcome", "Outcome", "", str, None, "the trial_end event's detail: completed, "
            "timed_out or interrupted; interrupted when the bag has no trial_end"),
     Metric("complete", "Complete", "", bool, None, "the bag holds the whole trial, to its end "

@@ -21,7 +21,8 @@ from caa_mi.signals import SamplerTimeouts
 from caa_mi_experiment.metric_registry import TRIAL_METRICS
 from caa_mi_experiment.secondary_task import EventType
 from caa_mi_experiment.trial import (BASELINE, COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END,
-                                     TRIAL_START, WAYPOINT_VISITED, WaypointTracker)
+                                     TRIAL_START, WAYPOINT_VISITED, TrialSchedule,
+                                     WaypointTracker)
 from caa_mi_experiment.trial_bag import (AvailabilitySample, CollisionCount, DiagnosticsSample,
                                          Event, LoaChange, NoiseSample, Position,
                                          SecondaryEvent, TeleopCommand)
@@ -210,6 +211,19 @@ def _round(value):
     return round(value, 6) if isinstance(value, float) else value
 
 
+def protocol_metrics(schedule_yaml):
+    """The protocol a trial ran under, from its info's schedule: {protocol_overlap,
+    protocol_noise_windows, protocol_noise_period, protocol_secondary_duration,
+    protocol_max_rotation}, each None when the bag has no readable schedule."""
+    try:
+        schedule = TrialSchedule.from_yaml(schedule_yaml) if schedule_yaml else None
+    except ValueError:
+        schedule = None
+    fields = ("overlap", "noise_windows", "noise_period", "secondary_duration", "max_rotation")
+    return {"protocol_" + name: None if schedule is None else getattr(schedule, name)
+            for name in fields}
+
+
 def compute_metrics(record):
     """Compute the metrics of one trial from its :class:`TrialRecord`.
 
@@ -322,6 +336,7 @@ def compute_metrics(record):
         "availability_max_age_s": availability_age,
         "starved": starved,
     }
+    metrics.update(protocol_metrics(record.schedule_yaml))
     for key in ("noise_windows", "secondary_windows"):
         metrics[key] = [[_round(a), _round(b)] for a, b in metrics[key]]
     return {key: _round(metrics[key]) for key in METRIC_KEYS}

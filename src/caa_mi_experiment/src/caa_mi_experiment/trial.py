@@ -9,7 +9,7 @@ boxes), and the noise at its drawn offset after that.
 """
 import math
 import random
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from typing import List, Optional, Tuple
 
 import yaml
@@ -64,14 +64,33 @@ SESSION_TRIAL = message_constants("SecondaryTaskEvent")["SESSION_TRIAL"]
 SESSION_BASELINE = message_constants("SecondaryTaskEvent")["SESSION_BASELINE"]
 
 
+#: How the laser-noise windows lie against the secondary task (ScheduleParameters.overlap):
+#: nested: every window inside it (the paper's trials as this project ran them); partial:
+#: each window half in, half out (one across its end, a second across its start);
+#: independent: at random in the span the task may occupy, whatever its draw (the paper's
+#: "at random"); area: when the robot enters a region of the route, as the original lab's
+#: noise node could fire it.
+NESTED, PARTIAL, INDEPENDENT, AREA = "nested", "partial", "independent", "area"
+OVERLAPS = (NESTED, PARTIAL, INDEPENDENT, AREA)
+#: The share of a partial window inside the secondary task is drawn from this range.
+PARTIAL_SHARE = (0.25, 0.75)
+
+
 @dataclass
 class ScheduleParameters:
     """Ranges the schedule is drawn from (seconds of sim time after the trial starts).
 
-    The secondary task starts uniformly in [secondary_earliest, secondary_latest]; the
-    noise period starts noise_offset_min to noise_offset_max after it (uniformly), early
-    enough that it ends inside the secondary window when that is long enough, so the two
-    overlap while the robot is still on the leg it was driving when the task began.
+    The secondary task starts uniformly in [secondary_earliest, secondary_latest]. Its
+    noise_windows laser-noise windows of noise_period each lie as ``overlap`` says
+    (:data:`OVERLAPS`). nested: the task is split into as many slots (after its first
+    noise_offset_min s), and each window starts noise_offset_min to noise_offset_max into
+    its slot, ending inside it where it fits; one window is the paper's trial, overlapping
+    while the robot is still on the leg it was driving when the task began. partial: at most
+    two windows, a share of PARTIAL_SHARE of each inside the task, the first across its end,
+    the second across its start. independent: uniformly over [secondary_earliest,
+    secondary_latest + secondary_duration], never overlapping one another. area: each window
+    fires when the robot first comes within noise_area_radius of a point drawn on a leg of
+    the route (between two waypoints, 30-70% along it), one leg each.
     """
 
     secondary_earliest: float = 35.0
@@ -80,10 +99,16 @@ class ScheduleParameters:
     noise_period: float = 15.0
     noise_offset_min: float = 3.0
     noise_offset_max: float = 12.0
+    noise_windows: int = 1
+    overlap: str = NESTED
+    noise_area_radius: float = 1.5
+    #: The secondary task's difficulty: its largest rotation (deg; the task's max_rotation,
+    #: the same value), recorded with the schedule.
+    max_rotation: float = 180.0
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        require_positive(self, ("secondary_duration", "noise_period"))
+        require_positive(self, ("secondary_duration", "noise_period", "noise_area_radius"))
         if not 0 <= self.secondary_earliest <= self.secondary_latest < math.inf:
             raise ValueError("parameters must satisfy 0 <= secondary_earliest <= "
                              "secondary_latest (finite)")
@@ -92,18 +117,77 @@ class ScheduleParameters:
             raise ValueError("parameters must satisfy 0 <= noise_offset_min <= "
                              "noise_offset_max and noise_offset_min < secondary_duration: "
                              "the noise must start while the secondary task runs")
+        if isinstance(self.noise_windows, bool) or not isinstance(self.noise_windows, int) \
+                or self.noise_windows < 1:
+            raise ValueError("parameter noise_windows = %r is out of range: it must be a "
+                             "whole number >= 1" % (self.noise_windows,))
+        if self.overlap not in OVERLAPS:
+            raise ValueError("parameter overlap = %r is not one of %s"
+                             % (self.overlap, ", ".join(OVERLAPS)))
+        if not 0 <= self.max_rotation <= 360:
+            raise ValueError("parameter max_rotation = %r is out of range: it must be in "
+                             "[0, 360]" % (self.max_rotation,))
+        n, period = self.noise_windows, self.noise_period
+        if self.overlap == NESTED and n > 1 and \
+                n * period > self.secondary_duration - self.noise_offset_min:
+            raise ValueError("overlap nested: %d windows of %g s do not fit in the secondary "
+                             "task's %g s after its first %g s (noise_windows x noise_period "
+                             "<= secondary_duration - noise_offset_min)" % (
+                                 n, period, self.secondary_duration, self.noise_offset_min))
+        if self.overlap == PARTIAL and n > 2:
+            raise ValueError("overlap partial lays a window across each end of the secondary "
+                             "task: noise_windows must be 1 or 2, not %d" % n)
+        if self.overlap == PARTIAL and period * PARTIAL_SHARE[1] > self.secondary_duration / n:
+            raise ValueError("overlap partial: %g s of noise inside a %g s secondary task "
+                             "would fill it; shorten noise_period" % (
+                                 period * PARTIAL_SHARE[1] * n, self.secondary_duration))
+        span = self.secondary_latest + self.secondary_duration - self.secondary_earliest
+        if self.overlap == INDEPENDENT and n * period > span:
+            raise ValueError("overlap independent: %d windows of %g s do not fit in the %g s "
+                             "from secondary_earliest to secondary_latest + "
+                             "secondary_duration" % (n, period, span))
         return self
 
 
 @dataclass
 class TrialSchedule:
-    """When each degradation window is due, in seconds of sim time after the trial start."""
+    """When each degradation window is due, in seconds of sim time after the trial start.
+
+    noise_starts: each window's start, drawn with the secondary task at secondary_start; a
+    nested or partial window keeps its offset to the task when the task starts later (the
+    director waits for the robot to be on a leg), an independent one its time. An area
+    trial has no noise_starts but noise_areas: (x, y, radius) in the map frame.
+    max_rotation: the secondary task's largest rotation (deg), its difficulty.
+    """
 
     seed: int
     secondary_start: float
     secondary_duration: float
-    noise_start: float
     noise_period: float
+    noise_starts: List[float] = field(default_factory=list)
+    overlap: str = NESTED
+    noise_areas: List[List[float]] = field(default_factory=list)
+    max_rotation: float = 180.0
+
+    @property
+    def noise_windows(self):
+        """How many laser-noise windows the trial has."""
+        return len(self.noise_areas) if self.overlap == AREA else len(self.noise_starts)
+
+    def noise_offsets(self):
+        """Each window's start relative to the secondary task's (nested and partial)."""
+        return [start - self.secondary_start for start in self.noise_starts]
+
+    def describe(self):
+        """The schedule in words, for the logs."""
+        if self.overlap == AREA:
+            noise = "noise on entering %s" % ", ".join(
+                "(%.1f, %.1f) within %.1f m" % tuple(a) for a in self.noise_areas)
+        else:
+            noise = "noise at %s" % ", ".join("%.0f s" % t for t in self.noise_starts)
+        return "secondary task at %.0f s for %.0f s (rotations up to %g deg), %s for %.0f s " \
+               "each (%s)" % (self.secondary_start, self.secondary_duration,
+                              self.max_rotation, noise, self.noise_period, self.overlap)
 
     def to_yaml(self):
         """The schedule as YAML, as recorded in caa_mi_msgs/TrialInfo."""
@@ -111,37 +195,91 @@ class TrialSchedule:
 
     @classmethod
     def from_yaml(cls, text):
-        """The schedule of ``to_yaml``'s text; ValueError naming what is missing or wrong."""
+        """The schedule of ``to_yaml``'s text (or of an older one, with a single
+        noise_start); ValueError naming what is missing or wrong."""
         try:
             plan = yaml.safe_load(text)
         except yaml.YAMLError as error:
             raise ValueError("the schedule is not YAML: %s" % error) from None
         if not isinstance(plan, dict):
             raise ValueError("the schedule must be a mapping with secondary_start, "
-                             "secondary_duration, noise_start and noise_period")
+                             "secondary_duration, noise_starts and noise_period")
         values = {"seed": plan.get("seed", 0)}
-        for key in ("secondary_start", "secondary_duration", "noise_start", "noise_period"):
-            value = plan.get(key)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or \
-                    not math.isfinite(value) or value < 0:
-                raise ValueError("schedule: %s = %r must be a number of s >= 0" % (key, value))
-            values[key] = float(value)
+        for key in ("secondary_start", "secondary_duration", "noise_period"):
+            values[key] = _seconds(key, plan.get(key))
+        values["max_rotation"] = _seconds("max_rotation", plan.get("max_rotation", 180.0))
+        if "noise_starts" not in plan and "noise_start" in plan:
+            plan["noise_starts"] = [plan["noise_start"]]  # one window, as written before
+        starts = plan.get("noise_starts", [])
+        if not isinstance(starts, list):
+            raise ValueError("schedule: noise_starts = %r must be a list of s" % (starts,))
+        values["noise_starts"] = [_seconds("noise_starts", v, negative=False) for v in starts]
+        values["overlap"] = plan.get("overlap", NESTED)
+        if values["overlap"] not in OVERLAPS:
+            raise ValueError("schedule: overlap = %r is not one of %s"
+                             % (values["overlap"], ", ".join(OVERLAPS)))
+        areas = plan.get("noise_areas", [])
+        if not isinstance(areas, list) or not all(
+                isinstance(a, list) and len(a) == 3 and all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool)
+                    and math.isfinite(v) for v in a) for a in areas):
+            raise ValueError("schedule: noise_areas = %r must be a list of [x, y, radius]"
+                             % (areas,))
+        values["noise_areas"] = [[float(v) for v in a] for a in areas]
         return cls(**values)
 
 
-def draw_schedule(seed, parameters=None):
-    """Draw the trial's schedule from ``seed``; the same seed gives the same schedule."""
+def _seconds(key, value, negative=False):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+            not math.isfinite(value) or (value < 0 and not negative):
+        raise ValueError("schedule: %s = %r must be a number of s >= 0" % (key, value))
+    return float(value)
+
+
+def route_legs(waypoints):
+    """The legs between consecutive waypoints ((name, x, y) in visiting order)."""
+    return list(zip(waypoints, waypoints[1:]))
+
+
+def draw_schedule(seed, parameters=None, waypoints=()):
+    """Draw the trial's schedule from ``seed``; the same seed gives the same schedule.
+    waypoints: the route ((name, x, y) in visiting order), for overlap area."""
     p = (parameters or ScheduleParameters()).validate()
     rng = random.Random("schedule-%d" % int(seed))
     secondary_start = rng.uniform(p.secondary_earliest, p.secondary_latest)
-    # Ending inside the secondary window where it fits; always starting inside it.
-    latest = min(p.noise_offset_max, max(p.noise_offset_min,
-                                         p.secondary_duration - p.noise_period))
-    offset = rng.uniform(p.noise_offset_min, latest)
+    n, period, duration = p.noise_windows, p.noise_period, p.secondary_duration
+    starts, areas = [], []
+    if p.overlap == NESTED:
+        slot = (duration - p.noise_offset_min) / n
+        # One window: start offset_min..offset_max in, ending inside the task where it fits.
+        room = min(p.noise_offset_max - p.noise_offset_min, max(0.0, slot - period))
+        for k in range(n):
+            earliest = p.noise_offset_min + k * slot
+            starts.append(secondary_start + rng.uniform(earliest, earliest + room))
+    elif p.overlap == PARTIAL:
+        across_end = secondary_start + duration - period * rng.uniform(*PARTIAL_SHARE)
+        starts.append(across_end)
+        if n == 2:
+            starts.append(secondary_start - period * (1 - rng.uniform(*PARTIAL_SHARE)))
+    elif p.overlap == INDEPENDENT:
+        # n non-overlapping windows uniformly over the span: n points in the span less the
+        # windows' length, sorted, each pushed on by the windows before it.
+        free = p.secondary_latest + duration - p.secondary_earliest - n * period
+        points = sorted(rng.uniform(0.0, free) for _ in range(n))
+        starts = [p.secondary_earliest + point + k * period for k, point in enumerate(points)]
+    else:
+        legs = route_legs(list(waypoints))
+        if n > len(legs):
+            raise ValueError("overlap area: %d noise windows need as many legs between "
+                             "waypoints, the route has %d" % (n, len(legs)))
+        for (_, x0, y0), (_, x1, y1) in sorted(rng.sample(legs, n), key=legs.index):
+            along = rng.uniform(0.3, 0.7)
+            areas.append([round(x0 + along * (x1 - x0), 3), round(y0 + along * (y1 - y0), 3),
+                          p.noise_area_radius])
     return TrialSchedule(seed=int(seed), secondary_start=round(secondary_start, 3),
-                         secondary_duration=p.secondary_duration,
-                         noise_start=round(secondary_start + offset, 3),
-                         noise_period=p.noise_period)
+                         secondary_duration=duration, noise_period=period,
+                         noise_starts=[round(t, 3) for t in starts], overlap=p.overlap,
+                         noise_areas=areas, max_rotation=p.max_rotation)
 
 
 class WaypointTracker:

@@ -38,14 +38,54 @@ import math
 import os
 from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import Optional, Tuple
+from typing import Callable, Optional, Tuple
 
-from caa_mi_experiment.trial import BASELINE, CAA_MI, COMPLETED, INTERRUPTED, MI, TIMED_OUT
+from caa_mi_experiment.trial import (BASELINE, CAA_MI, COMPLETED, INTERRUPTED, MI, OVERLAPS,
+                                     TIMED_OUT)
 
-#: Parameters a sweep may vary: name -> run_trial's option. Both are seconds, > 0.
+@dataclass(frozen=True)
+class Variable:
+    """A trial parameter a sweep or a protocol may vary: run_trial's option, what its values
+    are (in words, for the errors) and how one is read from text (ValueError if bad)."""
+    option: str
+    values: str
+    parse: Callable[[str], object]
+
+
+def _seconds(text):
+    value = float(text)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError("not > 0")
+    return value
+
+
+def _count(text):
+    value = int(text)
+    if value < 1:
+        raise ValueError("not >= 1")
+    return value
+
+
+def _overlap(text):
+    if text not in OVERLAPS:
+        raise ValueError("not one of %s" % ", ".join(OVERLAPS))
+    return text
+
+
+def _degrees(text):
+    value = float(text)
+    if not 0 <= value <= 360:
+        raise ValueError("not in [0, 360]")
+    return value
+
+
+#: Parameters a sweep (run_experiment --vary) or a protocol (plan_study --vary) may vary.
 VARIABLES = OrderedDict([
-    ("secondary_duration", "--secondary-duration"),
-    ("noise_period", "--noise-period"),
+    ("secondary_duration", Variable("--secondary-duration", "seconds > 0", _seconds)),
+    ("noise_period", Variable("--noise-period", "seconds > 0", _seconds)),
+    ("noise_windows", Variable("--noise-windows", "whole numbers >= 1", _count)),
+    ("overlap", Variable("--overlap", "one of %s" % ", ".join(OVERLAPS), _overlap)),
+    ("max_rotation", Variable("--max-rotation", "degrees in [0, 360]", _degrees)),
 ])
 
 #: Participants per base seed: the seed is base_seed * 1000 + participant.
@@ -78,20 +118,21 @@ def controller_order(participant):
 
 
 def format_value(value):
-    """A sweep value as written in directory names and tables: 30.0 -> "30", 7.5 -> "7.5"."""
-    return "%g" % value
+    """A sweep value as written in directory names and tables: 30.0 -> "30", 7.5 -> "7.5",
+    a name as it is."""
+    return value if isinstance(value, str) else "%g" % value
 
 
 @dataclass(frozen=True)
 class Sweep:
     """One varied parameter (a key of :data:`VARIABLES`) and its values, in the given order."""
     name: str
-    values: Tuple[float, ...]
+    values: Tuple[object, ...]
 
     @property
     def option(self):
         """run_trial's option for this parameter."""
-        return VARIABLES[self.name]
+        return VARIABLES[self.name].option
 
     def directory(self, value):
         """The sub-directory of OUT that holds the design run with ``value``."""
@@ -101,7 +142,7 @@ class Sweep:
 def parse_vary(text):
     """Parse ``NAME=V1,V2,...`` into a :class:`Sweep`; raise ExperimentError saying why not.
 
-    NAME is one of :data:`VARIABLES`; each value a number > 0 (seconds), no value twice.
+    NAME is one of :data:`VARIABLES`; each value one of its values, no value twice.
     """
     accepted = ", ".join(VARIABLES)
     name, sep, values = text.partition("=")
@@ -111,17 +152,15 @@ def parse_vary(text):
                               % (text, accepted))
     if name not in VARIABLES:
         raise ExperimentError("--vary: unknown parameter %r; accepted: %s" % (name, accepted))
+    variable = VARIABLES[name]
     parsed = []
     for item in values.split(","):
         item = item.strip()
         try:
-            value = float(item)
+            value = variable.parse(item)
         except ValueError:
-            raise ExperimentError("--vary %s: %r is not a number (values are seconds > 0, "
-                                  "comma-separated)" % (name, item)) from None
-        if not math.isfinite(value) or value <= 0:
-            raise ExperimentError("--vary %s: %s is not > 0 (values are seconds)"
-                                  % (name, item))
+            raise ExperimentError("--vary %s: %r is not one of its values (%s, "
+                                  "comma-separated)" % (name, item, variable.values)) from None
         if any(format_value(value) == format_value(v) for v in parsed):
             raise ExperimentError("--vary %s: %s is given twice" % (name, item))
         parsed.append(value)
@@ -177,8 +216,9 @@ class PlannedTrial:
 
 
 # The options that do not apply to a secondary-task-only session (there is no robot, so
-# no waypoints, trial timeout or laser noise; run_trial ignores them with --baseline).
-_ROBOT_ONLY = ("--timeout", "--waypoints", "--noise-period")
+# no waypoints, trial timeout or laser noise; run_trial ignores them with --baseline). The
+# secondary task's difficulty (--max-rotation) applies to both.
+_ROBOT_ONLY = ("--timeout", "--waypoints", "--noise-period", "--noise-windows", "--overlap")
 
 
 def design(participants, base_seed=1, out=".", baseline=True, trial_options=(), sweep=None,

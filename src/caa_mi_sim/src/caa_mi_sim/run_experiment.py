@@ -105,7 +105,8 @@ def write_sweep_outputs(out, sweep, plan, failures, fitted_to=None, retried=()):
             {"vary": {sweep.name: value}}, fitted_to,
             [r for r in retried if r["trial"].startswith(group + "/")])
         # 30 rather than 30.0 in the sweep's tables, as in the directory names.
-        results[int(value) if float(value).is_integer() else value] = rows
+        results[value if isinstance(value, str) or not float(value).is_integer()
+                else int(value)] = rows
         summaries[format_value(value)] = summary
         # Each value's summary under a heading of its own: its headings go two levels down.
         sections.append("## %s = %s (%s/)\n\n%s" % (
@@ -184,7 +185,7 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
     parser.add_argument("--waypoints", type=int, default=0, metavar="N",
                         help="visit only the first N waypoints (default 0: all)")
     parser.add_argument("--vary", metavar="NAME=V1,V2,...",
-                        help="run the design once per value of NAME, one of: %s (seconds)"
+                        help="run the design once per value of NAME, one of: %s"
                              % ", ".join(VARIABLES))
     parser.add_argument("--population", metavar="FILE|NAME",
                         help="the simulated operators' population: a file (a --scheduler's "

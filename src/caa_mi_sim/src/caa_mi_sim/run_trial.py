@@ -41,7 +41,7 @@ from caa_mi_experiment.recorder import (DISK_FULL_EXIT, MIN_FREE_MB, STOP_FREE_M
                                         check_free_space)
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED,
-                                     ScheduleParameters)
+                                     OVERLAPS, ScheduleParameters)
 from caa_mi_sim.experiment import starvation
 from caa_mi_sim.launch_log import launch_failure
 from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
@@ -118,7 +118,18 @@ def parse_args(argv):
                              "(default %g %g)" % (schedule.secondary_earliest,
                                                   schedule.secondary_latest))
     parser.add_argument("--noise-period", type=float, default=schedule.noise_period,
-                        help="s of laser noise (default %g)" % schedule.noise_period)
+                        help="s of laser noise, each window (default %g)" % schedule.noise_period)
+    parser.add_argument("--noise-windows", type=int, default=schedule.noise_windows,
+                        metavar="N", help="laser-noise windows in the trial (default %d)"
+                        % schedule.noise_windows)
+    parser.add_argument("--overlap", choices=OVERLAPS, default=schedule.overlap,
+                        help="how the noise windows lie against the secondary task: nested "
+                             "(inside it), partial (half in: 1 or 2 windows), independent (at "
+                             "random) or area (on entering a region of the route); default %s"
+                             % schedule.overlap)
+    parser.add_argument("--max-rotation", type=float, default=schedule.max_rotation,
+                        metavar="DEG", help="the secondary task's largest rotation, its "
+                        "difficulty (default %g; a --baseline too)" % schedule.max_rotation)
     parser.add_argument("--population", default="", metavar="FILE|NAME",
                         help="population ranges of the simulated operators: a file, or a "
                              "shipped population's name (%s; default: the package's "
@@ -139,6 +150,8 @@ def parse_args(argv):
               (args.waypoints >= 0, "--waypoints must be >= 0"),
               (args.secondary_duration > 0, "--secondary-duration must be > 0"),
               (args.noise_period > 0, "--noise-period must be > 0"),
+              (args.noise_windows >= 1, "--noise-windows must be >= 1"),
+              (0 <= args.max_rotation <= 360, "--max-rotation must be in [0, 360]"),
               (0 <= args.secondary_start[0] <= args.secondary_start[1],
                "--secondary-start needs 0 <= EARLIEST <= LATEST"),
               (args.participant >= 0, "--participant must be >= 0"),
@@ -216,7 +229,8 @@ def launch_arguments(args, out):
         values = {"operator": OPERATOR_SIMULATED, "participant": a.participant, "seed": a.seed,
                   "participant_file": os.path.join(out, "participant.yaml"),
                   "population_seed": a.population_seed,
-                  "secondary_duration": a.secondary_duration, "record": "true",
+                  "secondary_duration": a.secondary_duration,
+                  "max_rotation": a.max_rotation, "record": "true",
                   "bag": bag, "record_min_free": a.min_free,
                   "real_time_factor": a.real_time_factor}
         return ["%s:=%s" % item for item in values.items()]
@@ -227,7 +241,9 @@ def launch_arguments(args, out):
               "timeout": a.timeout, "secondary_duration": a.secondary_duration,
               "secondary_earliest": a.secondary_start[0],
               "secondary_latest": a.secondary_start[1],
-              "noise_period": a.noise_period, "record": "true", "bag": bag,
+              "noise_period": a.noise_period, "noise_windows": a.noise_windows,
+              "overlap": a.overlap, "max_rotation": a.max_rotation,
+              "record": "true", "bag": bag,
               "record_min_free": a.min_free,
               "record_camera": str(a.camera).lower(), "camera": str(a.camera or a.gui).lower(),
               "real_time_factor": a.real_time_factor, "rviz": str(a.gui).lower(),

@@ -30,16 +30,21 @@ AI_SWITCH_COLUMNS = ("ai_switches_to_teleop", "ai_switches_to_autonomy",
                      "ai_switches_in_noise", "ai_switches_operator_away",
                      "ai_switches_operator_driving", "ai_switches_hands_off")
 
+#: The protocol a trial ran under (its schedule's parameters).
+PROTOCOL_COLUMNS = ("protocol_overlap", "protocol_noise_windows", "protocol_noise_period",
+                    "protocol_secondary_duration", "protocol_max_rotation")
+
 #: The columns of trials.csv, in order.
 TRIAL_COLUMNS = (
-    "participant", "controller", "order", "seed", "completion_time_s", "timed_out",
+    "participant", "controller", "order", "seed") + PROTOCOL_COLUMNS + (
+    "completion_time_s", "timed_out",
     "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
     "ai_switches_to_teleop_unavailable") + AI_SWITCH_COLUMNS + (
     "time_teleop_s", "time_autonomy_s", "collisions", "path_length_m", "secondary_answers",
     "secondary_correct", "secondary_accuracy", "complete", "starved", "bag")
 
 #: The columns a trials.csv written before they existed lacks: read as unknown.
-LATER_COLUMNS = AI_SWITCH_COLUMNS + ("starved",)
+LATER_COLUMNS = AI_SWITCH_COLUMNS + ("starved",) + PROTOCOL_COLUMNS
 
 #: Each column's type: a metric's from the registry; order and bag are trials.csv's own.
 COLUMN_TYPES = dict({c: BY_NAME[c].type for c in TRIAL_COLUMNS if c not in ("order", "bag")},
@@ -48,7 +53,8 @@ COLUMN_TYPES = dict({c: BY_NAME[c].type for c in TRIAL_COLUMNS if c not in ("ord
 CONTROLLER_LABELS = {MI: "MI", CAA_MI: "CAA-MI", BASELINE: "baseline"}
 
 #: The columns a baseline (secondary-task-only) row keeps; the others are empty.
-BASELINE_COLUMNS = ("participant", "controller", "order", "seed", "secondary_answers",
+BASELINE_COLUMNS = ("participant", "controller", "order", "seed",
+                    "protocol_secondary_duration", "protocol_max_rotation", "secondary_answers",
                     "secondary_correct", "secondary_accuracy", "complete", "starved", "bag")
 
 TLX_SUBSCALES = tuple(tlx.SCALES)

@@ -1,20 +1,23 @@
 """The trial director: starts the trial, fires its degradations on schedule, ends it.
 
 What an experimenter does in the paper's trials, by the schedule drawn from ~seed
-(caa_mi_experiment.trial): once the robot, its navigation and the controller are up, it publishes
-trial/info (latched) and trial_start; it starts the secondary task (secondary_task/start)
-when it is due and the robot is on a leg (away from every waypoint, ~secondary_min_leg of
-the leg ahead), and triggers the laser noise (laser_noise/trigger) at its drawn offset
-after that, so the two overlap while the robot drives; it tracks the waypoints visited on the ground truth; and it ends the
-trial when every waypoint is visited (completed) or at ~timeout s of sim time (timed_out).
+(caa_mi_experiment.trial): once the robot, its navigation and the controller are up, it
+publishes trial/info (latched) and trial_start; it starts the secondary task
+(secondary_task/start) when it is due and the robot is on a leg (away from every waypoint,
+~secondary_min_leg of the leg ahead), and triggers each laser-noise window
+(laser_noise/trigger) as ~overlap lays them out (nested by default: at its drawn offset
+after the task's start, so the two overlap while the robot drives); it tracks the waypoints
+visited on the ground truth; and it ends the trial when every waypoint is visited
+(completed) or at ~timeout s of sim time (timed_out).
 It then exits, which ends a launch that marks it required. With ~session baseline (the
 paper's secondary-task-only session, no robot) it starts the secondary task at once and
 ends the session when the task ends. With a person at the controls and an experimenter at
 the console (experimenter_console): ~start_on_request waits for trial/start before
 trial_start, and ~experimenter_degradations leaves firing the schedule (still drawn and
 published in trial/info) to the experimenter; trial/stop ends the trial as interrupted.
-Subscribes: trial/start and trial/stop (std_msgs/Empty), ground_truth (nav_msgs/Odometry), loa_state (caa_mi_msgs/LoaState),
-move_base/status and mi_controller/diagnostics (to know they are up).
+Subscribes: trial/start and trial/stop (std_msgs/Empty), ground_truth (nav_msgs/Odometry),
+loa_state (caa_mi_msgs/LoaState), move_base/status and mi_controller/diagnostics (to know
+they are up).
 Publishes: trial/info (caa_mi_msgs/TrialInfo, latched), trial/events (caa_mi_msgs/TrialEvent),
 trial/status (caa_mi_msgs/TrialStatus, at ~status_rate), laser_noise/trigger
 (std_msgs/Empty), secondary_task/start (std_msgs/Float32: the duration).
@@ -42,9 +45,10 @@ class DirectorNode:
 
     def __init__(self):
         p = self.p = read_parameters(DirectorParameters)
-        schedule = draw_schedule(p.seed, read_parameters(ScheduleParameters))
+        schedule_parameters = read_parameters(ScheduleParameters)
         try:
             waypoints = trial_waypoints(p, "~")
+            schedule = draw_schedule(p.seed, schedule_parameters, waypoints)
             self.info = TrialInfo(**trial_info(p, schedule, waypoints, "~"))
         except ValueError as error:
             fatal(str(error))
@@ -70,10 +74,8 @@ class DirectorNode:
         self._status_timer = rospy.Timer(rospy.Duration(1.0 / p.status_rate), self._status)
         rospy.loginfo("%s: participant %s, controller %s, seed %d, %d waypoints; schedule: %s",
                       rospy.get_name(), p.participant, p.controller, p.seed,
-                      len(waypoints), "secondary task at %.0f s for %.0f s, noise at %.0f s "
-                      "for %.0f s" % (schedule.secondary_start, schedule.secondary_duration,
-                                      schedule.noise_start, schedule.noise_period)
-                      if p.degradations else "no degradations")
+                      len(waypoints), schedule.describe() if p.degradations
+                      else "no degradations")
 
     def _saw(self, component):
         with self._lock:

@@ -89,8 +89,8 @@ class DirectorNode(Node):
     def __init__(self, *args):
         super().__init__("trial_director", *args)
         p = self.p = self.parameters(DirectorParameters)
-        schedule = draw_schedule(p.seed, self.parameters(ScheduleParameters))
         waypoints = trial_waypoints(p, "~")
+        schedule = draw_schedule(p.seed, self.parameters(ScheduleParameters), waypoints)
         self.info = TrialInfo(**trial_info(p, schedule, waypoints, "~"))
         self.director = Director(p, schedule, waypoints)
         self.ended = False
@@ -108,10 +108,7 @@ class DirectorNode(Node):
         self.timer(p.status_rate, self._status)
         self.log("INFO", "participant %s, controller %s, seed %d, %d waypoints; schedule: %s",
                  p.participant, p.controller, p.seed, len(waypoints),
-                 "secondary task at %.0f s for %.0f s, noise at %.0f s for %.0f s"
-                 % (schedule.secondary_start, schedule.secondary_duration,
-                    schedule.noise_start, schedule.noise_period)
-                 if p.degradations else "no degradations")
+                 schedule.describe() if p.degradations else "no degradations")
 
     def _on_truth(self, msg):
         position = msg.pose.pose.position
