@@ -696,12 +696,15 @@ def test_the_population_goes_to_every_session_and_labels_the_papers_rows(tmp_pat
     assert rx.main(["--participants", "1", "--population", other, "--out", str(out)],
                    task=fake_task_ok) == 2
     assert "population_sha256" in capsys.readouterr().err
-    # The default population (fitted to none) labels every row a comparison.
-    plain = tmp_path / "plain"
-    assert rx.main(["--participants", "1", "--jobs", "1", "--out", str(plain)],
-                   task=fake_task_ok) == 0
-    assert {r["role"] for r in json.loads((plain / "summary.json").read_text())[
-        "beside_paper"]} == {"compared"}
+    # The shipped uncalibrated ranges (fitted to none) label every row a comparison; the
+    # default population is the fitted one.
+    for population, roles in (("uncalibrated", {"compared"}), (None, {"fitted", "predicted"})):
+        plain = tmp_path / ("plain_%s" % population)
+        assert rx.main(["--participants", "1", "--jobs", "1", "--out", str(plain)]
+                       + (["--population", population] if population else []),
+                       task=fake_task_ok) == 0
+        assert {r["role"] for r in json.loads((plain / "summary.json").read_text())[
+            "beside_paper"]} == roles
 
 
 @pytest.mark.parametrize("text, expected", [
@@ -904,7 +907,7 @@ def test_main_on_a_running_scheduler_gets_the_files_back(tmp_path, capsys):
 
 
 def test_main_says_when_the_scheduler_cannot_be_reached(tmp_path, capsys, monkeypatch):
-    monkeypatch.setattr(rx, "CONNECT_TIMEOUT", "2s")
+    monkeypatch.setattr(cl, "CONNECT_TIMEOUT", "2s")
     port = free_port()  # a port nothing listens on
     status = rx.main(["--participants", "1", "--scheduler", "tcp://127.0.0.1:%d" % port,
                       "--out", str(tmp_path / "e")], task=fake_task_ok)
