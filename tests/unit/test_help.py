@@ -40,3 +40,22 @@ def test_help(path):
                     "source devel/setup.bash)" % missing.group(1))
     assert done.returncode == 0, done.stderr[-2000:]
     assert len(done.stdout.strip().splitlines()) >= 2, done.stdout
+
+
+@pytest.mark.parametrize("path", COMMANDS, ids=[os.path.basename(c) for c in COMMANDS])
+def test_a_command_that_starts_dask_workers_runs_only_as_the_main_program(path):
+    """Dask's local workers are spawned processes that import the command's file again: a
+    command whose module connects to a cluster must run main() only under __main__, or each
+    worker runs the whole command again and the cluster never starts."""
+    with open(path, encoding="utf-8") as stream:
+        text = stream.read()
+    module = re.search(r"^from (\S+) import main$", text, re.MULTILINE)
+    if module is None:
+        return
+    source = os.path.join(ROOT, "src", module.group(1).split(".")[0], "src",
+                          *module.group(1).split(".")) + ".py"
+    with open(source, encoding="utf-8") as stream:
+        starts_workers = re.search(r"^from caa_mi_sim\.cluster import .*\bconnect\b|"
+                                   r"run_experiment\.main\(", stream.read(), re.MULTILINE)
+    if starts_workers:
+        assert 'if __name__ == "__main__":' in text, path
