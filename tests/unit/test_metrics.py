@@ -354,6 +354,22 @@ def test_waypoints_count_only_in_order_and_only_during_the_trial():
     assert compute_metrics(record(waypoint_names=["A"]))["waypoints_visited"] is None
 
 
+def test_the_pose_that_reached_the_last_waypoint_counts_though_the_end_is_stamped_1_ns_before():
+    """The director's trial_end goes through rospy.Time.from_sec, which truncates: a real
+    ROS trial's end was stamped 217.649999998 for the ground-truth pose of 217.649999999
+    that reached its last waypoint."""
+    positions = [Position(2.0, 2.0, 0.1), Position(9.999999999, 2.0, 2.0)]
+    events = [Event(0.0, "trial_start"), Event(9.999999998, "trial_end", "completed")]
+    metrics = compute_metrics(record(waypoint_names=["A", "B"], waypoint_radius=0.5,
+                                     waypoints=WAYPOINTS[:2], positions=positions,
+                                     events=events))
+    assert metrics["waypoints_visited"] == 2
+    late = [Position(2.0, 2.0, 0.1), Position(10.001, 2.0, 2.0)]  # a millisecond after: not
+    assert compute_metrics(record(waypoint_names=["A", "B"], waypoint_radius=0.5,
+                                  waypoints=WAYPOINTS[:2], positions=late,
+                                  events=events))["waypoints_visited"] == 1
+
+
 def test_path_ignores_jumps_and_collisions_survive_a_counter_reset():
     positions = [Position(t, 0.5 * t, 0.0) for t in range(0, 5)]     # 2 m
     positions += [Position(5.0, 50.0, 0.0), Position(6.0, 50.0, 0.5)]  # reset, then 0.5 m

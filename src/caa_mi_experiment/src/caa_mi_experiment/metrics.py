@@ -46,6 +46,11 @@ AI_SWITCH_SITUATIONS = ("in_noise", "operator_away", "operator_driving", "hands_
 
 OUTCOMES = (COMPLETED, TIMED_OUT, INTERRUPTED)
 
+#: Seconds a sample may follow the trial's end and still count as in it: the director keeps
+#: time as float seconds, and rospy.Time.from_sec truncates to the nanosecond below, so its
+#: trial_end can be stamped 1 ns before the pose that reached the last waypoint.
+STAMP_SLACK_S = 1e-6
+
 #: The keys of the metrics dict, in output order (the registry's).
 METRIC_KEYS = tuple(m.name for m in TRIAL_METRICS)
 
@@ -75,7 +80,7 @@ def trial_window(record):
 
 
 def _during(samples, start, end):
-    return [s for s in samples if start <= s[0] <= end]
+    return [s for s in samples if start - STAMP_SLACK_S <= s[0] <= end + STAMP_SLACK_S]
 
 
 def _held_durations(changes, start, end, initial=None, max_hold=math.inf):
