@@ -168,3 +168,30 @@ def test_the_report_names_each_protocols_smallest_study_and_its_tables_are_whole
     assert lines[0] == ",".join(power.POWER_COLUMNS) and len(lines) == 1 + 2 * 2 * 2
     power.power_plot(protocols, PRIMARY, str(tmp_path / "power.png"))
     assert (tmp_path / "power.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_test_undefined_in_every_resample_is_reported_unknown_not_powerless(tmp_path):
+    """Every simulated MI trial with one handover and no CAA-MI trial with one: the same
+    difference for everyone, so the t-test has no SD in any resample; Wilcoxon still tests."""
+    size = 20
+    pool = Pool([str(i) for i in range(size)], {PRIMARY: np.zeros(size)},
+                {PRIMARY: np.ones(size)})
+    results = power.resampled_power(pool, PRIMARY, [8, 16], resamples=1000, seed=2)
+    by = {(r["n"], r["test"]): r for r in results}
+    assert by[8, "ttest"]["undefined"] == 1000 and by[8, "ttest"]["power"] == 0.0
+    assert by[8, "wilcoxon"]["undefined"] == 0 and by[8, "wilcoxon"]["power"] == 1.0
+    assert power.always_undefined(results, "ttest")
+    assert not power.always_undefined(results, "wilcoxon")
+    protocols = [{"name": "constant", "pool": size, "effect": power.effect_size(pool, PRIMARY),
+                  "results": results}]
+    markdown = power.power_markdown(protocols, PRIMARY, [8, 16])
+    assert "| constant | 20 | -1 [-1.000, -1.000] | undefined | 8 | undefined in every " \
+           "resample* |" in markdown
+    assert "its power is unknown, not 0" in markdown
+    assert "| constant | 16 | 1.000 [0.996, 1.000] | undefined in every resample* |" in markdown
+    power.write_power_csv(protocols, str(tmp_path / "power.csv"))
+    rows = (tmp_path / "power.csv").read_text().splitlines()
+    assert rows[1:] == ["constant,20,8,wilcoxon,1.0000,0.9962,1.0000,1000,0",
+                        "constant,20,8,ttest,0.0000,0.0000,0.0038,1000,1000",
+                        "constant,20,16,wilcoxon,1.0000,0.9962,1.0000,1000,0",
+                        "constant,20,16,ttest,0.0000,0.0000,0.0038,1000,1000"]

@@ -194,7 +194,8 @@ def wilson_interval(successes, trials, confidence=0.95):
 def resampled_power(pool, endpoint, sizes, resamples=RESAMPLES, alpha=ALPHA, seed=0,
                     progress=None):
     """The power of each test at each study size in ``sizes``: a list of {n, test, power,
-    low, high, resamples} (low and high: the Monte-Carlo 95% interval). The same seed
+    low, high, resamples, undefined} (low and high: the Monte-Carlo 95% interval;
+    undefined: the resamples whose p does not exist, which never reject). The same seed
     gives the same resamples; progress(1) is called after each size, if given."""
     if endpoint not in pool.caa_mi:
         raise ValueError("endpoint %r is not a metric of the pool (%s)"
@@ -208,14 +209,23 @@ def resampled_power(pool, endpoint, sizes, resamples=RESAMPLES, alpha=ALPHA, see
             raise ValueError("a study needs at least 2 participants, not %d" % n)
         index = rng.integers(0, len(pool), size=(resamples, n))
         for test in TESTS:
-            rejected = int(np.count_nonzero(corrected_p(pool, endpoint, index, test) < alpha))
+            p = corrected_p(pool, endpoint, index, test)
+            rejected = int(np.count_nonzero(p < alpha))
             low, high = wilson_interval(rejected, resamples)
             results.append(OrderedDict([("n", n), ("test", test),
                                         ("power", rejected / resamples), ("low", low),
-                                        ("high", high), ("resamples", resamples)]))
+                                        ("high", high), ("resamples", resamples),
+                                        ("undefined", int(np.count_nonzero(np.isnan(p))))]))
         if progress:
             progress(1)
     return results
+
+
+def always_undefined(results, test):
+    """True when ``test``'s p was undefined in every resample of every size (every
+    difference the same, say, so the t-test has no SD): its power is unknown, not 0."""
+    rows = [r for r in results if r["test"] == test]
+    return bool(rows) and all(r.get("undefined", 0) == r["resamples"] for r in rows)
 
 
 def smallest_sufficient(results, test, target=TARGET_POWER):
@@ -261,7 +271,8 @@ def analytic_t_power(d_z, n, alpha=ALPHA):
 
 
 #: power.csv's columns.
-POWER_COLUMNS = ("protocol", "pool", "n", "test", "power", "low", "high", "resamples")
+POWER_COLUMNS = ("protocol", "pool", "n", "test", "power", "low", "high", "resamples",
+                 "undefined")
 
 
 def write_power_csv(protocols, path):
@@ -275,13 +286,19 @@ def write_power_csv(protocols, path):
             for r in protocol["results"]:
                 writer.writerow([protocol["name"], protocol["pool"], r["n"], r["test"],
                                  "%.4f" % r["power"], "%.4f" % r["low"], "%.4f" % r["high"],
-                                 r["resamples"]])
+                                 r["resamples"], r["undefined"]])
 
 
 def _interval(pair, decimals):
     if pair is None:
         return "undefined"
     return "[%.*f, %.*f]" % (decimals, pair[0], decimals, pair[1])
+
+
+def _power_cell(result):
+    if result.get("undefined", 0) == result["resamples"]:
+        return "undefined in every resample*"
+    return "%.3f [%.3f, %.3f]" % (result["power"], result["low"], result["high"])
 
 
 def power_markdown(protocols, endpoint, sizes, target=TARGET_POWER, alpha=ALPHA):
@@ -297,6 +314,7 @@ def power_markdown(protocols, endpoint, sizes, target=TARGET_POWER, alpha=ALPHA)
                  "smallest n for %d%% power, %s" % (round(100 * target), TEST_LABELS[t])
                  for t in TESTS),
              "|---|---|---|---|" + "---|" * len(TESTS)]
+    undefined_anywhere = False
     for protocol in protocols:
         effect = protocol["effect"]
         mean = ("undefined" if effect["mean_difference"] is None else "%.3g %s" % (
@@ -306,9 +324,17 @@ def power_markdown(protocols, endpoint, sizes, target=TARGET_POWER, alpha=ALPHA)
         smallest = []
         for test in TESTS:
             n = smallest_sufficient(protocol["results"], test, target)
-            smallest.append("not within %d" % max(sizes) if n is None else str(n))
+            if n is None and always_undefined(protocol["results"], test):
+                undefined_anywhere = True
+                smallest.append("undefined in every resample*")
+            else:
+                smallest.append("not within %d" % max(sizes) if n is None else str(n))
         lines.append("| %s | %d | %s | %s | %s |" % (protocol["name"], protocol["pool"], mean,
                                                      d_z, " | ".join(smallest)))
+    if undefined_anywhere:
+        lines += ["", "\\* The test's p exists in no resample (the t-test's when every "
+                  "participant's difference is the same, so their SD is zero; the analysis "
+                  "reports it undefined too): its power is unknown, not 0. Read the other test."]
     lines += ["", "| protocol | n | %s |" % " | ".join("power, %s [95%% MC]" % TEST_LABELS[t]
                                                     for t in TESTS),
               "|---|---|" + "---|" * len(TESTS)]
@@ -316,8 +342,7 @@ def power_markdown(protocols, endpoint, sizes, target=TARGET_POWER, alpha=ALPHA)
         by = {(r["n"], r["test"]): r for r in protocol["results"]}
         for n in sizes:
             lines.append("| %s | %d | %s |" % (protocol["name"], n, " | ".join(
-                "%.3f [%.3f, %.3f]" % (by[n, t]["power"], by[n, t]["low"], by[n, t]["high"])
-                for t in TESTS)))
+                _power_cell(by[n, t]) for t in TESTS)))
     return "\n".join(lines) + "\n"
 
 
