@@ -100,3 +100,27 @@ def test_bad_arguments_are_refused(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         brtf.parse_args(argv)
     assert exit_info.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_each_factor_runs_on_local_workers_or_a_cluster_and_keep_resumes(tmp_path,
+                                                                        monkeypatch):
+    """--scheduler replaces --jobs in every factor's run_experiment; without --keep each
+    factor's directory is emptied first, with it the finished trials stay for run_experiment
+    to skip."""
+    args = brtf.parse_args(["--participants", "4", "--timeout", "300"])
+    local = brtf.experiment_command(args, 3.0, "/x/rtf_3")
+    assert local[local.index("--jobs") + 1] == "2" and "--scheduler" not in local
+    assert local[local.index("--real-time-factor") + 1] == "3"
+    assert local[local.index("--timeout") + 1] == "300.0" and "--no-baseline" in local
+    cluster = brtf.experiment_command(brtf.parse_args(["--scheduler", "tcp://h:8786"]), 0.0,
+                                      "/x/rtf_0")
+    assert cluster[cluster.index("--scheduler") + 1] == "tcp://h:8786"
+    assert "--jobs" not in cluster
+    monkeypatch.setattr(brtf, "run_measured", lambda command: (0, 1.0, {"cpu": 2.0}))
+    for argv, kept in (([], False), (["--keep"], True)):
+        directory = tmp_path / "rtf_1"
+        directory.mkdir(exist_ok=True)
+        (directory / "finished").write_text("a trial")
+        cost = brtf._run_experiment(brtf.parse_args(argv), 1.0, str(directory))
+        assert cost == {"wall_s": 1.0, "cpu_s": 2.0}
+        assert (directory / "finished").exists() is kept

@@ -150,6 +150,14 @@ def parse_args(argv):
                         help="participants, i.e. seeds per controller (default 10)")
     parser.add_argument("--jobs", type=int, default=2, metavar="N",
                         help="run_experiment's --jobs for every factor (default 2)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDR",
+                        help="run every factor's trials on the Dask cluster at ADDR "
+                             "(tcp://HOST:8786; run_experiment's --scheduler) instead of --jobs")
+    parser.add_argument("--keep", action="store_true",
+                        help="keep each factor's finished trials: run_experiment resumes, so "
+                             "an interrupted benchmark goes on and a larger --participants "
+                             "runs only the new seeds (the wall and CPU figures then cover "
+                             "this call's trials only)")
     parser.add_argument("--seed", type=int, default=1, help="run_experiment's base --seed")
     parser.add_argument("--waypoints", type=int, default=0, metavar="N",
                         help="run_experiment's --waypoints (default 0: all)")
@@ -162,7 +170,7 @@ def parse_args(argv):
                              "factor's (default %g)" % TOLERANCE)
     parser.add_argument("--out", default="/tmp/caa_mi_bench_real_time_factor", metavar="DIR",
                         help="where the experiments go (default %(default)s); each factor's "
-                             "is emptied first")
+                             "is emptied first, unless --keep")
     parser.add_argument("--compare-only", action="store_true",
                         help="run nothing: compare the experiments already in --out")
     add_json_option(parser)
@@ -180,15 +188,24 @@ def parse_args(argv):
     return args
 
 
-def _run_experiment(args, factor, out):
-    """One factor's experiment: {wall_s, cpu_s}, or None when it failed."""
-    shutil.rmtree(out, ignore_errors=True)
+def experiment_command(args, factor, out):
+    """run_experiment's command line for one factor's experiment into ``out``."""
     command = ["rosrun", "caa_mi_sim", "run_experiment", "--real-time-factor",
-               format_value(factor), "--participants", str(args.participants), "--jobs",
-               str(args.jobs), "--seed", str(args.seed), "--waypoints", str(args.waypoints),
-               "--no-baseline", "--out", out]
+               format_value(factor), "--participants", str(args.participants), "--seed",
+               str(args.seed), "--waypoints", str(args.waypoints), "--no-baseline", "--out",
+               out]
+    command += ["--scheduler", args.scheduler] if args.scheduler else ["--jobs",
+                                                                       str(args.jobs)]
     if args.timeout is not None:
         command += ["--timeout", str(args.timeout)]
+    return command
+
+
+def _run_experiment(args, factor, out):
+    """One factor's experiment: {wall_s, cpu_s}, or None when it failed."""
+    if not args.keep:
+        shutil.rmtree(out, ignore_errors=True)
+    command = experiment_command(args, factor, out)
     print("bench_real_time_factor: %s" % " ".join(command), flush=True)
     status, wall, by_name = run_measured(command)
     if status != 0:
@@ -225,6 +242,7 @@ def main(argv=None):
     directories = OrderedDict((factor, os.path.join(out, "rtf_" + format_value(factor)))
                               for factor in args.factors)
     figures = OrderedDict(participants=args.participants, jobs=args.jobs,
+                          scheduler=args.scheduler, kept=args.keep,
                           factors=[format_value(f) for f in args.factors], runs=OrderedDict())
     os.makedirs(out, exist_ok=True)
     for factor, directory in directories.items():
