@@ -124,13 +124,18 @@ def comparison_markdown(comparison, alpha=ALPHA, tolerance=TOLERANCE):
     return "\n".join(lines) + "\n"
 
 
-def agreement(comparison):
-    """"every metric", or "not on" the controllers and metrics that disagree."""
-    labels = dict(METRICS)
-    failed = ["%s %s" % (controller, labels[metric])
-              for controller, metrics in comparison.items()
-              for metric, c in metrics.items() if not c["agree"]]
-    return "every metric" if not failed else "not on " + "; ".join(failed)
+def agreement(comparison, labels=None):
+    """"every metric", or "not on" the comparisons that disagree, each named by the keys
+    down to it (controller and metric here; bench_real_time_factor's factor first), the
+    metric by its label in ``labels`` (default: this benchmark's METRICS)."""
+    labels = dict(METRICS) if labels is None else labels
+
+    def failed(node, path):
+        if "agree" in node:
+            return [] if node["agree"] else [" ".join(path[:-1] + [labels[path[-1]]])]
+        return [name for key, child in node.items() for name in failed(child, path + [key])]
+    names = failed(comparison, [])
+    return "every metric" if not names else "not on " + "; ".join(names)
 
 
 def parse_args(argv):

@@ -26,8 +26,9 @@ import numpy as np
 
 from caa_mi.bench_figures import add_json_option, write_figures
 from caa_mi_experiment.analysis.rows import read_trials_csv
-from caa_mi_sim.bench_equivalence import (ALPHA, CONTROLLERS, _percent, permutation_p,
-                                          relative_difference)
+from caa_mi_sim.bench_equivalence import ALPHA, CONTROLLERS, _percent
+from caa_mi_sim.bench_equivalence import agreement as equivalence_agreement
+from caa_mi_sim.bench_equivalence import permutation_p, relative_difference
 from caa_mi_sim.bench_trial import run_measured
 from caa_mi_sim.experiment import format_value
 
@@ -129,12 +130,7 @@ def comparison_markdown(comparison, reference, alpha=ALPHA, tolerance=TOLERANCE)
 
 def agreement(comparison):
     """"every metric", or "not on" the factors, controllers and metrics that disagree."""
-    labels = dict(METRICS)
-    failed = ["%s %s %s" % (factor, controller, labels[metric])
-              for factor, controllers in comparison.items()
-              for controller, metrics in controllers.items()
-              for metric, c in metrics.items() if not c["agree"]]
-    return "every metric" if not failed else "not on " + "; ".join(failed)
+    return equivalence_agreement(comparison, dict(METRICS))
 
 
 def parse_args(argv):
