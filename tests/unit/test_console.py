@@ -49,10 +49,10 @@ def test_every_noise_window_is_planned_and_an_area_window_by_its_region():
     model.key("t")
     model.key("e")
     # The timed events done, the regions wait for the robot.
-    x, y, radius = area.noise_areas[0]
+    x, y, end_x, end_y = area.noise_areas[0]
     assert model.next_prompt(500.0) == (
-        ">>> trigger the laser noise (15 s, window 1 of 2) when the robot enters (%.1f, %.1f), "
-        "within %.1f m: press n" % (x, y, radius))
+        ">>> trigger the laser noise (15 s, window 1 of 2) when the robot passes (%.1f, %.1f) "
+        "on the way to (%.1f, %.1f): press n" % (x, y, end_x, end_y))
     model.key("n")
     assert "window 2 of 2" in model.next_prompt(500.0)
 

@@ -223,14 +223,32 @@ def test_independent_windows_fire_at_their_times_whatever_the_task_does():
     assert fired[LASER_NOISE_START] == [12.0, 150.0]
 
 
-def test_area_windows_fire_once_when_the_robot_enters_their_region():
+def _area_noise(route, areas, poses):
+    """(s, detail) of each laser-noise start of an area trial whose robot starts at the
+    route's first waypoint, then is at each of ``poses`` (x, y) in turn, one a second."""
     schedule = TrialSchedule(seed=1, secondary_start=40.0, secondary_duration=60.0,
-                             noise_period=15.0, overlap="area",
-                             noise_areas=[[10.0, 0.0, 1.5], [15.0, 0.0, 1.5]])
-    d = Director(DirectorParameters(start_delay=0.0).validate(), schedule, WAYPOINTS)
+                             noise_period=15.0, overlap="area", noise_areas=areas)
+    d = Director(DirectorParameters(start_delay=0.0).validate(), schedule, route)
     started(d)
     fired = []
-    for t in range(0, 40):  # driving from A towards B at 0.5 m/s
-        d.pose(0.5 * t, 0.0, float(t))
+    for t, (x, y) in enumerate([route[0][1:]] + poses):
+        d.pose(x, y, float(t))
         fired += [(t, e.detail) for e in d.tick(float(t)) if e.name == LASER_NOISE_START]
-    assert fired == [(17, "15 s, window 1 of 2"), (27, "15 s, window 2 of 2")]
+    return fired
+
+
+def test_area_windows_fire_once_as_the_robot_passes_their_point_even_metres_to_one_side():
+    # Driving from A towards B at 0.5 m/s, 2.5 m off the leg (round an obstacle): a disc
+    # round each point would have missed both.
+    fired = _area_noise(WAYPOINTS, [[10.0, 0.0, 20.0, 0.0], [15.0, 0.0, 20.0, 0.0]],
+                        [(0.5 * t, 2.5) for t in range(1, 40)])
+    assert fired == [(20, "15 s, window 1 of 2"), (30, "15 s, window 2 of 2")]
+
+
+def test_an_area_window_waits_for_the_robot_to_drive_its_own_leg():
+    route = [("A", 0.0, 0.0), ("B", 20.0, 0.0), ("C", 20.0, 20.0)]
+    # Towards B the robot is beyond the line across the leg B-C at (20, 10), but not on it.
+    to_b = [(0.5 * t, 12.0 if t < 30 else 0.0) for t in range(1, 41)]
+    to_c = [(20.0, 0.5 * t) for t in range(1, 41)]
+    fired = _area_noise(route, [[20.0, 10.0, 20.0, 20.0]], to_b + to_c)
+    assert fired == [(len(to_b) + 20, "15 s, window 1 of 1")]

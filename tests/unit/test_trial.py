@@ -12,7 +12,8 @@ from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.recorder import main as recorder_main
 from caa_mi_experiment.recorder import record_command, recorded_topics
 from caa_mi_experiment.trial import (ScheduleParameters, TrialSchedule, WaypointsError,
-                                     WaypointTracker, draw_schedule, read_waypoints)
+                                     WaypointTracker, area_entered, draw_schedule,
+                                     read_waypoints)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 EXPERIMENT_CONFIG = os.path.join(ROOT, "src", "caa_mi_experiment", "config")
@@ -179,26 +180,36 @@ def test_independent_windows_fall_anywhere_in_the_span_whatever_the_secondary_ta
 
 
 def test_area_windows_are_regions_on_distinct_legs_of_the_route():
-    p = ScheduleParameters(noise_windows=2, overlap="area", noise_area_radius=2.0)
+    p = ScheduleParameters(noise_windows=2, overlap="area")
     legs_used = set()
     for seed in range(100):
         s = draw_schedule(seed, p, ROUTE)
         assert s.noise_starts == [] and s.noise_windows == 2
         legs = []
-        for x, y, radius in s.noise_areas:
-            assert radius == 2.0
-            # On a leg (the route's legs are axis-aligned), 30-70% along it.
-            leg = [i for i, ((_, x0, y0), (_, x1, y1)) in enumerate(zip(ROUTE, ROUTE[1:]))
-                   if min(x0, x1) <= x <= max(x0, x1) and min(y0, y1) <= y <= max(y0, y1)
-                   and (x0 == x1 == x or y0 == y1 == y)]
-            assert len(leg) == 1, (x, y)
+        for x, y, end_x, end_y in s.noise_areas:
+            # Each region begins on a leg, 30-70% along it, and names the leg's end.
+            leg = [i for i, (_, (_, x1, y1)) in enumerate(zip(ROUTE, ROUTE[1:]))
+                   if (x1, y1) == (end_x, end_y)]
+            assert len(leg) == 1, (end_x, end_y)
             (_, x0, y0), (_, x1, y1) = ROUTE[leg[0]], ROUTE[leg[0] + 1]
             along = math.hypot(x - x0, y - y0) / math.hypot(x1 - x0, y1 - y0)
             assert 0.3 - ROUNDING <= along <= 0.7 + ROUNDING
+            assert math.hypot(x1 - x, y1 - y) == pytest.approx((1 - along) * math.hypot(
+                x1 - x0, y1 - y0), abs=ROUNDING)  # on the leg's line
             legs.append(leg[0])
         assert len(set(legs)) == 2 and legs == sorted(legs)
         legs_used.update(legs)
     assert legs_used == {0, 1, 2}
+
+
+def test_an_area_region_is_the_side_of_the_line_across_its_leg_beyond_its_point():
+    area = [10.0, 0.0, 20.0, 0.0]   # on the leg from (0, 0) to (20, 0)
+    heading = (20.0, 0.0)
+    assert not area_entered(area, 9.9, 0.0, heading)
+    assert area_entered(area, 10.0, 0.0, heading)
+    assert area_entered(area, 10.5, -4.0, heading)   # however far to one side
+    assert not area_entered(area, 12.0, 0.0, (20.0, 20.0))   # on another leg
+    assert not area_entered(area, 12.0, 0.0, None)   # every waypoint visited
 
 
 def test_one_nested_window_draws_the_schedule_it_always_drew():
@@ -213,8 +224,7 @@ def test_one_nested_window_draws_the_schedule_it_always_drew():
     ({"noise_windows": 4, "overlap": "nested"}, "do not fit in the secondary task"),
     ({"noise_windows": 3, "overlap": "partial"}, "must be 1 or 2"),
     ({"noise_period": 90.0, "overlap": "partial"}, "would fill it"),
-    ({"noise_windows": 12, "overlap": "independent"}, "do not fit in the 135 s"),
-    ({"noise_area_radius": 0.0, "overlap": "area"}, "noise_area_radius")])
+    ({"noise_windows": 12, "overlap": "independent"}, "do not fit in the 135 s")])
 def test_protocol_variants_that_cannot_be_laid_out_are_refused_by_name(overrides, message):
     with pytest.raises(ValueError, match=message):
         draw_schedule(1, ScheduleParameters(**overrides), ROUTE)
@@ -601,7 +611,7 @@ def test_a_schedule_round_trips_through_its_yaml():
     ("secondary_start: 40\nsecondary_duration: 60\nnoise_starts: [50]\nnoise_period: 15\n"
      "overlap: diagonal\n", "overlap = 'diagonal'"),
     ("secondary_start: 40\nsecondary_duration: 60\nnoise_period: 15\noverlap: area\n"
-     "noise_areas: [[1, 2]]\n", "list of \\[x, y, radius\\]"),
+     "noise_areas: [[1, 2, 3]]\n", "list of \\[x, y, end_x, end_y\\]"),
 ])
 def test_a_bad_schedule_yaml_names_what_is_wrong(text, message):
     with pytest.raises(ValueError, match=message):

@@ -30,7 +30,6 @@ noise_offset_min: 3.0        # s after the secondary task's start
 noise_offset_max: 12.0
 noise_windows: 1             # laser-noise windows in a trial
 overlap: nested              # nested, partial, independent or area
-noise_area_radius: 1.5       # m: an area window's region (overlap area)
 max_rotation: 180.0          # deg: the secondary task's largest rotation (its max_rotation: the same value), recorded in the schedule
 experimenter_degradations: false  # true: the schedule is drawn and published in trial/info, but the experimenter fires it (experimenter_console)
 start_on_request: false      # true: trial_start waits for trial/start (std_msgs/Empty, the console's start key)

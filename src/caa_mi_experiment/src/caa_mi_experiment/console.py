@@ -6,15 +6,15 @@ press becomes an event in the bag. With a planned schedule (the trial's, as tria
 carries it, or a YAML file with secondary_start, secondary_duration, noise_starts and
 noise_period in s after the trial's start) the console prompts before each planned event
 and says which key fires it; the experimenter fires it (e.g. once the robot is on a leg).
-An area trial's noise windows are planned by place, not time: the console names the region
-the robot must enter, after the timed events.
+An area trial's noise windows are planned by place, not time: the console names the point
+on a leg the robot must pass, and the leg's end, after the timed events.
 """
 from dataclasses import dataclass
 from typing import List, Optional
 
 from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
-from caa_mi_experiment.trial import TrialSchedule
+from caa_mi_experiment.trial import TrialSchedule, describe_area
 
 #: key -> (action, what the console says it does)
 KEYS = {
@@ -55,8 +55,8 @@ def read_schedule(text):
     events += [PlannedEvent(start, "n", noise % (k + 1))
                for k, start in enumerate(s.noise_starts)]
     timed = sorted(events, key=lambda e: e.at)
-    return timed + [PlannedEvent(None, "n", (noise % (k + 1)) + " when the robot enters "
-                                 "(%.1f, %.1f), within %.1f m" % tuple(area))
+    return timed + [PlannedEvent(None, "n", (noise % (k + 1)) + " when the robot passes "
+                                 + describe_area(area))
                     for k, area in enumerate(s.noise_areas)]
 
 

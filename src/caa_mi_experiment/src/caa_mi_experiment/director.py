@@ -24,7 +24,7 @@ from caa_mi_experiment.trial import (AREA, CAA_MI, COMPLETED, INDEPENDENT, INTER
                                      SECONDARY_TASK_START,
                                      SESSION_BASELINE, SESSION_TRIAL, TIMED_OUT, TRIAL_END,
                                      TRIAL_START, WAYPOINT_VISITED, WaypointsError,
-                                     WaypointTracker, read_waypoints)
+                                     WaypointTracker, area_entered, read_waypoints)
 
 #: What the director waits to see before a session can start.
 TRIAL_STACK = frozenset({"simulation", "mixer", "navigation", "controller", "secondary_task"})
@@ -293,8 +293,9 @@ class Director:
             elif s.overlap == INDEPENDENT:
                 fire = elapsed >= s.noise_starts[k]
             else:
-                x, y, radius = s.noise_areas[k]
-                fire = math.hypot(self._pose[0] - x, self._pose[1] - y) <= radius
+                target = self.tracker.next_waypoint
+                fire = area_entered(s.noise_areas[k], self._pose[0], self._pose[1],
+                                    None if target is None else target[1:])
             if fire:
                 self._noise_fired.add(k)
                 events.append(DirectorEvent(LASER_NOISE_START, "%.0f s, window %d of %d" % (

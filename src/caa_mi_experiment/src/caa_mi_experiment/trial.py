@@ -89,8 +89,10 @@ class ScheduleParameters:
     two windows, a share of PARTIAL_SHARE of each inside the task, the first across its end,
     the second across its start. independent: uniformly over [secondary_earliest,
     secondary_latest + secondary_duration], never overlapping one another. area: each window
-    fires when the robot first comes within noise_area_radius of a point drawn on a leg of
-    the route (between two waypoints, 30-70% along it), one leg each.
+    fires when the robot, driving a leg of the route, enters the region beyond the line
+    across that leg at a point drawn 30-70% along it, one leg each. A region bounded across
+    the leg, not a disc round the point, since the robot's path around obstacles may pass
+    the point metres to one side, and its progress along the leg cannot skip the line.
     """
 
     secondary_earliest: float = 35.0
@@ -101,14 +103,13 @@ class ScheduleParameters:
     noise_offset_max: float = 12.0
     noise_windows: int = 1
     overlap: str = NESTED
-    noise_area_radius: float = 1.5
     #: The secondary task's difficulty: its largest rotation (deg; the task's max_rotation,
     #: the same value), recorded with the schedule.
     max_rotation: float = 180.0
 
     def validate(self):
         """Raise ValueError naming the first parameter out of range."""
-        require_positive(self, ("secondary_duration", "noise_period", "noise_area_radius"))
+        require_positive(self, ("secondary_duration", "noise_period"))
         if not 0 <= self.secondary_earliest <= self.secondary_latest < math.inf:
             raise ValueError("parameters must satisfy 0 <= secondary_earliest <= "
                              "secondary_latest (finite)")
@@ -156,7 +157,8 @@ class TrialSchedule:
     noise_starts: each window's start, drawn with the secondary task at secondary_start; a
     nested or partial window keeps its offset to the task when the task starts later (the
     director waits for the robot to be on a leg), an independent one its time. An area
-    trial has no noise_starts but noise_areas: (x, y, radius) in the map frame.
+    trial has no noise_starts but noise_areas: [x, y, end_x, end_y] in the map frame, the
+    point on a leg where its region begins and the leg's end (its waypoint).
     max_rotation: the secondary task's largest rotation (deg), its difficulty.
     """
 
@@ -181,8 +183,8 @@ class TrialSchedule:
     def describe(self):
         """The schedule in words, for the logs."""
         if self.overlap == AREA:
-            noise = "noise on entering %s" % ", ".join(
-                "(%.1f, %.1f) within %.1f m" % tuple(a) for a in self.noise_areas)
+            noise = "noise on passing %s" % ", ".join(
+                describe_area(a) for a in self.noise_areas)
         else:
             noise = "noise at %s" % ", ".join("%.0f s" % t for t in self.noise_starts)
         return "secondary task at %.0f s for %.0f s (rotations up to %g deg), %s for %.0f s " \
@@ -220,13 +222,28 @@ class TrialSchedule:
                              % (values["overlap"], ", ".join(OVERLAPS)))
         areas = plan.get("noise_areas", [])
         if not isinstance(areas, list) or not all(
-                isinstance(a, list) and len(a) == 3 and all(
+                isinstance(a, list) and len(a) == 4 and all(
                     isinstance(v, (int, float)) and not isinstance(v, bool)
                     and math.isfinite(v) for v in a) for a in areas):
-            raise ValueError("schedule: noise_areas = %r must be a list of [x, y, radius]"
-                             % (areas,))
+            raise ValueError("schedule: noise_areas = %r must be a list of [x, y, end_x, "
+                             "end_y]" % (areas,))
         values["noise_areas"] = [[float(v) for v in a] for a in areas]
         return cls(**values)
+
+
+def describe_area(area):
+    """An area window's region in words: where it begins on its leg, and the leg's end."""
+    return "(%.1f, %.1f) on the way to (%.1f, %.1f)" % tuple(area)
+
+
+def area_entered(area, x, y, heading_for):
+    """True once the robot at (x, y), driving towards the waypoint at ``heading_for`` (x, y),
+    is in an area window's region: on that window's leg (its end within 1 mm of
+    ``heading_for``), at or past the line across the leg at the window's point."""
+    px, py, ex, ey = area
+    on_leg = heading_for is not None and math.hypot(heading_for[0] - ex,
+                                                    heading_for[1] - ey) <= 1e-3
+    return on_leg and (x - px) * (ex - px) + (y - py) * (ey - py) >= 0.0
 
 
 def _seconds(key, value, negative=False):
@@ -275,7 +292,7 @@ def draw_schedule(seed, parameters=None, waypoints=()):
         for (_, x0, y0), (_, x1, y1) in sorted(rng.sample(legs, n), key=legs.index):
             along = rng.uniform(0.3, 0.7)
             areas.append([round(x0 + along * (x1 - x0), 3), round(y0 + along * (y1 - y0), 3),
-                          p.noise_area_radius])
+                          float(x1), float(y1)])
     return TrialSchedule(seed=int(seed), secondary_start=round(secondary_start, 3),
                          secondary_duration=duration, noise_period=period,
                          noise_starts=[round(t, 3) for t in starts], overlap=p.overlap,
