@@ -127,6 +127,21 @@ def test_vary_errors_say_why(text, message):
     assert "\n" not in str(error.value)
 
 
+@pytest.mark.parametrize("argv, message", [
+    (["--vary", "noise_windows=2,5"], "--vary noise_windows=5 cannot be laid out"),
+    (["--vary", "overlap=partial", "--waypoints", "1"], None),
+    (["--vary", "overlap=area", "--waypoints", "1"], "--vary overlap=area cannot be laid out"),
+    (["--waypoints", "7"], "the default protocol cannot be laid out: --waypoints 7: the "
+                           "arena has 6 waypoints")])
+def test_a_protocol_no_trial_could_lay_out_is_refused_before_any_runs(argv, message, capsys):
+    if message is None:
+        assert rx.parse_args(argv).sweep.values == ("partial",)
+        return
+    with pytest.raises(SystemExit) as exit_:
+        rx.parse_args(argv)
+    assert exit_.value.code == 2 and message in capsys.readouterr().err
+
+
 def test_command_line_vary_error_lists_the_accepted_names(capsys):
     with pytest.raises(SystemExit) as exit_:
         rx.parse_args(["--vary", "speed=1,2"])

@@ -109,7 +109,14 @@ def test_protocols_by_name_pass_their_value_to_every_trial(tmp_path, capsys):
     (["--vary", "noise_period=10", "--vary", "noise_period=20"], "each NAME once"),
     (["--vary", "colour=1"], "unknown parameter"),
     (["--endpoint", "speed"], "invalid choice"),
-    (["--pool", "1"], "--pool must be >= 2")])
+    (["--pool", "1"], "--pool must be 2 to 999"),
+    (["--pool", "1000"], "--pool must be 2 to 999"),
+    # Protocols that no trial could lay out, refused before any is simulated.
+    (["--vary", "noise_windows=1,4"], "--vary noise_windows=4 cannot be laid out: overlap "
+                                      "nested: 4 windows of 15 s do not fit"),
+    (["--vary", "secondary_duration=60,3"], "--vary secondary_duration=3 cannot be laid out"),
+    (["--waypoints", "1", "--vary", "overlap=nested,area"],
+     "--vary overlap=area cannot be laid out: overlap area: 1 noise windows need as many legs")])
 def test_bad_arguments_are_refused(argv, message, capsys):
     with pytest.raises(SystemExit) as exit_info:
         ps.parse_args(argv)

@@ -71,6 +71,21 @@ def test_min_free_must_leave_room_above_the_stop(capsys):
     assert rt.parse_args([]).min_free == recorder.MIN_FREE_MB
 
 
+@pytest.mark.parametrize("argv, message", [
+    (["--noise-windows", "5"], "overlap nested: 5 windows of 15 s do not fit"),
+    (["--overlap", "partial", "--noise-windows", "3"], "must be 1 or 2, not 3"),
+    (["--overlap", "area", "--noise-windows", "3", "--waypoints", "3"],
+     "3 noise windows need as many legs between waypoints, the route has 2")])
+def test_a_protocol_the_director_would_refuse_is_refused_before_the_trial(argv, message,
+                                                                           capsys):
+    with pytest.raises(SystemExit) as exit_:
+        rt.parse_args(argv)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert "the protocol cannot be laid out: " in err and message in err
+    assert rt.parse_args(argv[:2] + ["--noise-windows", "1"]).noise_windows == 1
+
+
 def test_a_baseline_runs_at_the_trials_real_time_factor():
     """The operator answers the baseline's questions under the trials' conditions."""
     trial, baseline = rt.parse_args([]), rt.parse_args(["--baseline"])

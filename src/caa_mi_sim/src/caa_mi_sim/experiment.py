@@ -41,7 +41,9 @@ from dataclasses import dataclass, field
 from typing import Callable, Optional, Tuple
 
 from caa_mi_experiment.trial import (BASELINE, CAA_MI, COMPLETED, INTERRUPTED, MI, OVERLAPS,
-                                     TIMED_OUT)
+                                     TIMED_OUT, ScheduleParameters, draw_schedule,
+                                     read_waypoints)
+from caa_mi_sim.world import default_world_path
 
 @dataclass(frozen=True)
 class Variable:
@@ -87,6 +89,33 @@ VARIABLES = OrderedDict([
     ("overlap", Variable("--overlap", "one of %s" % ", ".join(OVERLAPS), _overlap)),
     ("max_rotation", Variable("--max-rotation", "degrees in [0, 360]", _degrees)),
 ])
+
+def schedule_error(waypoints=0, **schedule):
+    """Why a trial's protocol cannot be laid out, or None: ``schedule`` is
+    ScheduleParameters' values (the others at their defaults) and ``waypoints`` the trial's
+    first N waypoints of the shipped arena (0: all). The director would refuse the same
+    protocol, but only once every trial of an experiment had started."""
+    try:
+        route = read_waypoints(default_world_path())
+        if waypoints > len(route):
+            return "--waypoints %d: the arena has %d waypoints" % (waypoints, len(route))
+        draw_schedule(0, ScheduleParameters(**schedule), route[:waypoints or None])
+    except ValueError as error:
+        return str(error)
+    return None
+
+
+def check_sweep_schedules(sweep, waypoints=0):
+    """Raise ExperimentError naming the first value of ``sweep`` (a Sweep, or None: the
+    default protocol) whose protocol cannot be laid out."""
+    for value in sweep.values if sweep else (None,):
+        schedule = {sweep.name: value} if sweep else {}
+        error = schedule_error(waypoints, **schedule)
+        if error:
+            where = "--vary %s=%s" % (sweep.name, format_value(value)) if sweep else \
+                "the default protocol"
+            raise ExperimentError("%s cannot be laid out: %s" % (where, error))
+
 
 #: Participants per base seed: the seed is base_seed * 1000 + participant.
 MAX_PARTICIPANTS = 999

@@ -34,7 +34,8 @@ from caa_mi_experiment.analysis.rows import read_trials_csv
 from caa_mi_experiment.trial import fitted_conditions
 from caa_mi_sim import run_experiment
 from caa_mi_sim.cluster import clock
-from caa_mi_sim.experiment import VARIABLES, ExperimentError, format_value, parse_vary
+from caa_mi_sim.experiment import (MAX_PARTICIPANTS, VARIABLES, ExperimentError,
+                                   check_sweep_schedules, format_value, parse_vary)
 from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
                                          population_path, population_provenance)
 from caa_mi_sim.provenance import workspace_commit
@@ -114,7 +115,8 @@ def parse_args(argv):
     parser.add_argument("--retries", type=int, default=1, metavar="N",
                         help="further attempts of a failed trial (default 1)")
     args = parser.parse_args(argv)
-    checks = [(args.pool >= 2, "--pool must be >= 2"),
+    checks = [(2 <= args.pool <= MAX_PARTICIPANTS,
+               "--pool must be 2 to %d" % MAX_PARTICIPANTS),
               (args.resamples >= power.RESAMPLES,
                "--resamples must be >= %d" % power.RESAMPLES),
               (0 < args.alpha < 1, "--alpha must be in (0, 1)"),
@@ -128,6 +130,8 @@ def parse_args(argv):
             parser.error(message)
     try:
         args.sweeps = [parse_vary(text) for text in args.vary]
+        for sweep in args.sweeps or [None]:
+            check_sweep_schedules(sweep, args.waypoints)
     except ExperimentError as error:
         parser.error(str(error))
     names = [s.name for s in args.sweeps]

@@ -31,8 +31,9 @@ from caa_mi_experiment.recorder import MIN_FREE_MB, DiskFull, check_free_space
 from caa_mi_experiment.trial import fitted_conditions
 from caa_mi_sim.cluster import STAGING, Experiment, clock, close_quietly, connect
 from caa_mi_sim.experiment import (COMPLETED, FAILED, INTERRUPTED, NOT_RUN, TIMED_OUT, VARIABLES,
-                                   ExperimentError, check_settings, design, format_value,
-                                   parse_vary, read_metrics, split_finished, write_settings)
+                                   ExperimentError, check_settings, check_sweep_schedules, design,
+                                   format_value, parse_vary, read_metrics, split_finished,
+                                   write_settings)
 from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
                                          population_path, population_provenance)
 from caa_mi_sim.run_trial import ENGINES, REAL_TIME_FACTORS_HELP
@@ -211,6 +212,7 @@ example: rosrun caa_mi_sim run_experiment --participants 8 --jobs 2 --out experi
         parser.error("--engine lockstep runs unpaced: no --real-time-factor")
     try:
         args.sweep = parse_vary(args.vary) if args.vary else None
+        check_sweep_schedules(args.sweep, args.waypoints)
     except ExperimentError as error:
         parser.error(str(error))
     if args.files is None:

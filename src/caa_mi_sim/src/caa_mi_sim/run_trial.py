@@ -42,7 +42,7 @@ from caa_mi_experiment.recorder import (DISK_FULL_EXIT, MIN_FREE_MB, STOP_FREE_M
 from caa_mi_experiment.director import DirectorParameters
 from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIMULATED,
                                      OVERLAPS, ScheduleParameters)
-from caa_mi_sim.experiment import starvation
+from caa_mi_sim.experiment import schedule_error, starvation
 from caa_mi_sim.launch_log import launch_failure
 from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
                                          describe_profile, draw_profile, load_population,
@@ -160,6 +160,14 @@ def parse_args(argv):
     for ok, message in checks:
         if not ok:
             parser.error(message)
+    if not args.baseline:
+        error = schedule_error(args.waypoints, secondary_duration=args.secondary_duration,
+                               secondary_earliest=args.secondary_start[0],
+                               secondary_latest=args.secondary_start[1],
+                               noise_period=args.noise_period, noise_windows=args.noise_windows,
+                               overlap=args.overlap, max_rotation=args.max_rotation)
+        if error:
+            parser.error("the protocol cannot be laid out: %s" % error)
     if args.baseline and args.gui:
         parser.error("--gui shows the robot: a --baseline session has none")
     if args.engine == "lockstep" and (args.gui or args.real_time_factor is not None):
