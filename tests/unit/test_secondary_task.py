@@ -123,6 +123,24 @@ def test_stimulus_ids_round_trip():
             parse_stimulus_id(bad)
 
 
+def test_a_stimulus_set_is_drawn_from_within_the_tasks_max_rotation_only():
+    stimuli = [(f, r, m) for f in range(3) for r in (0.0, 45.0, 90.0, 135.0, 180.0)
+               for m in (False, True)]
+    t = SecondaryTask(SecondaryTaskParameters(seed=3, max_rotation=90.0, duration=1e6,
+                                              inter_question_interval=0.0), stimuli)
+    t.start(0.0)
+    rotations = set()
+    for k in range(200):
+        rotations.add(t.current.rotation)
+        t.answer(t.current.id, SAME, k + 0.5)
+        t.update(k + 1.0)
+    assert rotations == {0.0, 45.0, 90.0}
+    with pytest.raises(ValueError, match="max_rotation = 30: the stimulus set has no pair "
+                                         "rotated by at most that .its rotations: 45, 90"):
+        SecondaryTask(SecondaryTaskParameters(max_rotation=30.0), [(0, 45.0, True),
+                                                                   (1, 90.0, False)])
+
+
 def test_questions_are_repeatable_from_a_seed_whatever_the_answers():
     first = drawn_questions(seed=42, count=30, answer_every=1)
     again = drawn_questions(seed=42, count=30, answer_every=3)  # other timing, misses too

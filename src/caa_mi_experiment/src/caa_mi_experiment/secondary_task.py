@@ -145,11 +145,22 @@ class SecondaryTask:
     def __init__(self, parameters=None, stimuli=None):
         """``stimuli``: a stimulus set's (figure, rotation, mirrored) triples to draw the
         questions from (stimuli.read_answer_key), so that a presenter has a picture
-        of every one; None draws figure, rotation and answer freely from the parameters."""
+        of every one, those rotated by at most max_rotation (ValueError if none is); None
+        draws figure, rotation and answer freely from the parameters."""
         self.parameters = (parameters or SecondaryTaskParameters()).validate()
         p = self.parameters
         self._rotations = p.rotations()
-        self._stimuli = list(stimuli) if stimuli else None
+        self._stimuli = None
+        if stimuli:
+            # max_rotation is the task's difficulty, a protocol's: a set's harder pairs go.
+            stimuli = list(stimuli)
+            self._stimuli = [s for s in stimuli if s[1] <= p.max_rotation + 1e-6]
+            if not self._stimuli:
+                raise ValueError(
+                    "parameter max_rotation = %g: the stimulus set has no pair rotated by at "
+                    "most that (its rotations: %s deg); raise max_rotation or make a set "
+                    "with smaller rotations (make_stimuli)" % (p.max_rotation, ", ".join(
+                        "%g" % r for r in sorted({s[1] for s in stimuli}))))
         # Draws depend only on the seed and the number of questions so far, never on timing,
         # so a seeded run asks the same questions whatever the operator does.
         self._rng = random.Random(None if p.seed < 0 else p.seed)

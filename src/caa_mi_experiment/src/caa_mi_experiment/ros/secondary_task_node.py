@@ -59,7 +59,10 @@ class SecondaryTaskNode:
             stimuli = [(e.figure, e.rotation, e.mirrored) for e in key]
             rospy.loginfo("%s: questions from the %d stimuli of %s", rospy.get_name(),
                           len(stimuli), parameters.stimuli)
-        self.task = SecondaryTask(parameters, stimuli)
+        try:
+            self.task = SecondaryTask(parameters, stimuli)
+        except ValueError as error:  # no stimulus within ~max_rotation
+            fatal(str(error))
         # Callbacks and the timer run in different threads; one lock keeps the core's state
         # and the order of published events consistent.
         self._lock = threading.Lock()
