@@ -162,12 +162,32 @@ def test_the_report_names_each_protocols_smallest_study_and_its_tables_are_whole
     assert all(line.count("|") == tables[0].count("|") for line in tables[:4])
     assert all(line.count("|") == tables[4].count("|") for line in tables[4:])
     assert "| strong | 300 |" in markdown and "| 16 | 16 |" in markdown
-    assert "| weak | 300 |" in markdown and "| not within 16 | not within 16 |" in markdown
+    # The weak effect's interval spans zero in this pool of 300 (see the dagger's test).
+    assert "| weak \u2020 | 300 |" in markdown and "| not within 16 | not within 16 |" in markdown
     power.write_power_csv(protocols, str(tmp_path / "power.csv"))
     lines = (tmp_path / "power.csv").read_text().splitlines()
     assert lines[0] == ",".join(power.POWER_COLUMNS) and len(lines) == 1 + 2 * 2 * 2
     power.power_plot(protocols, PRIMARY, str(tmp_path / "power.png"))
     assert (tmp_path / "power.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_a_small_null_pools_power_is_flagged_as_no_evidence_of_an_effect():
+    """Resampling estimates power at the pool's own effect: a null pool of 30 can show power
+    rising with n, so power.md marks a protocol whose effect interval spans zero."""
+    protocols = []
+    for name, effect, seed in (("null", 0.0, 4), ("strong", 1.0, 9)):
+        pool = _normal_pool(effect, size=30, seed=seed)
+        protocols.append({"name": name, "pool": len(pool),
+                          "effect": power.effect_size(pool, PRIMARY),
+                          "results": power.resampled_power(pool, PRIMARY, [8, 48],
+                                                           resamples=1000, seed=1)})
+    assert power.effect_spans_zero(protocols[0]["effect"])
+    assert not power.effect_spans_zero(protocols[1]["effect"])
+    markdown = power.power_markdown(protocols, PRIMARY, [8, 48])
+    assert "| null \u2020 | 30 |" in markdown and "| strong | 30 |" in markdown
+    assert "this protocol's smallest n is not evidence of an effect" in markdown
+    alone = power.power_markdown(protocols[1:], PRIMARY, [8, 48])
+    assert "\u2020" not in alone
 
 
 def test_a_test_undefined_in_every_resample_is_reported_unknown_not_powerless(tmp_path):

@@ -260,6 +260,12 @@ def effect_size(pool, endpoint, confidence=0.95, resamples=2000, seed=0):
     return result
 
 
+def effect_spans_zero(effect):
+    """True when an effect_size's mean difference has an interval and it holds 0."""
+    interval = effect["mean_interval"]
+    return interval is not None and interval[0] <= 0 <= interval[1]
+
+
 def analytic_t_power(d_z, n, alpha=ALPHA):
     """The power of a two-sided paired t-test of n pairs whose differences are normal with
     standardized mean ``d_z`` (the noncentral t, scipy.stats.nct): the test oracle."""
@@ -314,9 +320,13 @@ def power_markdown(protocols, endpoint, sizes, target=TARGET_POWER, alpha=ALPHA)
                  "smallest n for %d%% power, %s" % (round(100 * target), TEST_LABELS[t])
                  for t in TESTS),
              "|---|---|---|---|" + "---|" * len(TESTS)]
-    undefined_anywhere = False
+    undefined_anywhere = spans_zero_anywhere = False
     for protocol in protocols:
         effect = protocol["effect"]
+        name = protocol["name"]
+        if effect_spans_zero(effect):
+            spans_zero_anywhere = True
+            name += " \u2020"
         mean = ("undefined" if effect["mean_difference"] is None else "%.3g %s" % (
             effect["mean_difference"], _interval(effect["mean_interval"], 3)))
         d_z = ("undefined" if effect["d_z"] is None else "%.2f %s" % (
@@ -329,12 +339,18 @@ def power_markdown(protocols, endpoint, sizes, target=TARGET_POWER, alpha=ALPHA)
                 smallest.append("undefined in every resample*")
             else:
                 smallest.append("not within %d" % max(sizes) if n is None else str(n))
-        lines.append("| %s | %d | %s | %s | %s |" % (protocol["name"], protocol["pool"], mean,
-                                                     d_z, " | ".join(smallest)))
+        lines.append("| %s | %d | %s | %s | %s |" % (name, protocol["pool"], mean, d_z,
+                                                     " | ".join(smallest)))
     if undefined_anywhere:
         lines += ["", "\\* The test's p exists in no resample (the t-test's when every "
                   "participant's difference is the same, so their SD is zero; the analysis "
                   "reports it undefined too): its power is unknown, not 0. Read the other test."]
+    if spans_zero_anywhere:
+        lines += ["", "\u2020 The pool's effect is indistinguishable from zero (its 95% CI "
+                  "spans 0). Resampling a pool estimates the power at the pool's own effect, "
+                  "so a pool drawn from no effect at all still shows power rising with n: "
+                  "this protocol's smallest n is not evidence of an effect. A larger --pool "
+                  "narrows the interval."]
     lines += ["", "| protocol | n | %s |" % " | ".join("power, %s [95%% MC]" % TEST_LABELS[t]
                                                     for t in TESTS),
               "|---|---|" + "---|" * len(TESTS)]
