@@ -14,7 +14,7 @@ from typing import List, Optional
 
 from caa_mi.availability import AvailabilityState
 from caa_mi.loa import Initiator, Level
-from caa_mi_experiment.trial import TrialSchedule, describe_area
+from caa_mi_experiment.trial import NESTED, PARTIAL, TrialSchedule, describe_area
 
 #: key -> (action, what the console says it does)
 KEYS = {
@@ -40,19 +40,30 @@ class PlannedEvent:
     what: str
     duration: float = 0.0   # s of the secondary task it starts (key t)
     done: bool = False
+    #: s after the secondary task's start, for an event tied to it (a nested or partial
+    #: noise window, the task's end): it moves with the task's actual start, as the
+    #: director's own windows do.
+    offset: Optional[float] = None
 
 
-def read_schedule(text):
-    """The planned events of a schedule (YAML text as TrialInfo.schedule_yaml carries it);
-    ValueError naming what is missing or wrong."""
+def read_plan(text):
+    """(the planned events, the protocol in words) of a schedule (YAML text as
+    TrialInfo.schedule_yaml carries it); ValueError naming what is missing or wrong."""
     s = TrialSchedule.from_yaml(text)
+    return _planned_events(s), s.describe()
+
+
+def _planned_events(s):
     noise = "trigger the laser noise (%.0f s, window %%d of %d)" % (s.noise_period,
                                                                  s.noise_windows)
+    tied = s.overlap in (NESTED, PARTIAL)
     events = [PlannedEvent(s.secondary_start, "t", "start the secondary task (%.0f s)"
                            % s.secondary_duration, s.secondary_duration),
               PlannedEvent(s.secondary_start + s.secondary_duration, "e",
-                           "end the secondary task, if it still runs")]
-    events += [PlannedEvent(start, "n", noise % (k + 1))
+                           "end the secondary task, if it still runs",
+                           offset=s.secondary_duration)]
+    events += [PlannedEvent(start, "n", noise % (k + 1),
+                            offset=start - s.secondary_start if tied else None)
                for k, start in enumerate(s.noise_starts)]
     timed = sorted(events, key=lambda e: e.at)
     return timed + [PlannedEvent(None, "n", (noise % (k + 1)) + " when the robot passes "
@@ -71,8 +82,10 @@ def _availability_name(state):
 class ConsoleModel:
     """The console's state, fed by the node's subscriptions, and its key handling."""
 
-    def __init__(self, schedule: Optional[List[PlannedEvent]] = None, duration=60.0):
+    def __init__(self, schedule: Optional[List[PlannedEvent]] = None, duration=60.0,
+                 protocol=""):
         self.schedule = schedule or []
+        self.protocol = protocol    # the schedule in words (TrialSchedule.describe)
         self.secondary_duration = duration
         self.trial_start = None     # ROS time of trial_start
         self.outcome = ""
@@ -89,10 +102,11 @@ class ConsoleModel:
         self.listening = {"start_trial": False, "trigger_noise": False,
                           "start_secondary": False}
 
-    def set_schedule(self, schedule):
-        """Plan ``schedule`` (from trial/info) unless one was given already."""
+    def set_schedule(self, schedule, protocol=""):
+        """Plan ``schedule`` (from trial/info; ``protocol``, it in words) unless one was
+        given already."""
         if not self.schedule:
-            self.schedule = schedule
+            self.schedule, self.protocol = schedule, protocol
 
     def secondary_task_duration(self):
         """s for the secondary task that key t starts: the plan's, or the default."""
@@ -103,9 +117,12 @@ class ConsoleModel:
         """s since the trial's start, or None before it."""
         return None if self.trial_start is None else now - self.trial_start
 
-    def key(self, key):
-        """Handle a key press: the actions to carry out (names of KEYS' actions; stop_trial
-        only after x then y) and the line logged for the bag."""
+    def key(self, key, now=None):
+        """Handle a key press at ROS time ``now`` (None: unknown): the actions to carry out
+        (names of KEYS' actions; stop_trial only after x then y) and the line logged for
+        the bag. The planned event it fires is the earliest pending one of that key; the
+        secondary task's actual start (key t, or a window planned to lead it) re-times the
+        events tied to it."""
         if self.pending == "stop_trial":
             self.pending = None
             if key == "y":
@@ -114,7 +131,7 @@ class ConsoleModel:
                 return ["stop_trial"], "stop the trial (confirmed)"
             if key not in KEYS:
                 return [], "stop cancelled"
-            actions, what = self.key(key)  # cancelled by another key, which counts
+            actions, what = self.key(key, now)  # cancelled by another key, which counts
             return actions, "stop cancelled; " + what
         if key not in KEYS:
             return [], "key %r does nothing (s n t e k x q)" % key
@@ -124,11 +141,31 @@ class ConsoleModel:
         if action == "stop_trial":
             self.pending = "stop_trial"
             return [], "stop the trial? press y to confirm"
-        for planned in self.schedule:
-            if planned.key == key and not planned.done:
-                planned.done = True
-                break
+        fired = next(iter(self._pending(key)), None)
+        if fired is not None:
+            fired.done = True
+            elapsed = None if now is None else self.elapsed(now)
+            if elapsed is not None and key == "t":
+                self._retime(elapsed)
+            elif elapsed is not None and fired.offset is not None and fired.offset < 0 and \
+                    self._pending("t"):
+                self._retime(elapsed - fired.offset)
         return [action], what
+
+    def _pending(self, key=None):
+        """The planned events not yet fired (of ``key``), the earliest first, a region's
+        window (no time) last."""
+        return sorted((e for e in self.schedule if not e.done and (key is None or e.key == key)),
+                      key=lambda e: (e.at is None, e.at or 0.0))
+
+    def _retime(self, task_start):
+        """The secondary task starts (or is due) at ``task_start`` s after the trial's start:
+        the pending events tied to it move with it."""
+        for planned in self._pending():
+            if planned.key == "t":
+                planned.at = task_start
+            elif planned.offset is not None:
+                planned.at = task_start + planned.offset
 
     def note(self, line):
         """Keep ``line`` in the console's log (the last few are shown)."""
@@ -137,9 +174,8 @@ class ConsoleModel:
     def next_prompt(self, now):
         """The next planned event not yet fired, as a line, or ""."""
         elapsed = self.elapsed(now)
-        pending = [e for e in self.schedule if not e.done]
         # Timed events first: a region's window waits for the robot, not the clock.
-        for planned in [e for e in pending if e.at is not None] or pending[:1]:
+        for planned in self._pending()[:1]:
             if planned.at is None:
                 return ">>> %s: press %s" % (planned.what, planned.key)
             if elapsed is None:
@@ -184,7 +220,8 @@ class ConsoleModel:
                "Operator:     " + available,
                "Waypoints:    %d of %d visited%s" % (self.waypoints + (
                    ", next " + self.next_waypoint if self.next_waypoint else "",)),
-               "Secondary:    " + secondary, ""]
+               "Secondary:    " + secondary]
+        out += ["Protocol:     " + self.protocol, ""] if self.protocol else [""]
         prompt = self.next_prompt(now)
         if prompt:
             out += ["Schedule:     " + prompt, ""]

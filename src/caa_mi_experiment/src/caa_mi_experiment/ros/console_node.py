@@ -21,7 +21,7 @@ import rospy
 from std_msgs.msg import Bool, Empty, Float32
 
 from caa_mi.ros.master_watch import init_node
-from caa_mi_experiment.console import ConsoleModel, read_schedule
+from caa_mi_experiment.console import ConsoleModel, read_plan
 from caa_mi_experiment.trial import EXPERIMENTER_KEY, TRIAL_END, TRIAL_START
 from caa_mi_msgs.msg import (Availability, LoaState, SecondaryTaskEvent, TrialEvent, TrialInfo,
                              TrialStatus)
@@ -66,12 +66,12 @@ class ConsoleNode:
         if not msg.schedule_yaml:
             return
         try:
-            schedule = read_schedule(msg.schedule_yaml)
+            schedule, protocol = read_plan(msg.schedule_yaml)
         except ValueError as error:
             rospy.logwarn("%s: trial/info: %s", rospy.get_name(), error)
             return
         with self.lock:
-            self.model.set_schedule(schedule)
+            self.model.set_schedule(schedule, protocol)
 
     def _on_status(self, msg):
         with self.lock:
@@ -105,7 +105,7 @@ class ConsoleNode:
     def press(self, key, note=""):
         """Carry out ``key`` (and log it, with ``note`` for a mark); return the log line."""
         with self.lock:
-            actions, what = self.model.key(key)
+            actions, what = self.model.key(key, rospy.get_time())
             duration = self.model.secondary_task_duration()
         detail = "%s: %s" % (key, what) + (": " + note if note else "")
         event = TrialEvent(name=EXPERIMENTER_KEY, detail=detail)
@@ -169,11 +169,11 @@ def main(argv=None):
     parser.add_argument("--duration", type=float, default=60.0,
                         help="s of a secondary task started without a plan (default 60)")
     args = parser.parse_args(argv[1:])
-    schedule = None
+    schedule, protocol = None, ""
     if args.schedule:
         try:
             with open(args.schedule, encoding="utf-8") as stream:
-                schedule = read_schedule(stream.read())
+                schedule, protocol = read_plan(stream.read())
         except (OSError, ValueError) as error:
             parser.error("--schedule %s: %s" % (args.schedule, error))
     # curses draws on stdout and reads keys from stdin: redirected, it would fail later with
@@ -184,7 +184,7 @@ def main(argv=None):
               % ("its input" if not sys.stdin.isatty() else "its output"), file=sys.stderr)
         return 2
     init_node("experimenter_console", disable_signals=True)
-    node = ConsoleNode(ConsoleModel(schedule, args.duration))
+    node = ConsoleNode(ConsoleModel(schedule, args.duration, protocol))
     try:
         curses.wrapper(_run, node)
     except KeyboardInterrupt:
