@@ -12,6 +12,7 @@ import sys
 import tempfile
 import threading
 import time
+import types
 
 import pytest
 from cli_output import one_error_line
@@ -504,6 +505,10 @@ if mode == "badargs":
 if mode == "diskfull":
     print("run_trial: error: the disk is full: 2.0 MB free in /x", file=sys.stderr)
     sys.exit(3)
+if mode == "faillog":
+    print("run_trial: error: a node died; see %s" % os.path.join(out, "lockstep.log"),
+          file=sys.stderr)
+    sys.exit(1)
 if mode == "fail":
     print("starting", flush=True)
     print("run_trial: error: the trial did not start within 180 s", file=sys.stderr)
@@ -567,6 +572,22 @@ def test_run_trial_task_failures(fake_rosrun, tmp_path, monkeypatch, mode, retry
     monkeypatch.setenv("FAKE_RUN_TRIAL", mode)
     result = tt.run_trial_task(_spec(tmp_path))
     assert (result["status"], result["retry"], result["reason"]) == ("failed", retry, reason)
+
+
+def test_a_failed_trials_log_is_named_where_the_client_puts_the_trial(fake_rosrun, tmp_path,
+                                                                      monkeypatch):
+    # The attempt ran in a staging directory the client then moves to the trial's own.
+    monkeypatch.setenv("FAKE_RUN_TRIAL", "faillog")
+    spec = _spec(tmp_path, work_root=str(tmp_path / "e" / ".staging"))
+    result = tt.run_trial_task(spec)
+    assert result["reason"] == ("run_trial exited 1: run_trial: error: a node died; see "
+                                "%s/lockstep.log" % tt.TRIAL_DIRECTORY)
+    trial = ex.design(1, out=str(tmp_path / "e"), baseline=False)[0]
+    done = types.SimpleNamespace(result=lambda: result, release=lambda: None)
+    reported = cl.Experiment._collect(types.SimpleNamespace(staging=spec["work_root"]),
+                                      trial, done)
+    assert reported["reason"].endswith("see %s/lockstep.log" % trial.out)
+    assert os.path.isdir(trial.out)
 
 
 def test_run_trial_task_stops_a_hung_trial_at_the_wall_limit(fake_rosrun, tmp_path,

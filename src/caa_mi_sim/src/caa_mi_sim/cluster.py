@@ -21,7 +21,7 @@ import distributed
 from distributed import WorkerPlugin
 
 from caa_mi_sim.experiment import BASELINE, COMPLETED, FAILED, NOT_RUN, TIMED_OUT
-from caa_mi_sim.trial_task import STOP_GRACE_S, run_trial_task, task_result
+from caa_mi_sim.trial_task import STOP_GRACE_S, TRIAL_DIRECTORY, run_trial_task, task_result
 
 #: Seconds the client waits, after Ctrl-C, for the running trials to stop and report.
 CLIENT_STOP_WAIT_S = STOP_GRACE_S + 60.0
@@ -305,6 +305,7 @@ class Experiment:
             result = _exception_result(error)
         finally:
             future.release()
+        result["reason"] = result.get("reason", "").replace(TRIAL_DIRECTORY, trial.out)
         try:
             install(trial, result, self.staging)
         except (OSError, ValueError) as error:

@@ -24,6 +24,12 @@ STOP_POLL_S = 1.0
 #: needs up to 45 s to stop its launch, then reads the bag for the metrics.
 STOP_GRACE_S = 300.0
 
+#: Stands for the trial's own directory in a result's reason: the attempt ran in a directory
+#: of its own, which the client moves into place (or which is gone, its files returned), so
+#: a path in run_trial's error line names the trial's directory once the client has it.
+TRIAL_DIRECTORY = "{trial directory}"
+
+
 def task_result(status, retry=False, reason="", returncode=None, metrics=None, files=None,
                 staging=None, wall_s=0.0, disk_full=False):
     """What a task returns to the client (a plain dict, so any task function can build it).
@@ -147,7 +153,7 @@ def run_trial_task(spec):
             % spec["wall_limit_s"])
     else:
         status, retry, reason = classify(process.returncode, metrics, stopped,
-                                         _runner_error(log_path))
+                                         _runner_error(log_path).replace(work, TRIAL_DIRECTORY))
     files = None
     if return_files:
         files = _collect_files(work)
