@@ -34,7 +34,9 @@ def fake_trial(spec):
                "ai_switches_to_teleop_unavailable": 0 if controller == "caa_mi"
                else rng.randint(0, 3), "time_teleop_s": 40.0, "time_autonomy_s": 160.0,
                "collisions": 0, "path_length_m": 66.0, "secondary_answers": 10,
-               "secondary_correct": rng.randint(6, 10), "secondary_accuracy": 0.8}
+               "secondary_correct": rng.randint(6, 10), "secondary_accuracy": 0.8,
+               # As if participants beyond 6 were simulated after a new commit.
+               "run": {"commit": "c1" if int(_value(args, "--participant")) <= 6 else "c2"}}
     return tt.task_result("completed", metrics=metrics, wall_s=0.01,
                           files={"metrics.json": json.dumps(metrics).encode()})
 
@@ -72,6 +74,11 @@ def test_two_protocols_give_power_per_size_with_the_population_named(tmp_path, c
     assert "24 finished already (skipped), 8 to run" in capsys.readouterr().out
     assert all(p["pool"] == 8 for p in json.loads((out / "power.json").read_text())[
         "protocols"])
+    # The pools name the commits their trials ran at, beside the estimate's.
+    assert all(p["simulated_at"] == ["c1", "c2"] for p in json.loads(
+        (out / "power.json").read_text())["protocols"])
+    assert "simulated at commit c1, c2; the power estimated at commit " in \
+        (out / "power.md").read_text()
 
 
 def test_a_secondary_endpoint_on_the_default_protocol_with_the_fitted_population(tmp_path,

@@ -35,7 +35,8 @@ from caa_mi_experiment.trial import fitted_conditions
 from caa_mi_sim import run_experiment
 from caa_mi_sim.cluster import clock
 from caa_mi_sim.experiment import (MAX_PARTICIPANTS, VARIABLES, ExperimentError,
-                                   check_sweep_schedules, format_value, parse_vary)
+                                   check_sweep_schedules, format_value, parse_vary,
+                                   read_metrics)
 from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
                                          population_path, population_provenance)
 from caa_mi_sim.provenance import workspace_commit
@@ -178,8 +179,9 @@ def population_record(args):
                         ("provenance", provenance)])
 
 
-def header_markdown(args, population, commit):
-    """power.md's opening: what was simulated, from which population, engine and commit."""
+def header_markdown(args, population, commit, pool_commits=()):
+    """power.md's opening: what was simulated, from which population, on which engine, at
+    which commits (``pool_commits``, the pools'; ``commit``, the estimate's)."""
     provenance = population["provenance"]
     if population["fitted_to"]:
         described = ("fitted to the paper's %s by calibrate_population (objective %s, %s "
@@ -197,8 +199,9 @@ def header_markdown(args, population, commit):
         "# Power of a human study: CAA-MI against MI", "",
         "- Population: %s (%s), %s." % (population["name"], population["path"], described),
         "- Pools: %d simulated participants per protocol, each under both controllers, on the "
-        "%s engine (run_experiment, base seed %d); commit %s." % (
-            args.pool, args.engine, args.seed, commit),
+        "%s engine (run_experiment, base seed %d), simulated at commit %s; the power "
+        "estimated at commit %s." % (args.pool, args.engine, args.seed,
+                                     ", ".join(pool_commits) or "unknown", commit),
         "- Power: %d resamples of n participants per study size, drawn from the pool with "
         "replacement (seed %d); a pool much smaller than n stands in for the population "
         "with fewer distinct people than the study would have." % (
@@ -249,15 +252,26 @@ def estimate(args, planned):
                 continue
             estimated.append(OrderedDict([
                 ("name", name), ("directory", directory), ("pool", len(pool)),
+                ("simulated_at", simulated_at(directory)),
                 ("participants", pool.participants),
                 ("effect", power.effect_size(pool, args.endpoint, seed=args.power_seed)),
                 ("results", results)]))
     return estimated
 
 
+def simulated_at(directory):
+    """The commits the trials of a run_experiment directory were simulated at (their
+    metrics.json's run block), sorted; "unknown" for a trial that does not say."""
+    trials = os.path.join(directory, "trials")
+    names = sorted(os.listdir(trials)) if os.path.isdir(trials) else []
+    return sorted({((read_metrics(os.path.join(trials, name)) or {}).get("run") or {}).get(
+        "commit") or "unknown" for name in names})
+
+
 def write_outputs(args, out, estimated, population, commit):
     """power.csv, power.md, power.json and power.png into ``out``; returns power.md's text."""
-    markdown = header_markdown(args, population, commit) + power.power_markdown(
+    pool_commits = sorted({c for p in estimated for c in p["simulated_at"]})
+    markdown = header_markdown(args, population, commit, pool_commits) + power.power_markdown(
         estimated, args.endpoint, args.participants, args.target, args.alpha)
     power.write_power_csv(estimated, os.path.join(out, "power.csv"))
     with open(os.path.join(out, "power.md"), "w", encoding="utf-8") as stream:

@@ -44,6 +44,7 @@ from caa_mi_experiment.trial import (BASELINE, CAA_MI, INTERRUPTED, OPERATOR_SIM
                                      OVERLAPS, ScheduleParameters)
 from caa_mi_sim.experiment import schedule_error, starvation
 from caa_mi_sim.launch_log import launch_failure
+from caa_mi_sim.provenance import workspace_commit
 from caa_mi_sim.operator_profile import (SHIPPED_POPULATIONS, PopulationError,
                                          describe_profile, draw_profile, load_population,
                                          population_path, profile_to_yaml)
@@ -370,7 +371,8 @@ def write_results(out, outcome, wall_time, requested, achieved, engine="ros"):
 
     The run block says how it ran: ``wall_time`` s, the real-time factor ``requested``
     and the one ``achieved`` over the trial itself (not the start-up and shut-down around
-    it; None if unknown), the runner's ``outcome`` and the ``engine`` (ros or lockstep).
+    it; None if unknown), the runner's ``outcome``, the ``engine`` (ros or lockstep) and
+    the workspace's ``commit``.
     """
     from caa_mi_experiment.metrics import compute_metrics
     from caa_mi_experiment.trial_bag import read_trial_bag
@@ -381,7 +383,8 @@ def write_results(out, outcome, wall_time, requested, achieved, engine="ros"):
                       "real_time_factor_requested": requested,
                       "real_time_factor_achieved": None if achieved is None
                       else round(achieved, 2),
-                      "runner_outcome": outcome, "engine": engine}
+                      "runner_outcome": outcome, "engine": engine,
+                      "commit": workspace_commit()}
     with open(os.path.join(out, "metrics.json"), "w", encoding="utf-8") as stream:
         json.dump(metrics, stream, indent=2, sort_keys=False)
         stream.write("\n")
