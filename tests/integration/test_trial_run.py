@@ -184,8 +184,6 @@ def _error_lines(stderr):
 
 
 @pytest.mark.parametrize("argv, fatal", [
-    (["--waypoints", "99"],
-     "/trial_director: parameter ~waypoint_count = 99 but the world has 6 waypoints"),
     (["--controller", "/etc/passwd"],
      "/mi_controller: rule base /etc/passwd: expected one output variable and one rule block"),
 ])

@@ -75,7 +75,8 @@ def test_min_free_must_leave_room_above_the_stop(capsys):
     (["--noise-windows", "5"], "overlap nested: 5 windows of 15 s do not fit"),
     (["--overlap", "partial", "--noise-windows", "3"], "must be 1 or 2, not 3"),
     (["--overlap", "area", "--noise-windows", "3", "--waypoints", "3"],
-     "3 noise windows need as many legs between waypoints, the route has 2")])
+     "3 noise windows need as many legs between waypoints, the route has 2"),
+    (["--noise-windows", "1", "--waypoints", "99"], "--waypoints 99: the arena has 6 waypoints")])
 def test_a_protocol_the_director_would_refuse_is_refused_before_the_trial(argv, message,
                                                                            capsys):
     with pytest.raises(SystemExit) as exit_:
