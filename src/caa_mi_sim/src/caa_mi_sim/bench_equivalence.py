@@ -153,6 +153,9 @@ def parse_args(argv):
                         help="run_experiment's --waypoints (default 0: all)")
     parser.add_argument("--timeout", type=float, default=None, metavar="SIM_S",
                         help="run_experiment's --timeout (default: its own)")
+    parser.add_argument("--population", metavar="FILE|NAME",
+                        help="run_experiment's --population for both engines (default: its "
+                             "own, the fitted one)")
     parser.add_argument("--alpha", type=float, default=ALPHA,
                         help="the engines agree when p > ALPHA (default %g)" % ALPHA)
     parser.add_argument("--tolerance", type=float, default=TOLERANCE,
@@ -185,6 +188,8 @@ def _run_experiments(args, directories):
                    "--no-baseline", "--retries", "0", "--out", out]
         if args.timeout is not None:
             command += ["--timeout", str(args.timeout)]
+        if args.population:
+            command += ["--population", args.population]
         print("bench_equivalence: %s" % " ".join(command), flush=True)
         status, wall, by_name = run_measured(command)
         if status != 0:
