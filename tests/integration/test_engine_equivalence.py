@@ -75,7 +75,7 @@ def test_both_engines_run_the_same_trials_and_the_comparison_is_written(equivale
     "lies on the straight line to waypoint A, and turn back and forth there (its global "
     "plan flipping between the two ways round) until its recoveries or the AI get it out; "
     "on both engines, but when depends on the engine's timing, so a trial one engine drives "
-    "in 35 s can take the other 50 s or time out (1 ROS trial of 4 in each of 3 runs on "
+    "in 35 s can take the other 50 s or time out (at least 1 ROS trial of 4 in each of 4 runs on "
     "2026-12-22; lockstep, hands-off: 2 of 8 seeds)"))
 def test_both_engines_drive_each_trial_alike(equivalence):
     _, rows, _ = equivalence
