@@ -614,3 +614,65 @@ def test_a_costmap_snapshot_stays_as_it_was_while_the_costmap_updates():
         plan(frozen, (-3.0, 0.0), (3.0, 0.0)).cost
     assert nav.make_plan((-3.0, 0.0), (3.0, 0.0)).cost > \
         nav.make_plan((-3.0, 0.0), (3.0, 0.0), frozen).cost  # around the new obstacle
+
+
+def _post_on_the_line(hysteresis):
+    """A navigator whose goal lies straight beyond a post squarely on the line to it: the
+    ways round either side cost the same. Returns (navigator, robot's pose)."""
+    static = np.zeros((120, 120))
+    static[55:65, 55:65] = 100   # a post at (2.75-3.25, 2.75-3.25) m
+    nav = Navigator(Costmap(static, 0.05, (0.0, 0.0)), LocalPlanner(),
+                    NavigatorParameters(plan_hysteresis=hysteresis))
+    pose = (3.0, 0.8, math.pi / 2)
+    assert nav.set_goal(3.0, 5.2, math.pi / 2, pose, 0.0).status == GoalState.ACTIVE
+    return nav, pose
+
+
+def _side(path):
+    """-1 when a path passes the post on its west (x < 3), +1 east."""
+    beside = [x for x, y in path if 2.75 <= y <= 3.25]
+    return int(np.sign(np.mean(beside) - 3.0))
+
+
+def _dearer(costmap, side, by):
+    """Raise the costs beside the post on ``side`` by ``by`` (none made impassable), as the
+    laser's fuller view of the side the robot faces does."""
+    band = costmap.costs[45:75, 10:55] if side < 0 else costmap.costs[45:75, 65:110]
+    passable = band < INSCRIBED
+    band[passable] = np.minimum(band[passable].astype(int) + by, INSCRIBED - 1)
+
+
+def test_a_replan_keeps_its_way_round_unless_the_other_is_markedly_cheaper():
+    for hysteresis, by, keeps in ((0.0, 15, False), (0.3, 15, True), (0.3, 200, False)):
+        nav, pose = _post_on_the_line(hysteresis)
+        first = _side(nav.path)
+        _dearer(nav.costmap, first, by)
+        fresh = plan(nav.costmap, pose[:2], (3.0, 5.2))
+        assert _side(fresh.points) == -first      # the planner alone goes the other way now
+        nav.update(pose, (0.0, 0.0), 1.0)         # a replan, due at 1 Hz
+        # Without hysteresis the robot turns back at every such replan (as it did in front
+        # of the arena's rubble_1); with it, it keeps its way round unless the other is
+        # more than 30% cheaper.
+        assert _side(nav.path) == (first if keeps else -first), (hysteresis, by)
+
+
+def test_the_kept_way_round_is_replanned_within_it_and_left_when_blocked():
+    nav, pose = _post_on_the_line(0.3)
+    first = _side(nav.path)
+    _dearer(nav.costmap, first, 15)
+    nav.update(pose, (0.0, 0.0), 1.0)
+    kept = global_planner.plan_along(nav.costmap, pose[:2], (3.0, 5.2), nav.path, 1.0)
+    assert kept.ok and _side(kept.points) == first and nav.path == kept.points
+    # The kept way round walled off: the other is taken at the next replan.
+    nav.costmap.costs[55:65, (slice(20, 55) if first < 0 else slice(65, 100))] = LETHAL
+    nav.update(pose, (0.0, 0.0), 2.0)
+    assert _side(nav.path) == -first
+
+
+def test_plan_along_a_path_is_the_plan_when_the_band_holds_the_best_one():
+    costmap = random_costmap(3)
+    best = plan(costmap, (0.5, 0.5), (5.5, 5.5), coarse_factor=1)
+    along = global_planner.plan_along(costmap, (0.5, 0.5), (5.5, 5.5), best.points, 0.5)
+    assert along.ok and along.cost == pytest.approx(best.cost, rel=1e-9)
+    assert global_planner.plan_along(costmap, (0.5, 0.5), (5.5, 5.5), [(99.0, 99.0)],
+                                     0.5).reason == "the path to keep is off the grid"

@@ -26,6 +26,7 @@ import numpy as np
 from scipy import ndimage
 from skimage.graph import MCP_Geometric
 
+from caa_mi_sim.grid import inside
 from caa_mi_sim.navigation.costmap import INSCRIBED, MAX_INFLATED
 
 
@@ -215,6 +216,30 @@ def _masks(costmap, start, goal, cost_factor, corridor_width, coarse_factor, cac
             if mask is not None:
                 yield mask
     yield None
+
+
+def plan_along(costmap, start, goal, path, width, cost_factor=3.0):
+    """The cheapest plan from ``start`` to ``goal`` among the cells within ``width`` m of
+    ``path`` (map-frame points): the same way round as ``path``, however its details have
+    changed. A PlanResult; no path when that band holds none."""
+    s_cell, g_cell = costmap.world_to_cell(*start), costmap.world_to_cell(*goal)
+    points = np.asarray(path, dtype=np.float64).reshape(-1, 2)
+    rows, cols = costmap.world_to_cell(points[:, 0], points[:, 1])
+    on = inside(rows, cols, costmap.shape)
+    if not (costmap.inside(*s_cell) and costmap.inside(*g_cell)) or not on.any():
+        return PlanResult([], math.inf, "the path to keep is off the grid")
+    band = np.zeros(costmap.shape, dtype=bool)
+    band[rows[on], cols[on]] = True
+    cells = max(1, int(round(width / costmap.resolution)))
+    band = ndimage.binary_dilation(band, iterations=cells)
+    band[s_cell] = band[g_cell] = True
+    total, route = _search(costmap.costs, g_cell, cost_factor, band, s_cell).route(s_cell)
+    if route is None:
+        return PlanResult([], math.inf, "no path along the path to keep")
+    xs, ys = costmap.cell_to_world(route[:, 0], route[:, 1])
+    points = list(zip(xs.tolist(), ys.tolist()))
+    points[-1] = (float(goal[0]), float(goal[1]))
+    return PlanResult(points, total * costmap.resolution)
 
 
 def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_factor=3,

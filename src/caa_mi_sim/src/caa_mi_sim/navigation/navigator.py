@@ -20,7 +20,7 @@ import numpy as np
 from caa_mi.validation import require_at_least, require_positive
 from caa_mi_sim.grid import inside
 from caa_mi_sim.navigation.costmap import INSCRIBED
-from caa_mi_sim.navigation.global_planner import PlanCache, plan
+from caa_mi_sim.navigation.global_planner import PlanCache, plan, plan_along
 
 
 
@@ -72,6 +72,11 @@ def goal_yaw(x, y, z, w):
     return math.atan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
 
 
+#: m: a replan keeps the path being followed only while the robot is this near it (after a
+#: stretch of teleoperation it may be anywhere).
+KEEP_DISTANCE = 1.0
+
+
 @dataclass
 class NavigatorParameters:
     """move_base's own parameters (names as move_base users know them)."""
@@ -89,6 +94,15 @@ class NavigatorParameters:
     neutral_cost_factor: float = 3.0   # global planner: weight of the inflation cost
     planner_coarse_factor: int = 3     # global planner: coarse grid cells per side (1: off)
     planner_corridor_width: float = 1.0  # m around the coarse plan searched on the fine grid
+    #: A replan keeps the way round being followed (the best plan within
+    #: planner_corridor_width of the followed path) while that costs at most this fraction
+    #: more than the new plan. With an obstacle square on the line to the goal the two ways
+    #: round cost about the same, and the laser, seeing more of the side the robot faces,
+    #: makes that side the dearer: taking the cheaper plan at each 1 Hz replan turned the
+    #: robot back and forth until it stopped in front of the obstacle (the arena's rubble_1:
+    #: of 24 lockstep first legs 2 stalled and most lost 2-5 s; 0.1 still let it flip, 0.3
+    #: gave every one 34.4-34.8 s). 0: off, as move_base's planners.
+    plan_hysteresis: float = 0.3
     recovery_behavior_enabled: bool = True  # false: a stuck goal aborts, no recoveries
 
     def validate(self):
@@ -96,7 +110,8 @@ class NavigatorParameters:
         require_positive(self, ("planner_frequency", "controller_frequency", "planner_patience",
                      "controller_patience", "oscillation_distance",
                      "xy_goal_tolerance", "yaw_goal_tolerance", "recovery_rotation_speed"))
-        require_at_least(self, ("goal_timeout", "oscillation_timeout"), 0, "0 turns it off")
+        require_at_least(self, ("goal_timeout", "oscillation_timeout", "plan_hysteresis"), 0,
+                         "0 turns it off")
         return self
 
 
@@ -167,10 +182,27 @@ class Navigator:
         self._last_plan = now
         result = self._plan(self.costmap, pose[:2], self.goal[:2], self._plans)
         if result.ok:
-            self.path = result.points
-            self.local.set_path(self.costmap, result.points)
+            self.path = self._kept_path(pose, result) or result.points
+            self.local.set_path(self.costmap, self.path)
             self._plan_ok_at = now
         return result
+
+    def _kept_path(self, pose, result):
+        """The best path the same way round as the one being followed (within
+        planner_corridor_width of its rest, from the point nearest the robot), when the
+        robot is within KEEP_DISTANCE of it and it costs at most plan_hysteresis more than
+        the new plan ``result``; else None."""
+        if not self.path or self.p.plan_hysteresis <= 0:
+            return None
+        _, nearest = self.local.local_goal(pose)
+        rest = self.path[nearest:]
+        if math.hypot(rest[0][0] - pose[0], rest[0][1] - pose[1]) > KEEP_DISTANCE:
+            return None
+        same = plan_along(self.costmap, pose[:2], self.goal[:2], rest,
+                          self.p.planner_corridor_width, self.p.neutral_cost_factor)
+        if same.ok and same.cost <= result.cost * (1 + self.p.plan_hysteresis):
+            return same.points
+        return None
 
     def _path_blocked(self, pose):
         if not self.path:
