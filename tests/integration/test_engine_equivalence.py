@@ -7,7 +7,7 @@ and the comparison is written. About 3 minutes on 2 cores.
 Its operators hand the robot over at once and never take it back: on a one-waypoint trial a
 single takeover, which the engines' message timing may draw differently, doubles a trial's
 time, and the fitted population's operators take over often. What is compared is then the
-engines' driving, which must agree trial by trial."""
+engines' driving."""
 import json
 import subprocess
 
@@ -71,12 +71,10 @@ def test_both_engines_run_the_same_trials_and_the_comparison_is_written(equivale
 
 
 @pytest.mark.xfail(strict=False, reason=(
-    "issue 19: on the first leg the robot can stop in front of the unmapped rubble_1, which "
-    "lies on the straight line to waypoint A, and turn back and forth there (its global "
-    "plan flipping between the two ways round) until its recoveries or the AI get it out; "
-    "on both engines, but when depends on the engine's timing, so a trial one engine drives "
-    "in 35 s can take the other 50 s or time out (at least 1 ROS trial of 4 in each of 4 runs on "
-    "2026-12-22; lockstep, hands-off: 2 of 8 seeds)"))
+    "issue 19: a ROS trial can still lose the robot's navigation: once on 2026-12-22 its "
+    "move_base published nothing (no command, no status) from loading its map to the "
+    "shutdown, so the trial timed out; before plan_hysteresis, the robot also stalled in "
+    "front of rubble_1 on the first leg in at least 1 ROS trial of 4 in each of 4 runs"))
 def test_both_engines_drive_each_trial_alike(equivalence):
     _, rows, _ = equivalence
     for key, ros in rows["ros"].items():
