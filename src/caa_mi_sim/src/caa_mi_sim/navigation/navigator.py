@@ -100,8 +100,8 @@ class NavigatorParameters:
     #: round cost about the same, and the laser, seeing more of the side the robot faces,
     #: makes that side the dearer: taking the cheaper plan at each 1 Hz replan turned the
     #: robot back and forth until it stopped in front of the obstacle (the arena's rubble_1:
-    #: of 24 lockstep first legs 2 stalled and most lost 2-5 s; 0.1 still let it flip, 0.3
-    #: gave every one 34.4-34.8 s). 0: off, as move_base's planners.
+    #: of 24 lockstep first legs 3 stalled and 11 more lost 2-7 s; 0.3 gave every one
+    #: 34.3-34.9 s). 0: off, as move_base's planners.
     plan_hysteresis: float = 0.3
     recovery_behavior_enabled: bool = True  # false: a stuck goal aborts, no recoveries
 
