@@ -236,6 +236,12 @@ def plan_along(costmap, start, goal, path, width, cost_factor=3.0):
     total, route = _search(costmap.costs, g_cell, cost_factor, band, s_cell).route(s_cell)
     if route is None:
         return PlanResult([], math.inf, "no path along the path to keep")
+    return _result(costmap, route, total, goal)
+
+
+def _result(costmap, route, total, goal):
+    """The PlanResult of a route of cells (start to goal) costing ``total`` in cells: its
+    cells' centres, the goal itself last, and the cost in m."""
     xs, ys = costmap.cell_to_world(route[:, 0], route[:, 1])
     points = list(zip(xs.tolist(), ys.tolist()))
     points[-1] = (float(goal[0]), float(goal[1]))
@@ -294,7 +300,4 @@ def plan(costmap, start, goal, cost_factor=3.0, corridor_width=1.0, coarse_facto
                 break
     if route is None:
         return PlanResult([], math.inf, no_path)
-    xs, ys = costmap.cell_to_world(route[:, 0], route[:, 1])
-    points = list(zip(xs.tolist(), ys.tolist()))
-    points[-1] = (float(goal[0]), float(goal[1]))
-    return PlanResult(points, total * costmap.resolution)
+    return _result(costmap, route, total, goal)
