@@ -240,6 +240,9 @@ def test_the_expert_takes_no_scan_and_the_robots_navigation_takes_the_noisy_one(
     built from the trial's launch, it subscribes to no scan; the robot's move_base does."""
     from caa_mi_sim.lockstep.robot import MoveBaseNode
     assert launch.params("expert_move_base")["obstacle_layer"] is False
+    # Its costs never change: no way round to hold, and its replans stay tracebacks.
+    assert launch.params("expert_move_base")["plan_hysteresis"] == 0.0
+    assert launch.params("move_base")["plan_hysteresis"] == 0.3
     for name, scans in (("expert_move_base", set()), ("move_base", {"/scan_with_noise"})):
         bus = Bus()
         MoveBaseNode(name, launch, bus, lambda level, text: None)

@@ -18,7 +18,7 @@ recovery_rotation_speed: 0.6  # rad/s, rotate-in-place recovery
 neutral_cost_factor: 3.0      # global planner: weight of the inflation cost against length
 planner_coarse_factor: 3      # global planner: plans first on 3 x 3 cells (1: whole fine grid)
 planner_corridor_width: 1.0   # m around the coarse plan searched on the fine grid
-plan_hysteresis: 0.3          # a replan keeps the path followed while it costs at most 30% more (0: off)
+plan_hysteresis: 0.3          # a replan keeps its way round unless the other is over 30% cheaper (0: off)
 recovery_behavior_enabled: true  # false: no recoveries, a stuck goal aborts (as move_base)
 # costmap
 inflation_radius: 0.7

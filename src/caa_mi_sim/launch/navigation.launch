@@ -46,6 +46,10 @@
     <!-- The ground-truth map holds every obstacle a clean scan could see, so the expert's
          costmap is that map alone: a scan would add only the cells at obstacles' edges. -->
     <param name="obstacle_layer" value="false"/>
+    <!-- Those costs never change, so the expert's plan cannot flip between ways round as
+         the robot's does with the laser, and each of its replans stays a traceback
+         (plan_hysteresis would add a search, about 13 ms, to each). -->
+    <param name="plan_hysteresis" value="0.0"/>
     <remap from="map" to="map_ground_truth"/>
     <remap from="cmd_vel" to="cmd_vel_expert"/>
   </node>
