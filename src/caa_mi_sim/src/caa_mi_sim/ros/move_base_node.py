@@ -15,6 +15,7 @@ Parameters: see config/move_base.yaml.
 import threading
 
 import actionlib
+from actionlib.goal_id_generator import GoalIDGenerator
 import rospy
 import tf2_geometry_msgs  # noqa: F401  (registers PoseStamped with tf2)
 import tf2_ros
@@ -55,7 +56,6 @@ class MoveBaseNode:
         self.pub_plan = rospy.Publisher("~plan", Path, queue_size=1, latch=True)
         self.pub_goal = rospy.Publisher("~current_goal", PoseStamped, queue_size=1, latch=True)
         self.pub_own_goal = rospy.Publisher("~goal", MoveBaseActionGoal, queue_size=5)
-        self.pub_own_cancel = rospy.Publisher("~cancel", GoalID, queue_size=5)
         self.server = actionlib.SimpleActionServer(rospy.get_name(), MoveBaseAction,
                                                    auto_start=False)
         # The server calls back with its own lock held: the callbacks only raise the core's
@@ -63,20 +63,27 @@ class MoveBaseNode:
         # orders.
         self.server.register_goal_callback(self.core.flag_goal)
         self.server.register_preempt_callback(self.core.flag_preempt)
+        self._goal_ids = GoalIDGenerator(rospy.get_name())
         rospy.Subscriber("map", OccupancyGrid, self._on_map, queue_size=1)
         if self.core.costmap_parameters.obstacle_layer:
             rospy.Subscriber("scan", LaserScan, self._on_scan, queue_size=1)
         if not self.window_from_command:  # the expert has no use for 50 Hz odometry
             rospy.Subscriber("odom", Odometry, self._on_odom, queue_size=1)
+        # Started before the goal sources below are subscribed: a goal handed to a server
+        # not yet started is dropped (a latched goal arrives as soon as its topic connects).
+        self.server.start()
         if private_param("subscribe_simple_goal", True):
             rospy.Subscriber("move_base_simple/goal", PoseStamped, self._on_simple_goal)
         follow = private_param("follow", "")
         if follow:
-            rospy.Subscriber(follow + "/goal", MoveBaseActionGoal, self.pub_own_goal.publish)
-            rospy.Subscriber(follow + "/cancel", GoalID, self.pub_own_cancel.publish)
+            # Straight to this node's server: republished on its own topics, they went over
+            # its connection to itself, and were lost while rospy had not made it yet.
+            rospy.Subscriber(follow + "/goal", MoveBaseActionGoal,
+                             self.server.action_server.internal_goal_callback)
+            rospy.Subscriber(follow + "/cancel", GoalID,
+                             self.server.action_server.internal_cancel_callback)
         rospy.Service("~make_plan", GetPlan, self._on_make_plan)
         rospy.Service("~clear_costmaps", Empty, self._on_clear)
-        self.server.start()
         self._timer = rospy.Timer(rospy.Duration(1.0 / self.nav_p.controller_frequency),
                                   self._control)
         rospy.loginfo("%s: waiting for %s", rospy.get_name(), rospy.resolve_name("map"))
@@ -105,9 +112,16 @@ class MoveBaseNode:
         self.core.set_odometry(msg.twist.twist.linear.x, msg.twist.twist.angular.z)
 
     def _on_simple_goal(self, msg):
+        """A simple goal becomes an action goal, as in move_base. It is handed to this
+        node's own server directly: published alone, it would reach the server only over
+        the node's connection to itself, which rospy makes a while after start-up, and a
+        goal sent before that was lost. It is then published too, for the bag and for an
+        expert following this navigation; the server ignores that copy by its goal id."""
         goal = MoveBaseActionGoal()
         goal.header.stamp = rospy.Time.now()
+        goal.goal_id = self._goal_ids.generate_ID()
         goal.goal.target_pose = msg
+        self.server.action_server.internal_goal_callback(goal)
         self.pub_own_goal.publish(goal)
 
     def _robot_pose(self):
