@@ -70,18 +70,14 @@ def test_both_engines_run_the_same_trials_and_the_comparison_is_written(equivale
     assert "| mi | completion time (s) |" in table and "Agreement (p > 0.05" in table
 
 
-@pytest.mark.xfail(strict=False, reason=(
-    "issue 19: a ROS trial can still lose the robot's navigation: once on 2026-12-22 its "
-    "move_base published nothing (no command, no status) from loading its map to the "
-    "shutdown, so the trial timed out; before plan_hysteresis, the robot also stalled in "
-    "front of rubble_1 on the first leg in at least 1 ROS trial of 4 in each of 4 runs"))
 def test_both_engines_drive_each_trial_alike(equivalence):
     _, rows, _ = equivalence
     for key, ros in rows["ros"].items():
         lockstep = rows["lockstep"][key]
         assert ros["complete"] and not ros["timed_out"], (key, ros)
         assert ros["waypoints_visited"] == lockstep["waypoints_visited"] == 1, key
-        # One ROS trial of a seed varies by up to about 10% from run to run (its nodes'
-        # timing): a quarter apart is an engine that drives differently, not chance.
+        # One ROS trial of a seed varies by a few percent from run to run (its nodes'
+        # timing; 34.5-36.1 s against lockstep's 34.6-34.7 s in five runs): a quarter
+        # apart is an engine that drives differently, or a trial that lost its robot.
         assert lockstep["completion_time_s"] == pytest.approx(
             ros["completion_time_s"], rel=0.25), (key, ros, lockstep)
