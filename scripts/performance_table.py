@@ -144,9 +144,11 @@ ROWS = [
      "and 0 (10 participants x MI and CAA-MI, no baselines, 2 jobs), 3 and 0 against 1 per "
      "controller on AI switches, LOA switches and completion time (paired by participant)",
      "real_time_factor", "{agreeing} of {compared} agree ({agreement}); smallest p "
-     "{min_p:.2f}, largest difference {max_relative:.0%}; achieved factor {runs[rtf_3]"
-     "[achieved][median]:.2f} at 3, {runs[rtf_0][achieved][median]:.2f} flat out; starved "
-     "attempts redone {runs[rtf_1][redone_starved]}, {runs[rtf_3][redone_starved]}, "
+     "{min_p:.2f}, largest difference {max_relative:.0%}; left out: {left_out}; achieved "
+     "factor {runs[rtf_3][achieved][median]:.2f} at 3, {runs[rtf_0][achieved][median]:.2f} "
+     "flat out; trials starved {runs[rtf_1][starved]}, {runs[rtf_3][starved]}, "
+     "{runs[rtf_0][starved]} of {runs[rtf_0][trials]} at each factor; starved attempts "
+     "redone {runs[rtf_1][redone_starved]}, {runs[rtf_3][redone_starved]}, "
      "{runs[rtf_0][redone_starved]}",
      "all: permutation p > 0.05, means within 15%"),
     ("the whole experiment: 8 participants, 16 trials + 8 baselines, 2 jobs", "experiment",

@@ -54,7 +54,7 @@ def test_unequal_or_too_few_pairs_are_refused():
         brtf.compare_pairs([1], [1])
 
 
-def _run(directory, ai_switches, achieved, retried=()):
+def _run(directory, ai_switches, achieved, retried=(), starved=False):
     rows = []
     for participant, (mi, caa_mi) in enumerate(ai_switches, start=1):
         for order, (controller, switches) in enumerate((("mi", mi), ("caa_mi", caa_mi)), 1):
@@ -62,7 +62,8 @@ def _run(directory, ai_switches, achieved, retried=()):
             metrics = {"participant": str(participant), "controller": controller,
                        "seed": 1000 + participant, "complete": True,
                        "completion_time_s": 220.0 + participant, "loa_switches": 6,
-                       "ai_switches": switches, "run": {"real_time_factor_achieved": achieved}}
+                       "ai_switches": switches, "starved": starved,
+                       "run": {"real_time_factor_achieved": achieved}}
             (directory / bag).parent.mkdir(parents=True)
             (directory / bag).with_name("metrics.json").write_text(json.dumps(metrics))
             rows.append(trial_row(metrics, order=order, bag=bag))
@@ -80,8 +81,8 @@ def test_runs_compare_against_the_first_factor_and_report_their_speed(tmp_path):
         _run(directories[factor], switches, achieved,
              [{"trial": "p01_mi", "attempts": 2,
                "reasons": ["the trial starved: ..."]}] if factor == 0 else ())
-    comparison = brtf.compare_factors({f: str(d) for f, d in directories.items()})
-    assert list(comparison) == ["3", "flat out (0)"]
+    comparison, left_out = brtf.compare_factors({f: str(d) for f, d in directories.items()})
+    assert list(comparison) == ["3", "flat out (0)"] and left_out == {}
     assert comparison["3"]["mi"]["ai_switches"]["agree"]
     assert not comparison["flat out (0)"]["mi"]["ai_switches"]["agree"]
     assert comparison["flat out (0)"]["caa_mi"]["ai_switches"]["agree"]
@@ -91,6 +92,33 @@ def test_runs_compare_against_the_first_factor_and_report_their_speed(tmp_path):
     summary = brtf._run_summary(str(directories[0.0]))
     assert summary["trials"] == 8 and summary["redone_starved"] == 1
     assert summary["achieved"]["median"] == pytest.approx(5.2)
+
+
+def test_a_factor_whose_trials_starved_is_left_out_and_said_so(tmp_path, capsys):
+    """Flat out, every trial starved: never compared, and the benchmark says why; a factor
+    whose run left no trials.csv at all (every trial failed) is left out too."""
+    base = [(2, 1), (3, 2), (4, 1), (2, 2)]
+    for factor, starved in ((1, False), (3, False), (0, True)):
+        (tmp_path / ("rtf_%d" % factor)).mkdir()
+        _run(tmp_path / ("rtf_%d" % factor), base, 5.0 if factor == 0 else factor,
+             starved=starved)
+    figures = tmp_path / "figures.json"
+    argv = ["--participants", "4", "--out", str(tmp_path), "--compare-only",
+            "--json", str(figures)]
+    assert brtf.main(argv) == 0
+    table = (tmp_path / "real_time_factor.md").read_text()
+    assert "| flat out (0) |" not in table and "| 3 | mi | AI switches |" in table
+    assert "Left out, too few finished trials that did not starve: flat out (0) (0 " \
+        "unstarved pairs)" in table
+    assert "- real-time factor flat out (0): 8 trials, achieved 5.00-5.00 (median 5.00); 8 " \
+        "starved" in table
+    recorded = json.loads(figures.read_text())
+    assert recorded["compared"] == 6 and recorded["left_out"].startswith("flat out (0)")
+    (tmp_path / "rtf_3" / "trials.csv").unlink()
+    (tmp_path / "rtf_0" / "trials.csv").unlink()
+    assert brtf.main(argv) == 1
+    assert "no factor could be compared with 1: 3 (0 unstarved pairs); flat out (0) (0 " \
+        "unstarved pairs)" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize("argv, message", [
@@ -122,5 +150,5 @@ def test_each_factor_runs_on_local_workers_or_a_cluster_and_keep_resumes(tmp_pat
         directory.mkdir(exist_ok=True)
         (directory / "finished").write_text("a trial")
         cost = brtf._run_experiment(brtf.parse_args(argv), 1.0, str(directory))
-        assert cost == {"wall_s": 1.0, "cpu_s": 2.0}
+        assert cost == {"wall_s": 1.0, "cpu_s": 2.0, "exit_status": 0}
         assert (directory / "finished").exists() is kept

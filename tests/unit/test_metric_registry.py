@@ -7,9 +7,9 @@ from caa_mi_experiment.analysis import rows, stats
 from caa_mi_experiment.metric_registry import BY_NAME, TLX_METRICS, TRIAL_METRICS, Metric
 from caa_mi_experiment.metrics import compute_metrics
 from caa_mi_experiment.trial import draw_schedule
-from caa_mi_experiment.trial_bag import (AvailabilitySample, DiagnosticsSample, Event, LoaChange,
-                                         NoiseSample, Position, SecondaryEvent, TeleopCommand,
-                                         TrialRecord)
+from caa_mi_experiment.trial_bag import (AvailabilitySample, DiagnosticsSample, Event,
+                                         GoalActivity, LoaChange, NoiseSample, Position,
+                                         SecondaryEvent, TeleopCommand, TrialRecord)
 from caa_mi_sim import run_trial
 
 
@@ -17,7 +17,8 @@ def full_record():
     """A trial in which every metric has a value: waypoints, an answer, diagnostics..."""
     return TrialRecord(
         participant="P1", controller="mi", seed=3, operator="simulated",
-        schedule_yaml=draw_schedule(3).to_yaml(), waypoint_names=["A"], waypoint_radius=0.5, waypoints=[("A", 1.0, 0.0)],
+        schedule_yaml=draw_schedule(3).to_yaml(), waypoint_names=["A"], waypoint_radius=0.5,
+        waypoints=[("A", 1.0, 0.0)],
         start_time=0.0, end_time=10.0,
         events=[Event(0.0, "trial_start"), Event(10.0, "trial_end", "completed")],
         loa=[LoaChange(0.0, 1, 1, 2), LoaChange(4.0, 2, 1, 1)],
@@ -27,7 +28,11 @@ def full_record():
         secondary=[SecondaryEvent(5.0, m.EventType.START), SecondaryEvent(6.0, m.EventType.ANSWER,
                                                                           True, 1, 1)],
         positions=[Position(t / 10, t / 10, 0.0) for t in range(20)],
-        teleop=[TeleopCommand(t / 20, 0.2, 0.0) for t in range(200)])
+        teleop=[TeleopCommand(t / 20, 0.2, 0.0) for t in range(200)],
+        navigation_status=[GoalActivity(t / 5, True) for t in range(51)],
+        navigation_commands=[t / 5 for t in range(50)],
+        expert_status=[GoalActivity(t / 5, True) for t in range(51)],
+        expert_commands=[t / 5 for t in range(50)])
 
 
 def test_the_registry_is_well_formed():
@@ -65,7 +70,8 @@ def test_trials_csv_column_types_come_from_the_registry():
     assert by_type == {
         "str": ["participant", "controller", "protocol_overlap", "bag"],
         "bool": ["timed_out", "complete", "starved"],
-        "int": ["seed", "protocol_noise_windows", "waypoints_visited", "loa_switches", "operator_switches", "ai_switches",
+        "int": ["seed", "protocol_noise_windows", "waypoints_visited", "loa_switches",
+                "operator_switches", "ai_switches",
                 "ai_switches_to_teleop_unavailable", "ai_switches_to_teleop",
                 "ai_switches_to_autonomy", "ai_switches_in_noise", "ai_switches_operator_away",
                 "ai_switches_operator_driving", "ai_switches_hands_off", "collisions",

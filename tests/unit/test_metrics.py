@@ -12,9 +12,10 @@ from caa_mi_experiment import metrics as m
 from caa_mi_experiment import metrics_cli
 from caa_mi_experiment.metrics import compute_metrics
 from caa_mi_experiment.trial import ScheduleParameters, draw_schedule
-from caa_mi_experiment.trial_bag import (BAG_TOPICS, AvailabilitySample, CollisionCount,
-                                         DiagnosticsSample, Event, LoaChange, NoiseSample,
-                                         Position, TeleopCommand, TrialBagError, TrialRecord,
+from caa_mi_experiment.trial_bag import (BAG_TOPICS, GOAL_ACTIVE, AvailabilitySample,
+                                         CollisionCount, DiagnosticsSample, Event,
+                                         GoalActivity, LoaChange, NoiseSample, Position,
+                                         TeleopCommand, TrialBagError, TrialRecord,
                                          read_trial_bag)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
@@ -138,6 +139,17 @@ def write_trial_bag(path, ns="", cut=None, visit=3):
         command = Twist()
         _, command.linear.x, command.angular.z = [c for c in STICK if c[0] <= t][-1]
         write("/cmd_vel_teleop", command, t, header=False)
+    from actionlib_msgs.msg import GoalStatus, GoalStatusArray
+    # Both navigations at their 5 Hz: a goal active from 0 to 60 s (status at 5 Hz, before,
+    # during and after the trial), a command every 0.2 s while it is.
+    for k in range(-10, 520):
+        t = k * 0.2
+        goals = [GoalStatus(status=GoalStatus.ACTIVE if 0 <= t < 60 else GoalStatus.SUCCEEDED)]
+        for status, commands in (("/move_base/status", "/cmd_vel_nav"),
+                                 ("/expert_move_base/status", "/cmd_vel_expert")):
+            write(status, GoalStatusArray(status_list=goals), t)
+            if 0 <= t < 60:
+                write(commands, Twist(), t, header=False)
     # In time order, as the recorder writes: each lz4 chunk then holds one stretch of time,
     # so reading decompresses each chunk once.
     with rosbag.Bag(path, "w", compression="lz4") as bag:  # lz4, as record.yaml says
@@ -161,7 +173,8 @@ EXPECTED = {
     "secondary_answers": 3, "secondary_correct": 2, "secondary_missed": 1,
     "secondary_accuracy": 2 / 3, "time_unavailable_s": 10.0,
     "noise_windows": [[50.0, 65.0]], "secondary_windows": [[45.0, None]],
-    "controller_tick_rate_hz": 5.0, "availability_max_age_s": 0.1, "starved": False,
+    "controller_tick_rate_hz": 5.0, "availability_max_age_s": 0.1,
+    "navigation_rate_hz": 5.0, "expert_rate_hz": 5.0, "starved": False,
 }
 
 
@@ -233,6 +246,8 @@ def test_constants_match_the_messages():
     e = msgs.SecondaryTaskEvent
     assert (m.EventType.START, m.EventType.END, m.EventType.QUESTION, m.EventType.ANSWER,
             m.EventType.MISSED) == (e.START, e.END, e.QUESTION, e.ANSWER, e.MISSED)
+    from actionlib_msgs.msg import GoalStatus
+    assert GOAL_ACTIVE == GoalStatus.ACTIVE
     # The recorder records every topic the metrics read.
     import yaml
     with open(os.path.join(ROOT, "src", "caa_mi_experiment", "config", "record.yaml")) as stream:
@@ -333,6 +348,52 @@ def test_a_trial_starves_when_the_controller_or_availability_falls_behind_in_sim
     assert baseline["controller_tick_rate_hz"] == 0.0 and baseline["starved"] is False
     # A bag without the controller's diagnostics cannot say its rate (an older recording).
     assert compute_metrics(record(controller="mi"))["starved"] is False
+
+
+def test_a_simulated_trial_starves_when_a_navigation_falls_behind_its_rate_in_sim_time():
+    """A navigation's commands are counted while its goal is active: under 4.5 a second
+    (90% of its 5 Hz) starves a simulated trial, not a human one, whose time is real. A
+    navigation that stops publishing altogether is caught too; under 5 s of active goal
+    says nothing."""
+    def status(active_until):
+        return [GoalActivity(k * 0.2, k * 0.2 < active_until) for k in range(0, 60)]
+
+    def commands(rate, until=10.0, gap=()):
+        return [k / rate for k in range(int(until * rate))
+                if not gap or not gap[0] <= k / rate < gap[1]]
+
+    def metrics(operator="simulated", **fields):
+        base = dict(operator=operator, navigation_status=status(10.0),
+                    navigation_commands=commands(5.0), expert_status=status(10.0),
+                    expert_commands=commands(5.0))
+        return compute_metrics(record(**dict(base, **fields)))
+
+    kept = metrics()
+    assert (kept["navigation_rate_hz"], kept["expert_rate_hz"], kept["starved"]) == \
+        (pytest.approx(5.0), pytest.approx(5.0), False)
+    slow = metrics(navigation_commands=commands(3.2))
+    assert slow["navigation_rate_hz"] == pytest.approx(3.2, abs=0.05) and slow["starved"]
+    assert metrics(expert_commands=commands(4.0))["starved"] is True
+    assert metrics(navigation_commands=commands(4.6))["starved"] is False
+    # Frozen from 3 to 6 s: no status and no command then, the span from 3 s counts as active.
+    frozen_status = [g for g in status(10.0) if not 3.0 < g.t < 6.0]
+    frozen = metrics(navigation_status=frozen_status,
+                     navigation_commands=commands(5.0, gap=(3.0, 6.0)))
+    assert frozen["navigation_rate_hz"] == pytest.approx(3.5, abs=0.05) and frozen["starved"]
+    # A person's trial keeps its robot's rate as data, not as a fault of the simulation.
+    human = metrics("human", navigation_commands=commands(3.2))
+    assert human["navigation_rate_hz"] == pytest.approx(3.2, abs=0.05)
+    assert human["starved"] is False
+    brief = metrics(navigation_status=status(4.0), navigation_commands=commands(1.0))
+    assert brief["navigation_rate_hz"] is None and brief["starved"] is False
+    assert compute_metrics(record(operator="simulated"))["navigation_rate_hz"] is None
+
+
+def test_the_navigations_starve_below_90_percent_of_their_configured_rate():
+    yaml = pytest.importorskip("yaml")
+    with open(os.path.join(ROOT, "src", "caa_mi_sim", "config", "move_base.yaml")) as stream:
+        rate = yaml.safe_load(stream)["controller_frequency"]
+    assert m.STARVED_NAVIGATION_RATE_HZ == pytest.approx(0.9 * rate)
 
 
 def test_level_before_the_first_state_is_its_previous_level():

@@ -148,11 +148,19 @@ TRIAL_METRICS = (
            "publisher was alive (from the trial's start or the message before it to each "
            "message, and between them), in sim time: how old the controller's input got; "
            "unknown without availability during the trial"),
+    Metric("navigation_rate_hz", "Robot navigation's command rate", "Hz", float, 2,
+           "the robot's navigation's velocity commands (cmd_vel_nav) per second of sim time "
+           "while its goal was active (move_base/status): shows it kept its 5 Hz; unknown "
+           "without those topics or with under 5 s of active goal"),
+    Metric("expert_rate_hz", "Expert's command rate", "Hz", float, 2, "the same for the "
+           "expert (cmd_vel_expert while expert_move_base/status had an active goal)"),
     Metric("starved", "Starved", "", bool, None, "a node fell behind: the controller ticked "
-           "below 4.9 Hz of sim time (a controller trial whose bag has its diagnostics), or "
+           "below 4.9 Hz of sim time (a controller trial whose bag has its diagnostics), "
            "availability was silent longer than the controller's availability timeout (1 s) "
-           "while its publisher was alive. run_experiment runs a starved trial again and "
-           "never counts it; analyze excludes it"),
+           "while its publisher was alive, or, with a simulated operator, the robot's "
+           "navigation or the expert sent under 4.5 commands a second (90% of their rate). "
+           "run_experiment runs a starved trial again and never counts it; analyze excludes "
+           "it"),
 )
 
 #: What a NASA-TLX file gives per participant and controller (raw ratings 0-100).

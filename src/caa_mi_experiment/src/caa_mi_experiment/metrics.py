@@ -13,6 +13,7 @@ Conventions of every metric (see :data:`METRIC_KEYS` and :func:`compute_metrics`
   are sim time, as every message is stamped; floats are rounded to microseconds.
 * Each time series is sample-and-hold: a value holds until the next one.
 """
+import bisect
 import math
 
 from caa_mi.availability import AvailabilityState
@@ -20,11 +21,11 @@ from caa_mi.loa import Initiator, Level
 from caa_mi.signals import SamplerTimeouts
 from caa_mi_experiment.metric_registry import TRIAL_METRICS
 from caa_mi_experiment.secondary_task import EventType
-from caa_mi_experiment.trial import (BASELINE, COMPLETED, INTERRUPTED, TIMED_OUT, TRIAL_END,
-                                     TRIAL_START, WAYPOINT_VISITED, TrialSchedule,
-                                     WaypointTracker)
+from caa_mi_experiment.trial import (BASELINE, COMPLETED, INTERRUPTED, OPERATOR_SIMULATED,
+                                     TIMED_OUT, TRIAL_END, TRIAL_START, WAYPOINT_VISITED,
+                                     TrialSchedule, WaypointTracker)
 from caa_mi_experiment.trial_bag import (AvailabilitySample, CollisionCount, DiagnosticsSample,
-                                         Event, LoaChange, NoiseSample, Position,
+                                         Event, GoalActivity, LoaChange, NoiseSample, Position,
                                          SecondaryEvent, TeleopCommand)
 
 #: A ground-truth step longer than this (m) in one sample is a pose reset, not motion.
@@ -36,6 +37,17 @@ AVAILABILITY_TIMEOUT_S = SamplerTimeouts().availability_timeout
 #: A controller trial whose controller ticked slower than this (Hz of sim time; its rate is
 #: 5 Hz) starved: a node fell behind, and the trial does not show the controller.
 STARVED_TICK_RATE_HZ = 4.9
+
+#: A simulated trial whose robot's navigation or expert sent fewer commands than this a
+#: second of sim time while its goal was active starved too: the robot drove on commands
+#: made for where it had been. 90% of their controller_frequency (5 Hz,
+#: caa_mi_sim/config/move_base.yaml): flat out on 2 cores the robot's navigation kept
+#: 3.0-3.7 Hz and its trials took 19% longer than at real-time factor 1; at factor 3 it kept
+#: 4.7-5.0 Hz, and its trials took as long as at 1.
+STARVED_NAVIGATION_RATE_HZ = 4.5
+
+#: s of active goal below which a navigation's command rate is not judged (too few commands).
+MIN_ACTIVE_GOAL_S = 5.0
 
 #: A teleop command older than this (s) reads as none (the teleop node publishes at 20 Hz).
 TELEOP_TIMEOUT_S = 0.5
@@ -160,6 +172,21 @@ def _longest_silence(times, start, end):
         longest = max(longest, t - max(previous, start))
         previous = t
     return longest
+
+
+def _command_rate(status, commands, start, end):
+    """A navigation's velocity commands per second of sim time while it had an active goal,
+    within [start, end]: each status sample showing an active goal holds until the next
+    (a node that stops publishing both is caught in that span). None with under
+    MIN_ACTIVE_GOAL_S of active goal, as without its topics."""
+    spans = [(max(a.t, start), min(b.t, end)) for a, b in zip(status, status[1:]) if a.active]
+    spans = [(lo, hi) for lo, hi in spans if hi > lo]
+    active = sum(hi - lo for lo, hi in spans)
+    if active < MIN_ACTIVE_GOAL_S:
+        return None
+    times = sorted(commands)
+    sent = sum(bisect.bisect_left(times, hi) - bisect.bisect_left(times, lo) for lo, hi in spans)
+    return sent / active
 
 
 def _windows(edges, start, end):
@@ -293,11 +320,21 @@ def compute_metrics(record):
     ticks = sum(start <= d.t < end for d in diagnostics)
     tick_rate = ticks / duration if duration > 0 else None
     availability_age = _longest_silence([s.t for s in availability], start, end)
+    navigation_rate = _command_rate(ordered(record.navigation_status, GoalActivity),
+                                    record.navigation_commands, start, end)
+    expert_rate = _command_rate(ordered(record.expert_status, GoalActivity),
+                                record.expert_commands, start, end)
     # A baseline session has no controller, and a bag without the controller's diagnostics
-    # cannot say its rate; any other trial must show the controller kept it.
+    # cannot say its rate; any other trial must show the controller kept it. The
+    # navigations' rates are judged in simulated trials only: on a lab's robot the time is
+    # real, its move_base's rate is what the participant saw (and its own setting).
+    slow_navigation = record.operator == OPERATOR_SIMULATED and any(
+        rate is not None and rate < STARVED_NAVIGATION_RATE_HZ
+        for rate in (navigation_rate, expert_rate))
     starved = ((record.controller != BASELINE and bool(diagnostics)
                 and (tick_rate is None or tick_rate < STARVED_TICK_RATE_HZ))
-               or (availability_age is not None and availability_age > AVAILABILITY_TIMEOUT_S))
+               or (availability_age is not None and availability_age > AVAILABILITY_TIMEOUT_S)
+               or slow_navigation)
 
     metrics = {
         "participant": record.participant,
@@ -339,6 +376,8 @@ def compute_metrics(record):
         "secondary_windows": _windows(secondary_edges, start, end),
         "controller_tick_rate_hz": tick_rate,
         "availability_max_age_s": availability_age,
+        "navigation_rate_hz": navigation_rate,
+        "expert_rate_hz": expert_rate,
         "starved": starved,
     }
     metrics.update(protocol_metrics(record.schedule_yaml))

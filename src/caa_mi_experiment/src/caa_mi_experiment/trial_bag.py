@@ -80,6 +80,16 @@ class CollisionCount(NamedTuple):
     count: int
 
 
+class GoalActivity(NamedTuple):
+    """A navigation's actionlib_msgs/GoalStatusArray: whether a goal was ACTIVE in it."""
+    t: float
+    active: bool
+
+
+#: actionlib_msgs/GoalStatus.ACTIVE (the module stays free of ROS imports).
+GOAL_ACTIVE = 1
+
+
 @dataclass
 class TrialRecord:
     """What a trial's bag holds, as plain time series (t in seconds of sim time).
@@ -114,6 +124,12 @@ class TrialRecord:
     positions: List[Position] = field(default_factory=list)
     collisions: List[CollisionCount] = field(default_factory=list)
     teleop: List[TeleopCommand] = field(default_factory=list)
+    # Each navigation's goal activity and the times of its velocity commands: the robot's
+    # (move_base) and the expert's, whose rates in sim time show they kept up.
+    navigation_status: List[GoalActivity] = field(default_factory=list)
+    navigation_commands: List[float] = field(default_factory=list)
+    expert_status: List[GoalActivity] = field(default_factory=list)
+    expert_commands: List[float] = field(default_factory=list)
 
 
 class TrialBagError(ValueError):
@@ -134,6 +150,10 @@ BAG_TOPICS = {
     "collisions": ("collisions", "std_msgs/UInt32"),
     "waypoints": ("waypoints", "geometry_msgs/PoseArray"),
     "teleop": ("cmd_vel_teleop", "geometry_msgs/Twist"),
+    "navigation_status": ("move_base/status", "actionlib_msgs/GoalStatusArray"),
+    "navigation_commands": ("cmd_vel_nav", "geometry_msgs/Twist"),
+    "expert_status": ("expert_move_base/status", "actionlib_msgs/GoalStatusArray"),
+    "expert_commands": ("cmd_vel_expert", "geometry_msgs/Twist"),
 }
 
 
@@ -210,6 +230,11 @@ def _convert(record, key, message, t):
         record.collisions.append(CollisionCount(t, int(m.data)))
     elif key == "teleop":
         record.teleop.append(TeleopCommand(t, float(m.linear.x), float(m.angular.z)))
+    elif key in ("navigation_status", "expert_status"):
+        getattr(record, key).append(GoalActivity(t, any(g.status == GOAL_ACTIVE
+                                                        for g in m.status_list)))
+    elif key in ("navigation_commands", "expert_commands"):
+        getattr(record, key).append(t)
     elif key == "waypoints":
         # Latched, so it may arrive again on a reconnect: the first one is the trial's.
         if not record.waypoints:

@@ -9,11 +9,14 @@ permutation test of the difference in means (the same participant and seed under
 factors a pair, scipy.stats.permutation_test) gives p > --alpha and its mean is within
 --tolerance of the first factor's (relative; both means 0 agree). Also prints each run's
 wall time and the real-time factor its trials achieved (min, median, max), and how many
-trials run_experiment flagged starved and redid.
+trials run_experiment flagged starved (a node fell behind its rate in sim time), redid and
+gave up on. A starved trial is never compared: a factor whose runs leave fewer than 2
+unstarved pairs with the first's under a controller is reported as left out, as when its
+run_experiment failed (every trial starving, flat out on a small machine).
 
 Writes OUT/rtf_X for each factor X (each a run_experiment output) and
 OUT/real_time_factor.md; exit status 0 whether or not the factors agree (the table says),
-1 when an experiment could not run.
+1 when the first factor's experiment could not run or nothing could be compared.
 """
 import argparse
 import json
@@ -46,11 +49,12 @@ def factor_name(factor):
 
 def paired_values(reference_rows, other_rows, controller, metric):
     """The values of ``metric`` under ``controller`` in both experiments, paired by
-    (participant, seed): (reference list, other list), the complete trials of both only."""
+    (participant, seed): (reference list, other list), the complete trials of both that did
+    not starve only."""
     def by_pair(rows):
         return {(row["participant"], row["seed"]): row[metric] for row in rows
                 if row["controller"] == controller and row.get("complete")
-                and row.get(metric) is not None}
+                and row.get("starved") is not True and row.get(metric) is not None}
     reference, other = by_pair(reference_rows), by_pair(other_rows)
     keys = sorted(set(reference) & set(other))
     return [reference[k] for k in keys], [other[k] for k in keys]
@@ -75,28 +79,40 @@ def compare_pairs(reference, other, alpha=ALPHA, tolerance=TOLERANCE):
         ("agree", bool(p > alpha and abs(relative) <= tolerance))])
 
 
+def _read_rows(path):
+    """A run's trials.csv rows; none when the run wrote no trials.csv (every trial failed)."""
+    csv_path = os.path.join(path, "trials.csv")
+    return read_trials_csv(csv_path) if os.path.exists(csv_path) else []
+
+
 def compare_factors(directories, alpha=ALPHA, tolerance=TOLERANCE):
-    """{factor name: {controller: {metric: compare_pairs(...)}}} of every factor after the
-    first against the first, from each run's trials.csv (``directories``: an ordered
-    {factor: path})."""
-    rows = OrderedDict((factor, read_trials_csv(os.path.join(path, "trials.csv")))
-                       for factor, path in directories.items())
+    """Every factor after the first against the first, from each run's trials.csv
+    (``directories``: an ordered {factor: path}): ({factor name: {controller: {metric:
+    compare_pairs(...)}}}, {factor name: pairs} of the factors left out, whose finished,
+    unstarved trials make fewer than 2 pairs with the first's under a controller)."""
+    rows = OrderedDict((factor, _read_rows(path)) for factor, path in directories.items())
     factors = list(rows)
     reference = rows[factors[0]]
-    return OrderedDict(
-        (factor_name(factor), OrderedDict(
+    comparison, left_out = OrderedDict(), OrderedDict()
+    for factor in factors[1:]:
+        pairs = min(len(paired_values(reference, rows[factor], controller, metric)[0])
+                    for controller in CONTROLLERS for metric, _ in METRICS)
+        if pairs < 2:
+            left_out[factor_name(factor)] = pairs
+            continue
+        comparison[factor_name(factor)] = OrderedDict(
             (controller, OrderedDict(
                 (metric, compare_pairs(*paired_values(reference, rows[factor], controller,
                                                       metric), alpha, tolerance))
                 for metric, _ in METRICS))
-            for controller in CONTROLLERS))
-        for factor in factors[1:])
+            for controller in CONTROLLERS)
+    return comparison, left_out
 
 
 def achieved_factors(directory):
     """The real-time factor each trial in a run's trials.csv achieved (its metrics.json)."""
     achieved = []
-    for row in read_trials_csv(os.path.join(directory, "trials.csv")):
+    for row in _read_rows(directory):
         path = os.path.join(directory, os.path.dirname(row["bag"]), "metrics.json")
         try:
             with open(path, encoding="utf-8") as stream:
@@ -198,7 +214,8 @@ def experiment_command(args, factor, out):
 
 
 def _run_experiment(args, factor, out):
-    """One factor's experiment: {wall_s, cpu_s}, or None when it failed."""
+    """One factor's experiment: {wall_s, cpu_s, exit_status} (run_experiment's, not 0 when
+    a trial failed: one whose every attempt starved, say)."""
     if not args.keep:
         shutil.rmtree(out, ignore_errors=True)
     command = experiment_command(args, factor, out)
@@ -207,15 +224,16 @@ def _run_experiment(args, factor, out):
     if status != 0:
         print("bench_real_time_factor: run_experiment at real-time factor %s exited with %d;"
               " see %s" % (format_value(factor), status, out), file=sys.stderr)
-        return None
-    return {"wall_s": wall, "cpu_s": sum(by_name.values())}
+    return {"wall_s": wall, "cpu_s": sum(by_name.values()), "exit_status": status}
 
 
 def _run_summary(directory):
-    """{trials, achieved {min, median, max}, redone_starved, failed} of one factor's run:
-    the starved attempts that run_experiment redid (summary.json's retried) and the trials
-    that never finished (its failed)."""
+    """{trials, starved, achieved {min, median, max}, redone_starved, failed} of one
+    factor's run: the trials in its trials.csv and those of them flagged starved, the
+    starved attempts that run_experiment redid (summary.json's retried) and the trials that
+    never finished (its failed)."""
     achieved = achieved_factors(directory)
+    rows = _read_rows(directory)
     try:
         with open(os.path.join(directory, "summary.json"), encoding="utf-8") as stream:
             record = json.load(stream)
@@ -223,7 +241,9 @@ def _run_summary(directory):
         record = {}
     starved = sum("starved" in reason for trial in record.get("retried", [])
                   for reason in trial["reasons"])
-    summary = OrderedDict(trials=len(achieved), redone_starved=starved,
+    summary = OrderedDict(trials=len(rows),
+                          starved=sum(row.get("starved") is True for row in rows),
+                          redone_starved=starved,
                           failed=len(record.get("failed", [])))
     if achieved:
         summary["achieved"] = OrderedDict(min=min(achieved), median=float(np.median(achieved)),
@@ -242,40 +262,51 @@ def main(argv=None):
                           factors=[format_value(f) for f in args.factors], runs=OrderedDict())
     os.makedirs(out, exist_ok=True)
     for factor, directory in directories.items():
-        if not args.compare_only:
-            cost = _run_experiment(args, factor, directory)
-            if cost is None:
-                return 1
-        else:
-            cost = {}
+        cost = _run_experiment(args, factor, directory) if not args.compare_only else {}
+        if factor == args.factors[0] and not _read_rows(directory):
+            print("bench_real_time_factor: error: the run at real-time factor %s left no "
+                  "trials to compare the others with; see %s" % (format_value(factor),
+                                                                 directory), file=sys.stderr)
+            return 1
         # Keyed by its directory's name: str.format reads a digit key as a list index.
         figures["runs"][os.path.basename(directory)] = dict(cost, factor=factor,
                                                             **_run_summary(directory))
     try:
-        comparison = compare_factors(directories, args.alpha, args.tolerance)
+        comparison, left_out = compare_factors(directories, args.alpha, args.tolerance)
     except (OSError, ValueError) as error:
         print("bench_real_time_factor: error: %s" % error, file=sys.stderr)
         return 1
-    markdown = comparison_markdown(comparison, args.factors[0], args.alpha, args.tolerance)
+    markdown = comparison_markdown(comparison, args.factors[0], args.alpha, args.tolerance) \
+        if comparison else ""
+    left_out_text = "; ".join("%s (%d unstarved pairs)" % item for item in left_out.items())
+    if left_out:
+        markdown += "\nLeft out, too few finished trials that did not starve: %s\n" \
+            % left_out_text
     markdown += "\nEach run (%d participants x 2 controllers, --jobs %d):\n\n" % (
         args.participants, args.jobs)
     for run in figures["runs"].values():
         achieved = run.get("achieved")
-        markdown += ("- real-time factor %s: %s%d trials, achieved %s; %d starved attempts "
-                     "redone, %d trials failed\n" % (
+        markdown += ("- real-time factor %s: %s%d trials, achieved %s; %d starved, %d starved "
+                     "attempts redone, %d trials failed\n" % (
                          factor_name(run["factor"]),
                          "wall %.0f s, " % run["wall_s"] if "wall_s" in run else "",
                          run["trials"], "%.2f-%.2f (median %.2f)" % (
                              achieved["min"], achieved["max"], achieved["median"])
-                         if achieved else "unknown", run["redone_starved"], run["failed"]))
+                         if achieved else "unknown", run["starved"], run["redone_starved"],
+                         run["failed"]))
     with open(os.path.join(out, "real_time_factor.md"), "w", encoding="utf-8") as stream:
         stream.write("# The same experiment at several real-time factors\n\n" + markdown)
     print(markdown, end="")
     pairs = [c for controllers in comparison.values() for metrics in controllers.values()
              for c in metrics.values()]
+    if not pairs:
+        print("bench_real_time_factor: error: no factor could be compared with %s: %s"
+              % (factor_name(args.factors[0]), left_out_text), file=sys.stderr)
+        return 1
     figures.update(comparison=comparison, agreement=agreement(comparison),
                    compared=len(pairs), agreeing=sum(c["agree"] for c in pairs),
                    min_p=min(c["p"] for c in pairs),
-                   max_relative=max(abs(c["relative"]) for c in pairs))
+                   max_relative=max(abs(c["relative"]) for c in pairs),
+                   left_out=left_out_text or "none")
     write_figures(args.json, figures)
     return 0

@@ -312,9 +312,11 @@ def is_finished(metrics):
 
 def starvation(metrics):
     """What a starved trial's metrics say fell behind, in words."""
-    return ("the controller ticked at %s Hz of sim time and availability was silent for up to "
-            "%s s, so a node fell behind"
-            % (metrics.get("controller_tick_rate_hz"), metrics.get("availability_max_age_s")))
+    return ("the controller ticked at %s Hz of sim time, availability was silent for up to "
+            "%s s, and the robot's navigation and the expert sent %s and %s commands a second, "
+            "so a node fell behind"
+            % (metrics.get("controller_tick_rate_hz"), metrics.get("availability_max_age_s"),
+               metrics.get("navigation_rate_hz"), metrics.get("expert_rate_hz")))
 
 
 def starved_reason(metrics):
