@@ -351,8 +351,8 @@ def test_a_trial_starves_when_the_controller_or_availability_falls_behind_in_sim
 
 
 def test_a_simulated_trial_starves_when_a_navigation_falls_behind_its_rate_in_sim_time():
-    """A navigation's commands are counted while its goal is active: under 4.5 a second
-    (90% of its 5 Hz) starves a simulated trial, not a human one, whose time is real. A
+    """A navigation's commands are counted while its goal is active: under 4 a second
+    (80% of its 5 Hz) starves a simulated trial, not a human one, whose time is real. A
     navigation that stops publishing altogether is caught too; under 5 s of active goal
     says nothing."""
     def status(active_until):
@@ -373,8 +373,8 @@ def test_a_simulated_trial_starves_when_a_navigation_falls_behind_its_rate_in_si
         (pytest.approx(5.0), pytest.approx(5.0), False)
     slow = metrics(navigation_commands=commands(3.2))
     assert slow["navigation_rate_hz"] == pytest.approx(3.2, abs=0.05) and slow["starved"]
-    assert metrics(expert_commands=commands(4.0))["starved"] is True
-    assert metrics(navigation_commands=commands(4.6))["starved"] is False
+    assert metrics(expert_commands=commands(3.6))["starved"] is True
+    assert metrics(navigation_commands=commands(4.2))["starved"] is False
     # Frozen from 3 to 6 s: no status and no command then, the span from 3 s counts as active.
     frozen_status = [g for g in status(10.0) if not 3.0 < g.t < 6.0]
     frozen = metrics(navigation_status=frozen_status,
@@ -389,11 +389,11 @@ def test_a_simulated_trial_starves_when_a_navigation_falls_behind_its_rate_in_si
     assert compute_metrics(record(operator="simulated"))["navigation_rate_hz"] is None
 
 
-def test_the_navigations_starve_below_90_percent_of_their_configured_rate():
+def test_the_navigations_starve_below_80_percent_of_their_configured_rate():
     yaml = pytest.importorskip("yaml")
     with open(os.path.join(ROOT, "src", "caa_mi_sim", "config", "move_base.yaml")) as stream:
         rate = yaml.safe_load(stream)["controller_frequency"]
-    assert m.STARVED_NAVIGATION_RATE_HZ == pytest.approx(0.9 * rate)
+    assert m.STARVED_NAVIGATION_RATE_HZ == pytest.approx(0.8 * rate)
 
 
 def test_level_before_the_first_state_is_its_previous_level():

@@ -158,7 +158,7 @@ TRIAL_METRICS = (
            "below 4.9 Hz of sim time (a controller trial whose bag has its diagnostics), "
            "availability was silent longer than the controller's availability timeout (1 s) "
            "while its publisher was alive, or, with a simulated operator, the robot's "
-           "navigation or the expert sent under 4.5 commands a second (90% of their rate). "
+           "navigation or the expert sent under 4 commands a second (80% of their rate). "
            "run_experiment runs a starved trial again and never counts it; analyze excludes "
            "it"),
 )

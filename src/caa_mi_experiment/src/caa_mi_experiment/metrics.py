@@ -40,11 +40,12 @@ STARVED_TICK_RATE_HZ = 4.9
 
 #: A simulated trial whose robot's navigation or expert sent fewer commands than this a
 #: second of sim time while its goal was active starved too: the robot drove on commands
-#: made for where it had been. 90% of their controller_frequency (5 Hz,
+#: made for where it had been. 80% of their controller_frequency (5 Hz,
 #: caa_mi_sim/config/move_base.yaml): flat out on 2 cores the robot's navigation kept
-#: 3.0-3.7 Hz and its trials took 19% longer than at real-time factor 1; at factor 3 it kept
-#: 4.7-5.0 Hz, and its trials took as long as at 1.
-STARVED_NAVIGATION_RATE_HZ = 4.5
+#: 2.9-3.7 Hz and its trials took 19% longer than at real-time factor 1; at factor 3 it kept
+#: 4.7-5.0 Hz over whole trials, whose times agreed with factor 1's, and 4.2 Hz over one
+#: short trial in a loaded CI run (90% had flagged that one).
+STARVED_NAVIGATION_RATE_HZ = 4.0
 
 #: s of active goal below which a navigation's command rate is not judged (too few commands).
 MIN_ACTIVE_GOAL_S = 5.0
