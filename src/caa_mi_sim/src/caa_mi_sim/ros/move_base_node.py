@@ -152,14 +152,13 @@ class MoveBaseNode:
         goal = self.server.accept_new_goal().target_pose
         no_map = self.core.no_map_reason(rospy.resolve_name("map"))
         if no_map:
-            self.server.set_aborted(MoveBaseResult(), no_map)
+            self._abort(no_map)
             return
         q = goal.pose.orientation
         try:
             goal_yaw(q.x, q.y, q.z, q.w)  # checked before tf transforms a bad one
         except ValueError as error:
-            rospy.logwarn("%s: goal aborted: %s", rospy.get_name(), error)
-            self.server.set_aborted(MoveBaseResult(), str(error))
+            self._abort(str(error))
             return
         try:
             if goal.header.frame_id not in ("", self.global_frame):
@@ -167,7 +166,7 @@ class MoveBaseNode:
             pose = self._robot_pose()
         except (tf2_ros.LookupException, tf2_ros.ExtrapolationException,
                 tf2_ros.ConnectivityException) as error:
-            self.server.set_aborted(MoveBaseResult(), "no transform: %s" % error)
+            self._abort("no transform: %s" % error)
             return
         p = goal.pose
         x, y = p.position.x, p.position.y
@@ -175,17 +174,20 @@ class MoveBaseNode:
         yaw = goal_yaw(q.x, q.y, q.z, q.w)
         step, problem = self.core.start_goal(x, y, yaw, pose, rospy.get_time())
         if step is None:
-            self.server.set_aborted(MoveBaseResult(), problem)
+            self._abort(problem)
             return
         goal.header.frame_id = self.global_frame
         self.pub_goal.publish(goal)
         if step.status == GoalState.ABORTED:
-            rospy.logwarn("%s: goal (%.2f, %.2f) aborted: %s", rospy.get_name(), x, y,
-                          step.reason)
-            self.server.set_aborted(MoveBaseResult(), step.reason)
+            self._abort(step.reason, "goal (%.2f, %.2f)" % (x, y))
             return
         rospy.loginfo("%s: new goal (%.2f, %.2f, %.2f)", rospy.get_name(), x, y, yaw)
         self._publish_plan()
+
+    def _abort(self, reason, goal="goal"):
+        """Abort the current goal: the reason goes to the log and the result's status."""
+        rospy.logwarn("%s: %s aborted: %s", rospy.get_name(), goal, reason)
+        self.server.set_aborted(MoveBaseResult(), reason)
 
     def _preempt(self):
         self.core.cancel()
@@ -232,8 +234,7 @@ class MoveBaseNode:
                 rospy.loginfo("%s: goal reached", rospy.get_name())
                 self.server.set_succeeded(MoveBaseResult(), "goal reached")
             elif step.status == GoalState.ABORTED:
-                rospy.logwarn("%s: goal aborted: %s", rospy.get_name(), step.reason)
-                self.server.set_aborted(MoveBaseResult(), step.reason)
+                self._abort(step.reason)
             else:
                 feedback = MoveBaseFeedback()
                 feedback.base_position.header.frame_id = self.global_frame
