@@ -8,8 +8,6 @@ waited for the robot until it timed out."""
 import os
 import subprocess
 
-from caa_mi.ros.master_watch import master_pid
-
 from processes import Process, own_master, wait_until
 
 SIM = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "src", "caa_mi_sim")
@@ -24,6 +22,7 @@ def _answered(node):
 
 
 def test_goals_latched_before_the_navigations_start_are_answered(tmp_path):
+    from caa_mi.ros.master_watch import master_pid  # rospy: not in the Python 3.8 lane
     with own_master(str(tmp_path)) as (env, started):
         # rostopic pub gives up on a master that is not up yet.
         wait_until(lambda: master_pid(env["ROS_MASTER_URI"], "/test") is not None, 60,
